@@ -324,8 +324,8 @@ def _soft_ground_lines(sg: dict) -> list[str]:
         parts = []
         for vehicle in common.VEHICLES:
             entry15, entry100 = per[vehicle]["15m"], per[vehicle]["100m"]
-            parts.append(f"{common.LABELS[vehicle]} {entry15['trend']} at 15 m / {entry100['trend']} at 100 m "
-                         f"(linear: {', '.join(entry100['classes']) or '–'})")
+            parts.append(f"{common.LABELS[vehicle]} {entry15['trend']} / {entry100['trend']} "
+                         f"({', '.join(entry100['classes']) or '–'})")
         traction = sg["traction"][ground]
         def pull(v):
             entry = traction[v]
@@ -335,7 +335,9 @@ def _soft_ground_lines(sg: dict) -> list[str]:
                     f"{1e3 * entry['sinkage']:.0f} mm, motion resistance {entry['motion_resistance_per_weight']:.3f} W")
 
         deep_tracks = [v for v in common.TRACKED if traction[v]["sinkage"] > 0.4]
-        lines.append(f"- {ground.replace('_', ' ')}: trims " + "; ".join(parts) + ". Straight: "
+        lines.append(f"- {ground.replace('_', ' ')} — the trims' steering input against speed at 15 m / 100 m (in "
+                     "brackets the linear criteria along the 100 m sweep): " + "; ".join(parts)
+                     + ". Straight driving (highest drawbar pull, static sinkage, motion resistance): "
                      + "; ".join(pull(v) for v in common.VEHICLES) + "."
                      + (" The tracks sink more than 0.4 m, about the belly clearance of such vehicles (not a "
                         "parameter of the model): in reality the hull would drag." if deep_tracks else ""))
@@ -349,7 +351,7 @@ def _soft_ground_lines(sg: dict) -> list[str]:
     firm = sg["traction"]["firm"]
     lines.extend(["- Firm ground for comparison: drawbar pull at most "
                   + ", ".join(f"{common.LABELS[v]} {firm[v]['max_drawbar_pull_per_weight']:.2f} W" for v in common.VEHICLES)
-                  + " (the flexible pad's 0.94 μ less the rolling resistance).", ""])
+                  + " (the flexible pad's saturation less the rolling resistance).", ""])
     return lines
 
 

@@ -10,11 +10,11 @@ all. ``docs/design.md`` gives the conventions, the modelling decisions and the d
 
 __version__ = "0.2.0"
 
-from .errors import HandlingError, SimulationError, SpecificationError, TrimError, VehicleError  # noqa: E402
+from .errors import HandlingError, SimulationError, SpecificationError, TerrainError, TrimError, VehicleError  # noqa: E402
 from .model import ModelOptions, VehicleModel  # noqa: E402
 from .model.registry import clear as clear_caches  # noqa: E402
 from .vehicle import Axles, Environment, Ground, Hull, Vehicle, load_vehicle, shipped_vehicles  # noqa: E402
 
 __all__ = ["Axles", "Environment", "Ground", "HandlingError", "Hull", "ModelOptions", "SimulationError",
-           "SpecificationError", "TrimError", "Vehicle", "VehicleError", "VehicleModel", "__version__",
+           "SpecificationError", "TerrainError", "TrimError", "Vehicle", "VehicleError", "VehicleModel", "__version__",
            "clear_caches", "load_vehicle", "shipped_vehicles"]

@@ -25,6 +25,9 @@ class VehicleError(HandlingError, ValueError):
         The file (or shipped vehicle name) the description came from.
     """
 
+    #: what the source is called in the message
+    described = "vehicle"
+
     def __init__(self, reason: str, key: str | None = None, source: str | None = None):
         self.reason = reason
         self.key = key
@@ -32,13 +35,20 @@ class VehicleError(HandlingError, ValueError):
         super().__init__(self._format())
 
     def _format(self) -> str:
-        where = f"vehicle file {self.source!r}: " if self.source else "vehicle: "
+        where = f"{self.described} file {self.source!r}: " if self.source else f"{self.described}: "
         what = f"key '{self.key}': " if self.key else ""
         return f"{where}{what}{self.reason}"
 
     def with_source(self, source: str) -> "VehicleError":
         """Return the same error, naming the file it came from."""
-        return VehicleError(self.reason, self.key, source)
+        return type(self)(self.reason, self.key, source)
+
+
+class TerrainError(VehicleError):
+    """A terrain description is malformed or non-physical (a :class:`VehicleError`: the terrain is
+    the vehicle's ground)."""
+
+    described = "terrain"
 
 
 class SpecificationError(HandlingError, ValueError):

@@ -195,3 +195,29 @@ def test_traction_and_terrain_on_the_command_line(tmp_path, capsys):
     assert main(["trim", "--vehicle", "8rwtv", "--terrain", "nosuch", "--radius", "50", "--speed", "4"]) == 2
     assert "no such terrain" in capsys.readouterr().err
     assert main(["stability", "--vehicle", "6rwtv", "--terrain", "sandy_loam", "--radius", "100", "--speed", "5"]) == 0
+
+
+def test_a_transient_on_soft_ground_settles_in_the_trim_of_the_same_graph(tmp_path, capsys):
+    """``simulate --terrain``: from straight driving into the trimmed inputs of 50 m at 4 m/s on
+    sandy loam, the integration (cvodes, a different solver) ends in the rootfinder's steady state —
+    radius, and the sinkage of every contact."""
+    csv_path = tmp_path / "turn.csv"
+    assert main(["simulate", "--vehicle", "8rwtv", "--terrain", "sandy_loam", "--maneuver", "constant-radius",
+                 "--radius", "50", "--speed", "4", "--duration", "15", "--json", "--csv", str(csv_path)]) == 0
+    summary = json.loads(capsys.readouterr().out.split("\ntime histories")[0])
+    assert summary["success"] and abs(summary["metrics"]["radius_error"]) < 1e-9
+    header, *rows = [line.split(",") for line in csv_path.read_text().splitlines()]
+    final = dict(zip(header, map(float, rows[-1])))
+    trim = Trimmer(with_terrain("8rwtv", "sandy_loam")).solve(radius=50.0, speed=4.0)
+    sinkages = [name for name in header if name.startswith("sinkage_")]
+    assert len(sinkages) == 8 and all(final[name] > 0 for name in sinkages)
+    for name in sinkages:
+        assert final[name] == pytest.approx(trim.outputs[name], rel=1e-9)  # cvodes tolerance 1e-10; 1e-15 achieved
+
+
+def test_the_report_names_the_ground_it_was_computed_on(tmp_path, capsys):
+    out = tmp_path / "report"
+    assert main(["report", "--vehicle", "8rwtv", "--terrain", "sandy_loam", "--out", str(out), "--quick"]) == 0
+    capsys.readouterr()
+    text = (out / "stability_report.md").read_text()
+    assert "Vehicles (ground): 8RWTV (sandy_loam)." in text

@@ -5,13 +5,16 @@ import argparse
 import dataclasses
 import json
 import math
+import re
 import tomllib
 from importlib import resources
 
 import pytest
 
-from handling.errors import VehicleError
+from handling.errors import TerrainError, VehicleError
+from handling.cli import main
 from handling.cli import terrains as terrains_command
+from handling.vehicle import vehicle_from_dict, with_terrain
 from handling.vehicle.terrain import TERRAIN_PARAMETERS, TERRAIN_UNITS, Terrain, load_terrain, shipped_terrains
 
 # J. Y. Wong, Theory of Ground Vehicles, Bekker and Mohr-Coulomb values, in the table's units:
@@ -142,8 +145,23 @@ def test_bad_terrain_file_names_the_file_and_the_key(tmp_path, description, key,
     with pytest.raises(VehicleError) as info:
         load_terrain(path)
     message = str(info.value)
+    assert isinstance(info.value, TerrainError) and message.startswith(f"terrain file '{path}'")
     assert info.value.key == named and f"'{named}'" in message
     assert str(path) in message and words in message
+
+
+def test_a_bad_terrain_named_in_a_vehicle_file_or_on_the_command_line_names_the_terrain_file(tmp_path, capsys):
+    path = write_toml(tmp_path / "bad.toml", dict(shipped_data("dry_sand"), cohesion=-1.0))
+    expected = f"terrain file '{path}': key 'terrain.cohesion': must be >= 0"
+    with pytest.raises(TerrainError, match=re.escape(expected)):
+        with_terrain("8rwtv", path)
+    vehicle = tomllib.loads((resources.files("handling.vehicle") / "shipped" / "8rwtv.toml").read_text())
+    vehicle["ground"] = {"law": "bekker_janosi", "terrain": str(path), "rolling_resistance": 0.02,
+                         "rolling_resistance_speed": 0.001}
+    with pytest.raises(TerrainError, match=re.escape(expected)):
+        vehicle_from_dict(vehicle, source="my_vehicle.toml")
+    assert main(["trim", "--vehicle", "8rwtv", "--terrain", str(path), "--radius", "50", "--speed", "3"]) == 2
+    assert expected in capsys.readouterr().err
 
 
 def test_both_moduli_zero_rejected_but_either_alone_allowed(tmp_path):

@@ -99,7 +99,7 @@ def traction(vehicle, slips, peripheral_speed: float = 1.0, model_options=None) 
         raise SpecificationError(f"the peripheral speed must be a number > 0 m/s, got {peripheral_speed!r}")
     model = shared_model(vehicle, model_options)
     p = model.parameters(vehicle)
-    ground = vehicle.ground.terrain or vehicle.ground.law
+    ground = vehicle.ground.label
     if vehicle.steering == "ackermann":
         inputs = np.array([0.0, peripheral])          # straight: no steer, every wheel at V_p
     else:

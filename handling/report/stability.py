@@ -521,7 +521,7 @@ def _markdown(studies, variant, grid, tolerance, quick, names, claims) -> str:
         return f"## {next(numbers)}. {title}"
 
     lines = ["# Handling stability report", "",
-             "Vehicles: " + ", ".join(s.label for s in studies) + ". "
+             "Vehicles (ground): " + ", ".join(f"{s.label} ({s.vehicle.ground.label})" for s in studies) + ". "
              f"Grid: {'quick (CI)' if quick else 'full'} — constant radius {', '.join(f'{r:g}' for r in grid.radii)} m at "
              f"{len(grid.speeds)} speeds {min(grid.speeds):g}–{max(grid.speeds):g} m/s; constant steering input "
              f"{GAIN_STEERING_INPUT:g} at {len(grid.gain_speeds)} speed inputs {min(grid.gain_speeds):g}–"

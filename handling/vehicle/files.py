@@ -16,7 +16,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import VehicleError
+from ..errors import TerrainError, VehicleError
 from .checks import positive
 from .laws import LAW_PARAMETERS
 from .parameters import Axles, Environment, Ground, Hull, Vehicle
@@ -128,6 +128,8 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
                        hull=Hull(**sections["hull"]), axles=axles, ground=Ground(**ground_table),
                        environment=Environment(**sections["environment"]), driveline=data.get("driveline"),
                        description=data.get("description", ""), source=source)
+    except TerrainError:
+        raise  # it names its own file
     except VehicleError as error:
         raise error.with_source(source) from None
 
@@ -170,6 +172,8 @@ def with_terrain(vehicle, terrain, base: Path | None = None) -> Vehicle:
                     **{key: getattr(terrain, key) for key in TERRAIN_PARAMETERS})
     try:
         return dataclasses.replace(vehicle, ground=ground)
+    except TerrainError:
+        raise
     except VehicleError as error:
         raise error.with_source(vehicle.source) from None
 

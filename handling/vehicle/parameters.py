@@ -252,6 +252,11 @@ class Ground:
         _set(self, "rolling_resistance_speed",
              non_negative(self.rolling_resistance_speed, "ground.rolling_resistance_speed"))
 
+    @property
+    def label(self) -> str:
+        """What the ground is called in reports: the terrain's name on a named terrain, else the force law."""
+        return self.terrain or self.law
+
     def parameters(self) -> dict[str, PerAxle]:
         """The chosen law's parameters by name."""
         return {name: getattr(self, name) for name in LAW_SCHEMAS[self.law].names}

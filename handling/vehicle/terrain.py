@@ -4,7 +4,7 @@ A terrain is described in a small TOML file (top-level keys ``name``, ``descript
 parameters of :data:`TERRAIN_PARAMETERS`, SI units); the soils of Wong's tables ship inside the
 package (``handling/vehicle/terrains/``). :func:`load_terrain` accepts a shipped name, a path or a
 :class:`Terrain` and returns a validated terrain. Every problem raises
-:class:`~handling.errors.VehicleError` naming the file, the key (``terrain.<parameter>``) and the
+:class:`~handling.errors.TerrainError` (a ``VehicleError``) naming the file, the key (``terrain.<parameter>``) and the
 reason.
 """
 
@@ -18,7 +18,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import VehicleError
+from ..errors import TerrainError, VehicleError
 from .checks import non_negative, number, positive
 
 TERRAIN_PARAMETERS = ("sinkage_exponent", "cohesive_modulus", "frictional_modulus", "cohesion",
@@ -83,7 +83,7 @@ class Terrain:
 
     Raises
     ------
-    VehicleError
+    TerrainError
         For a value that is mistyped or non-physical, naming the key (``terrain.cohesion``).
     """
 
@@ -98,27 +98,35 @@ class Terrain:
     source: str = field(default="<memory>", compare=False)
 
     def __post_init__(self):
+        try:
+            self._validate()
+        except TerrainError:
+            raise
+        except VehicleError as error:  # from the shared number checks
+            raise TerrainError(error.reason, error.key, None if self.source == "<memory>" else self.source) from None
+
+    def _validate(self):
         if not isinstance(self.name, str) or not self.name.strip():
-            raise VehicleError(f"must be a non-empty string, got {self.name!r}", "terrain.name")
+            raise TerrainError(f"must be a non-empty string, got {self.name!r}", "terrain.name")
         if not isinstance(self.description, str):
-            raise VehicleError(f"must be a string of free text, got {type(self.description).__name__} "
+            raise TerrainError(f"must be a string of free text, got {type(self.description).__name__} "
                                f"{self.description!r}", "terrain.description")
         n = number(self.sinkage_exponent, "terrain.sinkage_exponent")
         if not 0.0 < n < 3.0:
-            raise VehicleError(f"must be in (0, 3), got {n:g}: Bekker's rigid-wheel sinkage "
+            raise TerrainError(f"must be in (0, 3), got {n:g}: Bekker's rigid-wheel sinkage "
                                "z0 = [3 W / ((3 - n)(k_c + b k_phi) sqrt(D))]^(2/(2n+1)) has (3 - n) in it",
                                "terrain.sinkage_exponent")
         _set(self, "sinkage_exponent", n)
         _set(self, "cohesive_modulus", non_negative(self.cohesive_modulus, "terrain.cohesive_modulus"))
         _set(self, "frictional_modulus", non_negative(self.frictional_modulus, "terrain.frictional_modulus"))
         if self.cohesive_modulus == 0.0 and self.frictional_modulus == 0.0:
-            raise VehicleError("cohesive_modulus and frictional_modulus are both zero: the soil would carry "
+            raise TerrainError("cohesive_modulus and frictional_modulus are both zero: the soil would carry "
                                "no pressure at any sinkage; give at least one > 0", "terrain.cohesive_modulus")
         _set(self, "cohesion", non_negative(self.cohesion, "terrain.cohesion"))
         phi = number(self.friction_angle, "terrain.friction_angle")
         if not 0.0 <= phi < math.pi / 2:
             hint = " (did you give degrees?)" if phi > math.pi / 2 else ""
-            raise VehicleError(f"must be an angle in radians in [0, pi/2), got {phi:g}{hint}",
+            raise TerrainError(f"must be an angle in radians in [0, pi/2), got {phi:g}{hint}",
                                "terrain.friction_angle")
         _set(self, "friction_angle", phi)
         _set(self, "shear_deformation_modulus",
@@ -157,14 +165,14 @@ def load_terrain(terrain: str | Path | Terrain, base: Path | None = None) -> Ter
 
     Raises
     ------
-    VehicleError
+    TerrainError
         If the name is neither shipped nor an existing file, the file cannot be read, the TOML is
         malformed, or a key is unknown, missing, mistyped or non-physical.
     """
     if isinstance(terrain, Terrain):
         return terrain
     if not isinstance(terrain, (str, Path)):
-        raise VehicleError(f"a terrain is a shipped name, a TOML path or a Terrain, got {type(terrain).__name__}")
+        raise TerrainError(f"a terrain is a shipped name, a TOML path or a Terrain, got {type(terrain).__name__}")
     text_name = str(terrain)
     shipped = shipped_terrains()
     if text_name.lower() in shipped and not Path(text_name).suffix:
@@ -176,19 +184,19 @@ def load_terrain(terrain: str | Path | Terrain, base: Path | None = None) -> Ter
     try:
         exists = path.is_file()
     except (OSError, ValueError) as error:  # a name the file system cannot hold (NUL, too long)
-        raise VehicleError(f"is not a usable path: {error}", source=source) from None
+        raise TerrainError(f"is not a usable path: {error}", source=source) from None
     if not exists:
         what = "a folder, not a file" if path.is_dir() else "not an existing TOML file"
-        raise VehicleError(f"no such terrain: not one of the shipped terrains ({', '.join(shipped)}) and {what}",
+        raise TerrainError(f"no such terrain: not one of the shipped terrains ({', '.join(shipped)}) and {what}",
                            source=source)
     try:
         raw = path.read_bytes()
     except OSError as error:
-        raise VehicleError(f"cannot be read: {error.strerror or error}", source=source) from None
+        raise TerrainError(f"cannot be read: {error.strerror or error}", source=source) from None
     try:
         text = raw.decode("utf-8-sig")  # a leading byte-order mark is accepted and dropped
     except UnicodeDecodeError as error:
-        raise VehicleError(f"is not UTF-8 text (byte {error.start} is {raw[error.start:error.start + 1]!r}); "
+        raise TerrainError(f"is not UTF-8 text (byte {error.start} is {raw[error.start:error.start + 1]!r}); "
                            "save it as UTF-8", source=source) from None
     return _parse(text, source)
 
@@ -203,15 +211,15 @@ def _parse(text: str, source: str) -> Terrain:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise VehicleError(f"is not valid TOML: {error}", source=source) from None
+        raise TerrainError(f"is not valid TOML: {error}", source=source) from None
     try:
         for key in data:
             if key not in _KEYS:
-                raise VehicleError(f"unknown key; allowed: {', '.join(_KEYS)}", f"terrain.{key}")
+                raise TerrainError(f"unknown key; allowed: {', '.join(_KEYS)}", f"terrain.{key}")
         for key in ("name",) + TERRAIN_PARAMETERS:
             if key not in data:
                 unit = f" (in {TERRAIN_UNITS[key]})" if key in TERRAIN_UNITS else ""
-                raise VehicleError(f"missing{unit}", f"terrain.{key}")
+                raise TerrainError(f"missing{unit}", f"terrain.{key}")
         return Terrain(**data, source=source)
-    except VehicleError as error:
+    except TerrainError as error:
         raise error.with_source(source) from None
