@@ -19,6 +19,7 @@ import pathlib
 import numpy as np
 
 from handling import load_vehicle
+from handling.vehicle import with_terrain
 from handling.stability import analyser
 from handling.report.stability import write_report
 from handling.trim import Trimmer
@@ -96,7 +97,26 @@ def collect(out: pathlib.Path, quick: bool) -> dict:
         "coincide_default": _coincidence_radius(),
         "coincide_soft_pad": _coincidence_radius(shape=5.0),
     }
+    data["soft_ground_shear"] = _shear_variants(quick)
     return data
+
+
+def _shear_variants(quick: bool) -> dict:
+    """The 8RWTV on dry sand at 100 m as shipped, without load transfer and with a ten times stiffer
+    shear: the trims' steering input against speed, and the linear class at 6 m/s."""
+    sand = with_terrain("8rwtv", "dry_sand")
+    stiff = dataclasses.replace(sand, ground=dataclasses.replace(
+        sand.ground, shear_deformation_modulus=sand.ground.shear_deformation_modulus / 10))
+    level = dataclasses.replace(sand, hull=dataclasses.replace(sand.hull, cg_height=0.01))
+    speeds = [1.0, 6.0, 12.0] if quick else list(np.arange(1.0, 12.01, 1.0))
+    out = {"terrain": "dry_sand", "vehicle": "8rwtv", "speeds": speeds,
+           "shear_deformation_modulus": sand.ground.shear_deformation_modulus,
+           "default": _sigma_trend(sand, 100.0, speeds), "stiff_shear": _sigma_trend(stiff, 100.0, speeds),
+           "no_load_transfer": _sigma_trend(level, 100.0, speeds)}
+    out["linear_at_6"] = {
+        label: analyser(vehicle).at_trim(radius=100.0, speed=6.0, sensitivities=False).check().classification
+        for label, vehicle in (("default", sand), ("stiff_shear", stiff))}
+    return out
 
 
 def _fmt(value, digits=3):
@@ -300,11 +320,11 @@ def render(data: dict, quick: bool) -> str:
          "pad: their oversteer comes from the combined-slip saturation of the pad, not from the kinematics or the "
          "load transfer." if linear_skid_under and pad_skid_over else
          "- The linear law does not remove the skid steerers' oversteer at 100 m: it is not only saturation."), ""])
-    lines += _soft_ground_lines(data["soft_ground"])
+    lines += _soft_ground_lines(data["soft_ground"], data["soft_ground_shear"])
     return "\n".join(lines) + "\n"
 
 
-def _soft_ground_lines(sg: dict) -> list[str]:
+def _soft_ground_lines(sg: dict, shear: dict) -> list[str]:
     """The section 'Beyond the thesis: soft ground' from the soft-ground study's summary."""
     soils = [g for g in sg["turns"] if g != "firm"]
     lines = ["## Beyond the thesis: soft ground (issue 15)", "",
@@ -324,8 +344,10 @@ def _soft_ground_lines(sg: dict) -> list[str]:
         parts = []
         for vehicle in common.VEHICLES:
             entry15, entry100 = per[vehicle]["15m"], per[vehicle]["100m"]
-            parts.append(f"{common.LABELS[vehicle]} {entry15['trend']} / {entry100['trend']} "
-                         f"({', '.join(entry100['classes']) or '–'})")
+            change = entry100["class_changes_at"]
+            linear = (f"{entry100['class_low']} → {entry100['class_after_change']} from {change:g} m/s"
+                      if change is not None else entry100["class_low"] or "–")
+            parts.append(f"{common.LABELS[vehicle]} {entry15['trend']} / {entry100['trend']} ({linear})")
         traction = sg["traction"][ground]
         def pull(v):
             entry = traction[v]
@@ -336,7 +358,7 @@ def _soft_ground_lines(sg: dict) -> list[str]:
 
         deep_tracks = [v for v in common.TRACKED if traction[v]["sinkage"] > 0.4]
         lines.append(f"- {ground.replace('_', ' ')} — the trims' steering input against speed at 15 m / 100 m (in "
-                     "brackets the linear criteria along the 100 m sweep): " + "; ".join(parts)
+                     "brackets the linear criteria along the 100 m sweep, and where they change): " + "; ".join(parts)
                      + ". Straight driving (highest drawbar pull, static sinkage, motion resistance): "
                      + "; ".join(pull(v) for v in common.VEHICLES) + "."
                      + (" The tracks sink more than 0.4 m, about the belly clearance of such vehicles (not a "
@@ -348,6 +370,21 @@ def _soft_ground_lines(sg: dict) -> list[str]:
         + " — at 100 m the trims of these skid steerers understeer (σ rises with speed) where on firm ground they "
           "oversteer, while the linear criteria at the same trims say oversteer: on soft soil the non-linear "
           "steady states and the linear classification part ways." if flips else "none of the vehicles."))
+    K = shear["shear_deformation_modulus"]
+    lines.append(
+        f"- What makes them understeer — {common.LABELS[shear['vehicle']]} on {shear['terrain'].replace('_', ' ')}, "
+        f"change of σ at 100 m from {shear['speeds'][0]:g} to {shear['speeds'][-1]:g} m/s: "
+        f"{100 * _change(shear['default']):+.1f} % as shipped (K = {1e3 * K:g} mm), "
+        f"{100 * _change(shear['no_load_transfer']):+.1f} % without load transfer (CG at 1 cm), "
+        f"{100 * _change(shear['stiff_shear']):+.1f} % with a ten times stiffer shear (K = {1e3 * K / 10:g} mm). "
+        "The shear deformation modulus decides it, not the load transfer: the shear displacement builds up from "
+        "the front of each track, so the lateral force of a track element depends on the slip of every element "
+        "ahead of it until the displacement is a few K. The per-contact cornering stiffnesses of the linear "
+        "criteria (each road wheel's share against its own slip) do not hold that coupling: at 100 m and 6 m/s "
+        f"they classify the 8RWTV {shear['linear_at_6']['default']} as shipped and "
+        f"{shear['linear_at_6']['stiff_shear']} with the stiff shear, where the trims say "
+        + " and ".join("understeer" if _change(shear[k]) > 0 else "oversteer" for k in ("default", "stiff_shear"))
+        + ".")
     firm = sg["traction"]["firm"]
     lines.extend(["- Firm ground for comparison: drawbar pull at most "
                   + ", ".join(f"{common.LABELS[v]} {firm[v]['max_drawbar_pull_per_weight']:.2f} W" for v in common.VEHICLES)

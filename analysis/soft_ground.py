@@ -61,7 +61,8 @@ def _turns(vehicle: str, ground: str, speeds) -> tuple[list[dict], dict]:
             rows.append(row)
         values = [rows[-len(batch) + k]["steering_input"] for k in solved]
         classes = [rows[-len(batch) + k]["classification"] for k in solved]
-        change = next((float(speeds[solved[j]]) for j in range(1, len(classes)) if classes[j] != classes[0]), None)
+        first_other = next((j for j in range(1, len(classes)) if classes[j] != classes[0]), None)
+        change = None if first_other is None else float(speeds[solved[first_other]])
         rising = (values[-1] - values[0]) / abs(values[0]) if len(values) > 1 and values[0] else math.nan
         summary[f"{radius:g}m"] = {
             "solved": len(values), "highest_speed": float(speeds[solved[-1]]) if len(values) else math.nan,
@@ -70,6 +71,7 @@ def _turns(vehicle: str, ground: str, speeds) -> tuple[list[dict], dict]:
             "trend": ("understeer" if rising > 0.01 else "oversteer" if rising < -0.01 else "near neutral")
             if rising == rising else "no steady state",
             "class_low": classes[0] if classes else None, "class_changes_at": change,
+            "class_after_change": None if first_other is None else classes[first_other],
             "classes": sorted(set(classes)),
         }
     return rows, summary

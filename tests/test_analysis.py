@@ -158,8 +158,13 @@ def test_soft_ground_study_writes_its_tables_and_the_claims_follow_from_them(tmp
                                                          rel=1e-12, abs=1e-9)
     for name in ("soft_ground_steering.png", "soft_ground_traction.png", "soft_ground_torques_15m.png"):
         assert (tmp_path / name).stat().st_size > 20_000
-    text = "\n".join(findings._soft_ground_lines(summary))
+    shear = findings._shear_variants(quick=True)
+    text = "\n".join(findings._soft_ground_lines(summary, shear))
     ordered = summary["less_steering_with_more_road_wheels"]
     assert f"{ordered['dry_sand']['ordered']} of {ordered['dry_sand']['points']} points on dry sand" in text
     sand = summary["turns"]["dry_sand"]["8rwtv"]["100m"]["trend"]
-    assert f"8RWTV {summary['turns']['dry_sand']['8rwtv']['15m']['trend']} at 15 m / {sand} at 100 m" in text
+    assert f"8RWTV {summary['turns']['dry_sand']['8rwtv']['15m']['trend']} / {sand} (" in text
+    # the shear variants: the stated changes of sigma are those of single trims
+    trimmer = Trimmer(soft_ground.on_ground("8rwtv", "dry_sand"))
+    ends = [trimmer.solve(radius=100.0, speed=v).check().steering_input for v in (shear["speeds"][0], shear["speeds"][-1])]
+    assert f"{100 * (ends[1] - ends[0]) / ends[0]:+.1f} % as shipped" in text
