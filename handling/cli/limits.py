@@ -1,0 +1,108 @@
+"""``handling limits``: the tightest steady radius per speed, or the highest steady speed per radius."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from ..errors import SpecificationError
+from ..report.text import table
+from .arguments import add_terrain_option, number_list, vehicle_on_ground
+
+
+def register(sub) -> None:
+    parser = sub.add_parser(
+        "limits", help="tightest steady radius per speed (or highest speed per radius), and what limits it",
+        description="Follows the branch of steady states connected to straight driving (pseudo-arclength "
+                    "continuation on the trim equations) to its farthest point: a fold, a validity limit "
+                    "(lift-off, steer angle, wheel spin, sinkage) or the asymptote of a saturated ground. Per "
+                    "speed: the tightest radius, the highest lateral acceleration V^2/R and yaw rate V/R there, "
+                    "the steering input, the saturated contacts and what limits the turn.")
+    parser.add_argument("--vehicle", required=True,
+                        help="shipped vehicle name(s), comma-separated (see 'handling vehicles'), or TOML path(s)")
+    add_terrain_option(parser)
+    axis = parser.add_mutually_exclusive_group(required=True)
+    axis.add_argument("--speed", type=number_list, help="speeds, m/s (> 0): a list or start:stop:step")
+    axis.add_argument("--radius", type=number_list, help="radii, m (> 0): the highest steady speed on each")
+    parser.add_argument("--direction", choices=["left", "right"], default="left", help="sense of the turns")
+    output = parser.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true", help="print the limits as JSON (SI)")
+    output.add_argument("--csv", metavar="FILE", help="write the limits as CSV (SI units in the column names)")
+    parser.add_argument("--plot", metavar="FILE", help="draw the envelope of every vehicle side by side")
+    parser.set_defaults(func=run)
+
+
+#: CSV columns per mode (SI units in the names)
+COLUMNS = {
+    "speed": ["vehicle", "speed_m_s", "tightest_radius_m", "max_lateral_acceleration_m_s2", "max_yaw_rate_rad_s",
+              "steering_input", "sideslip_rad", "limited_by", "saturated_contacts", "success"],
+    "radius": ["vehicle", "radius_m", "max_speed_m_s", "max_lateral_acceleration_m_s2", "max_yaw_rate_rad_s",
+               "steering_input", "sideslip_rad", "limited_by", "saturated_contacts", "success"],
+}
+
+
+def _check(values, name):
+    for value in values:
+        if not (math.isfinite(value) and value > 0):
+            raise SpecificationError(f"--{name} {value:g}: every {name} must be a finite number > 0")
+    return values
+
+
+def run(args) -> int:
+    from ..limits import limits
+    from ..report.figures import check_figure_path
+    from ..tabular import write_csv
+
+    if args.plot:
+        check_figure_path(args.plot)
+    names = [name.strip() for name in args.vehicle.split(",")]
+    if not all(names):
+        raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
+    speeds = _check(args.speed, "speed") if args.speed is not None else None
+    radii = _check(args.radius, "radius") if args.radius is not None else None
+    vehicles = [vehicle_on_ground(name, args.terrain) for name in names]
+    results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction) for vehicle in vehicles]
+    mode = results[0].mode
+    if args.json:
+        print(json.dumps({"limits": [row for r in results for row in r.to_dict()["limits"]],
+                          "vehicles": [{"vehicle": r.vehicle, "ground": r.ground} for r in results]}, indent=2))
+    elif args.csv:
+        rows = [p.to_dict(mode) for r in results for p in r.points]
+        head = "speed" if mode == "speed" else "radius"
+        other = "tightest_radius" if mode == "speed" else "max_speed"
+        keys = ["vehicle", head, other, "max_lateral_acceleration", "max_yaw_rate", "steering_input", "sideslip",
+                "limited_by", "saturated_contacts", "success"]
+        columns = []
+        for k in keys:
+            values = [(" ".join(row[k]) if k == "saturated_contacts" else row[k]) for row in rows]
+            columns.append(np.array(values, dtype=object if k in ("vehicle", "limited_by", "saturated_contacts")
+                                    else float if k != "success" else bool))
+        write_csv(args.csv, COLUMNS[mode], columns)
+        print(f"wrote {args.csv}")
+    else:
+        for result in results:
+            kind = vehicles[results.index(result)].steering_kind
+            print(f"{result.vehicle} on {result.ground}, {args.direction} turns")
+            first = ["V [m/s]", "tightest R [m]"] if mode == "speed" else ["R [m]", "highest V [m/s]"]
+            rows = []
+            for p in result.points:
+                if not p.success:
+                    rows.append([f"{p.speed:.4g}" if mode == "speed" else "", "—", "—", "—", "—", "—", p.message])
+                    continue
+                a, b = (p.speed, abs(p.radius)) if mode == "speed" else (abs(p.radius), p.speed)
+                rows.append([f"{a:.4g}", f"{b:.4g}", f"{abs(p.lateral_acceleration):.3g}",
+                             f"{math.degrees(abs(p.yaw_rate)):.3g}", kind.format(p.steering_input),
+                             f"{math.degrees(p.sideslip):.2f}",
+                             f"{p.limited_by.replace('_', ' ')}" + (f" ({', '.join(p.saturated_contacts)})"
+                                                                    if p.saturated_contacts else "")])
+            print(table([*first, "a_y [m/s^2]", "yaw rate [deg/s]", f"{kind.symbol} at the limit", "sideslip [deg]",
+                         "limited by (saturated contacts)"], rows))
+    if args.plot:
+        from ..report.limits import envelope_figure
+
+        envelope_figure(results, args.plot)
+        if not args.json:
+            print(f"wrote {args.plot}")
+    return 0 if all(r.success for r in results) else 1

@@ -1,0 +1,282 @@
+"""The limits of a vehicle's steady states: per speed the tightest radius, per radius the highest speed.
+
+:func:`limits` starts each branch at a verified trim — straight driving at the speed, or the
+radius at :data:`START_SPEED` — follows it (:class:`~handling.limits.continuation.Branch`) and
+reports its farthest point: the fold with the largest curvature (or speed), or the end of the
+branch where that lies beyond every fold (a validity margin, or the asymptote of a saturated
+ground). At that point the steady state is known exactly, so the tightest radius, the highest
+lateral acceleration V²/R and the highest yaw rate V/R at a speed are one point, with its
+steering input, its inputs, the contacts that saturate there and why the branch goes no farther.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SpecificationError
+from ..numbers import finite, positive
+from ..trim import Trimmer
+from ..trim.acceptance import force_limits
+from ..trim.options import TrimOptions
+from ..trim.residual import UNKNOWNS, robust_start
+from .continuation import Branch, BranchEnd
+
+#: the speed at which a branch along speed starts on its radius, m/s
+START_SPEED = 1.0
+#: the highest speed a branch along speed is followed to, m/s
+MAX_SPEED = 100.0
+#: a contact using at least this share of its friction counts as saturated
+SATURATED = 0.95
+#: why a branch goes no farther, by code
+LIMITED_BY = {
+    "friction": "the ground saturates: a tighter turn (or a higher speed) has no steady state",
+    "fold": "the steady states fold back (a turning point of the trim equations) before any contact saturates",
+    "lift_off": "a wheel lifts off",
+    "steer_limit": "the steer angle reaches the model's validity limit",
+    "wheel_spin": "a wheel spins or locks beyond the model's validity limit (a power slide)",
+    "too_deep": "a wheel sinks to its radius",
+    "wrong_direction": "the vehicle stops moving forward",
+    "none": "no limit within the range followed",
+}
+
+
+@dataclass
+class LimitPoint:
+    """The farthest steady state of one branch.
+
+    Attributes
+    ----------
+    success : bool
+        False when the branch could not be started or followed (``message`` says why); the
+        numbers are then NaN — never a state that was not verified.
+    message : str
+    vehicle : str
+    speed, radius : float
+        The steady state at the limit (m/s, m; the radius signed, + left).
+    lateral_acceleration, yaw_rate : float
+        V²/R (m/s², towards the centre of the turn) and V/R (rad/s) there.
+    steering_input : float
+        δ (rad) or σ there.
+    inputs : dict
+        The vehicle's inputs there (SI).
+    sideslip : float
+        rad.
+    limited_by : str
+        A key of :data:`LIMITED_BY`.
+    saturated_contacts : list of str
+        Contacts using at least :data:`SATURATED` of their friction, most used first.
+    utilisation : dict
+        |F|/(μ_max F_z) of every contact.
+    exact : bool
+        Whether the limit was located on its own equations (False: the last verified state
+        before it, within one continuation step).
+    folds : int
+        Turning points passed on the way.
+    """
+
+    success: bool
+    message: str
+    vehicle: str
+    speed: float = math.nan
+    radius: float = math.nan
+    lateral_acceleration: float = math.nan
+    yaw_rate: float = math.nan
+    steering_input: float = math.nan
+    inputs: dict = field(default_factory=dict)
+    sideslip: float = math.nan
+    limited_by: str = ""
+    saturated_contacts: list = field(default_factory=list)
+    utilisation: dict = field(default_factory=dict)
+    exact: bool = False
+    folds: int = 0
+
+    def to_dict(self, mode: str) -> dict:
+        """JSON-ready (SI): per speed (``mode="speed"``) or per radius (``"radius"``)."""
+        head = ({"speed": self.speed, "tightest_radius": abs(self.radius)} if mode == "speed"
+                else {"radius": abs(self.radius), "max_speed": self.speed})
+        return {"vehicle": self.vehicle, "success": self.success, "message": self.message, **head,
+                "max_lateral_acceleration": abs(self.lateral_acceleration), "max_yaw_rate": abs(self.yaw_rate),
+                "steering_input": self.steering_input, "limited_by": self.limited_by,
+                "saturated_contacts": list(self.saturated_contacts), "sideslip": self.sideslip,
+                "inputs": dict(self.inputs), "utilisation": dict(self.utilisation), "exact": self.exact,
+                "folds": self.folds}
+
+
+@dataclass
+class LimitsResult:
+    """The limits of one vehicle over speeds (``mode="speed"``) or radii (``"radius"``)."""
+
+    vehicle: str
+    ground: str
+    mode: str
+    points: list
+
+    @property
+    def success(self) -> bool:
+        return all(point.success for point in self.points)
+
+    @property
+    def message(self) -> str:
+        failed = [p for p in self.points if not p.success]
+        what = "speeds" if self.mode == "speed" else "radii"
+        if not failed:
+            return f"{self.vehicle}: limits at {len(self.points)} {what}"
+        return f"{self.vehicle}: no limit at {len(failed)} of {len(self.points)} {what}: {failed[0].message}"
+
+    def to_dict(self) -> dict:
+        return {"vehicle": self.vehicle, "ground": self.ground, "success": self.success, "message": self.message,
+                "limits": [point.to_dict(self.mode) for point in self.points]}
+
+
+def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options: TrimOptions | None = None,
+           trimmer: Trimmer | None = None) -> LimitsResult:
+    """The limits of the branch of steady states connected to straight driving.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, str or path
+    speeds : sequence of float, optional
+        m/s (> 0): for each, the tightest radius of the branch from straight driving at that speed.
+    radii : sequence of float, optional
+        m (> 0, or signed; the sign is ignored — see ``direction``): for each, the highest speed
+        of the branch from :data:`START_SPEED` on that radius. Exactly one of ``speeds`` and
+        ``radii``.
+    direction : {"left", "right"}
+        The sense of the turns (the shipped vehicles are symmetric: the same limits).
+    options : TrimOptions, optional
+        The validity limits (steer angle, wheel slip) — those of the trims.
+    trimmer : Trimmer, optional
+        Reuse a trimmer of the vehicle.
+
+    Returns
+    -------
+    LimitsResult
+
+    Raises
+    ------
+    SpecificationError
+        For a bad speed, radius or direction, or both or neither of ``speeds`` and ``radii``.
+
+    Notes
+    -----
+    Steady states at a fixed speed are the roots of the trim equations G(z, κ) = 0 with the
+    curvature free (docs/design.md §11): a one-parameter branch, followed by pseudo-arclength
+    continuation from κ = 0. The tightest radius is 1/κ at the branch's largest curvature — a
+    fold (solved on the extended system G = 0, G_z φ = 0, cᵀφ = 1), the point where a validity
+    margin of :mod:`handling.trim.acceptance` reaches zero (solved with that margin as the
+    last equation), or the asymptote of a saturated ground (within 0.1 %). Along speed at a fixed
+    radius likewise. a_y = V²/R and r = V/R at the same point.
+    """
+    if (speeds is None) == (radii is None):
+        raise SpecificationError("give either speeds (for the tightest radius at each) or radii (for the highest "
+                                 "speed on each), not both")
+    if direction not in ("left", "right"):
+        raise SpecificationError(f"direction must be 'left' or 'right', got {direction!r}")
+    sign = 1.0 if direction == "left" else -1.0
+    engine = trimmer if trimmer is not None else Trimmer(vehicle, options=options)
+    mode = "speed" if speeds is not None else "radius"
+    values = [positive(v, "speed") for v in speeds] if speeds is not None else [
+        _radius(r) for r in radii]
+    points = [_limit_at_speed(engine, value, sign) if mode == "speed" else _limit_on_radius(engine, value, sign)
+              for value in values]
+    return LimitsResult(engine.vehicle.name, engine.vehicle.ground.label, mode, points)
+
+
+def _radius(value) -> float:
+    value = abs(finite(value, "radius"))
+    if value == 0:
+        raise SpecificationError("radius 0 is a turn on the spot: it has no speed limit to find; give a radius > 0")
+    return value
+
+
+def _start(engine: Trimmer, radius: float, speed: float):
+    """z of a verified trim (radius, speed), or the failed trim result."""
+    result = engine.solve(radius=radius, speed=speed)
+    if not result.success:
+        return None, result
+    w = np.array([result.state["u"], result.state["v"], result.state["r"],
+                  *[result.inputs[name] for name in engine.model.input_names]])
+    # the robust path's unknowns, polished on the branch equations (the speed differences of open
+    # differentials are solved there, not taken from the trim)
+    return robust_start(engine.model, w, engine.p), result
+
+
+def _limit_at_speed(engine: Trimmer, speed: float, sign: float) -> LimitPoint:
+    z, result = _start(engine, math.inf, speed)
+    name = engine.vehicle.name
+    if z is None:
+        return LimitPoint(False, f"no limit at {speed:g} m/s: even straight driving has no steady state "
+                                 f"({result.message})", name)
+    branch = Branch(engine.model, engine.p, "curvature", speed, engine.options)
+    span = float(engine.vehicle.axles.positions[0] - engine.vehicle.axles.positions[-1])
+    start = branch.polish(np.concatenate([z, [0.0]]))
+    end = branch.follow(start, sign, bound=sign * 1e3 / span)
+    point = _point(engine, branch, end, sign, f"at {speed:g} m/s")
+    if point.success:  # the speed the branch holds (its equation holds it to rounding)
+        point.speed = speed
+    return point
+
+
+def _limit_on_radius(engine: Trimmer, radius: float, sign: float) -> LimitPoint:
+    z, result = _start(engine, sign * radius, START_SPEED)
+    name = engine.vehicle.name
+    if z is None:
+        return LimitPoint(False, f"no limit on {radius:g} m: there is no steady state even at {START_SPEED:g} m/s "
+                                 f"({result.message})", name)
+    branch = Branch(engine.model, engine.p, "speed", sign / radius, engine.options)
+    start = branch.polish(np.concatenate([z, [START_SPEED]]))
+    end = branch.follow(start, 1.0, bound=MAX_SPEED)
+    point = _point(engine, branch, end, 1.0, f"on {radius:g} m")
+    if point.success:
+        point.radius = sign * radius
+    return point
+
+
+def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: str) -> LimitPoint:
+    """The farthest verified point of the branch, described."""
+    name = engine.vehicle.name
+    candidates = [(sign * fold.Y[-1], "fold", fold.Y, fold.exact) for fold in end.folds]
+    if end.kind not in ("returned", "stalled"):
+        candidates.append((sign * end.Y[-1], end.kind, end.Y, end.exact))
+    if not candidates:
+        return LimitPoint(False, f"no limit {where}: the continuation stalled after {end.steps} steps without "
+                                 "reaching the end of the branch (a smaller step or another start may help)", name)
+    _, kind, Y, exact = max(candidates, key=lambda c: c[0])
+    z = Y[:-1]
+    x = np.array([z[0], z[1], z[2], 0.0, 0.0, 0.0])
+    model = engine.model
+    if model.f_split is not None:
+        y = np.array(model.outputs_split(x, z[3:5], z[UNKNOWNS:], engine.p)).ravel()
+    else:
+        y = np.array(model.outputs(x, z[3:5], engine.p)).ravel()
+    out = model.output_dict(y)
+    capacities = force_limits(engine.vehicle)
+    utilisation = {}
+    for contact in model.contact_names:
+        capacity = capacities[int(contact[:-1]) - 1] * out[f"Fz_{contact}"]
+        force = math.hypot(out[f"Fx_{contact}"], out[f"Fy_{contact}"])
+        utilisation[contact] = force / capacity if capacity > 0 and math.isfinite(capacity) else (
+            0.0 if math.isinf(capacity) else 1.0)
+    saturated = sorted((c for c, u in utilisation.items() if u >= SATURATED), key=lambda c: -utilisation[c])
+    if kind in ("fold", "saturation"):
+        limited_by = "friction" if saturated or kind == "saturation" else "fold"
+    elif kind == "bound":
+        limited_by = "none"
+    else:
+        limited_by = kind
+    speed = float(math.hypot(z[0], z[1]))
+    yaw_rate = float(z[2])
+    radius = speed / yaw_rate if yaw_rate else math.inf
+    kind_of = model.steering
+    steering = float(kind_of.steering_input(z[3], z[4]))
+    text = (f"{name} {where}: R = {abs(radius):.4g} m, V = {speed:.4g} m/s, a_y = {speed * abs(yaw_rate):.3g} m/s^2, "
+            f"{kind_of.equation(steering)}; limited by {limited_by.replace('_', ' ')} "
+            f"({LIMITED_BY[limited_by]})")
+    return LimitPoint(True, text, name, speed=speed, radius=radius, lateral_acceleration=speed * yaw_rate,
+                      yaw_rate=yaw_rate, steering_input=steering,
+                      inputs=dict(zip(model.input_names, map(float, z[3:5]))),
+                      sideslip=float(math.atan2(z[1], z[0])), limited_by=limited_by, saturated_contacts=saturated,
+                      utilisation=utilisation, exact=bool(exact), folds=len(end.folds))

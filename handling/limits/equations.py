@@ -1,0 +1,166 @@
+"""The steady-state equations as a branch problem: Functions of Y = (z, λ) on the trim graph.
+
+A branch of steady states at a fixed speed is the set of roots of G(z, κ) = 0, the trim
+equations of :func:`handling.trim.residual.robust_residual` for the specified curvature κ and
+speed V (z: the trim unknowns, with the half speed differences of open differentials), with κ
+free; at a fixed radius the speed V is free instead. Y = (z, λ) stacks the unknowns and the free
+quantity λ (κ or V). Built once per model and mode, with exact Jacobians from CasADi:
+
+* :func:`branch_functions` — ``G(Y, fixed, p)``, ``dG/dY`` and the validity margins ``h(Y, fixed,
+  p)`` (each ≥ 0 inside the model's validity: normal loads, the steer limit and wheel slips of
+  Ackermann vehicles, the sinkage of wheels on soft ground, forward travel);
+* :func:`corrector` — Newton on [G(Y) = 0; tᵀ S⁻¹(Y − Y_p) = 0], the pseudo-arclength corrector
+  (Keller) in the scaled coordinates S⁻¹Y;
+* :func:`fold_system` — Newton on the minimally extended system of a fold (Moore–Spence):
+  [G(Y) = 0; G_z φ = 0; cᵀφ = 1], whose root is the turning point of λ on the branch;
+* :func:`event_system` — Newton on [G(Y) = 0; eᵀh(Y) = level]: where a validity margin ends.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..model import VehicleModel
+from ..trim.options import TrimOptions
+from ..trim.residual import UNKNOWNS, robust_residual
+
+#: the free quantity of a branch -> the trim's canonical specified pair (curvature, speed)
+MODES = ("curvature", "speed")
+KEYS = ("curvature", "speed")
+#: a normal load this small (per unit weight) counts as lifted off: the event level of a lift-off
+LIFT_OFF_LEVEL = 1e-9
+_NEWTON = {"abstol": 1e-12, "abstolStep": 1e-15, "max_iter": 30, "line_search": True, "error_on_fail": False,
+           "show_eval_warnings": False}
+
+
+@dataclass(frozen=True)
+class Margin:
+    """One validity margin of a steady state: ``reason`` (a trim reason code) and the contact."""
+
+    reason: str
+    contact: str | None = None
+
+
+def margins(model: VehicleModel, options: TrimOptions) -> list[Margin]:
+    """The validity margins of ``model``'s steady states, in the order of :func:`branch_functions`'s ``h``."""
+    out = [Margin("lift_off", c) for c in model.contact_names]
+    if model.steering.limits_wheel_slip:
+        out += [Margin("steer_limit"), Margin("steer_limit")]
+        out += [Margin("wheel_spin", c) for c in model.contact_names for _ in (0, 1)]
+    if model.sinkage_rows.size and model.vehicle.contact == "tyre":
+        out += [Margin("too_deep", c) for c in model.contact_names]
+    out.append(Margin("wrong_direction"))
+    return out
+
+
+def unknown_count(model: VehicleModel) -> int:
+    """Trim unknowns z: (u, v, r, input_1, input_2) and, with open differentials, a speed difference per axle."""
+    return UNKNOWNS + (model.axle_count if model.f_split is not None else 0)
+
+
+def _split(model, mode, Y, fixed):
+    n = unknown_count(model)
+    z, free = Y[:n], Y[n]
+    c = ca.vertcat(free, fixed) if mode == "curvature" else ca.vertcat(fixed, free)
+    return z, c
+
+
+def _outputs(model, z, p):
+    x = ca.vertcat(z[0], z[1], z[2], 0, 0, 0)
+    if model.f_split is not None:
+        return model.outputs_split(x, z[3:5], z[UNKNOWNS:], p)
+    return model.outputs(x, z[3:5], p)
+
+
+def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Function:
+    """``(Y, fixed, p) -> (G, J, h)``: the trim residual at Y, its exact Jacobian dG/dY and the
+    validity margins (see the module docstring; ``mode`` is the free quantity)."""
+    def build():
+        n = unknown_count(model)
+        Y, fixed = ca.SX.sym("Y", n + 1), ca.SX.sym("fixed")
+        p = ca.SX.sym("p", len(model.parameter_names))
+        z, c = _split(model, mode, Y, fixed)
+        G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
+        y = _outputs(model, z, p)
+        par = {name: p[i] for i, name in enumerate(model.parameter_names)}
+        weight = par["mass"] * par["gravity"]
+        h = [y[model.output_index(f"Fz_{c_}")] / weight for c_ in model.contact_names]
+        if model.steering.limits_wheel_slip:
+            steer = model.steering.steering_input(z[3], z[4])
+            h += [options.max_steer_angle - steer, options.max_steer_angle + steer]
+            for contact in model.contact_names:
+                slip = y[model.output_index(f"sx_{contact}")]
+                h += [options.max_wheel_slip - slip, options.max_wheel_slip + slip]
+        if model.sinkage_rows.size and model.vehicle.contact == "tyre":
+            radius = 0.5 * par["wheel_diameter"]
+            h += [(radius - y[model.output_index(f"sinkage_{c_}")]) / radius for c_ in model.contact_names]
+        h.append(z[0] / ca.fmax(ca.sqrt(z[0] ** 2 + z[1] ** 2), 1e-9))
+        return ca.Function(f"branch_{mode}", [Y, fixed, p], [G, ca.jacobian(G, Y), ca.vertcat(*h)],
+                           ["Y", "fixed", "p"], ["G", "J", "h"])
+
+    return model.function(("limits_branch", mode, options.max_steer_angle, options.max_wheel_slip), build)
+
+
+def corrector(model: VehicleModel, mode: str) -> ca.Function:
+    """Newton on the pseudo-arclength system: ``(Y0, [fixed, p, t, Yp, scale]) -> Y``."""
+    def build():
+        n = unknown_count(model)
+        Y = ca.SX.sym("Y", n + 1)
+        fixed, p = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names))
+        t, Yp, scale = ca.SX.sym("t", n + 1), ca.SX.sym("Yp", n + 1), ca.SX.sym("scale", n + 1)
+        z, c = _split(model, mode, Y, fixed)
+        G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
+        arclength = ca.dot(t, (Y - Yp) / scale)
+        residual = ca.Function("arclength", [Y, ca.vertcat(fixed, p, t, Yp, scale)], [ca.vertcat(G, arclength)])
+        return ca.rootfinder(f"limits_corrector_{mode}", "newton", residual, _NEWTON)
+
+    return model.function(("limits_corrector", mode), build)
+
+
+def fold_system(model: VehicleModel, mode: str) -> ca.Function:
+    """Newton on the extended system of a fold: ``([Y, φ], [fixed, p, c]) -> [Y, φ]``."""
+    def build():
+        n = unknown_count(model)
+        Y, phi = ca.SX.sym("Y", n + 1), ca.SX.sym("phi", n)
+        fixed, p, c_vec = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names)), ca.SX.sym("c", n)
+        z, c = _split(model, mode, Y, fixed)
+        G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
+        Gz = ca.jacobian(G, z)
+        unknowns = ca.vertcat(Y, phi)
+        residual = ca.Function("fold", [unknowns, ca.vertcat(fixed, p, c_vec)],
+                               [ca.vertcat(G, ca.mtimes(Gz, phi), ca.dot(c_vec, phi) - 1)])
+        return ca.rootfinder(f"limits_fold_{mode}", "newton", residual, _NEWTON)
+
+    return model.function(("limits_fold", mode), build)
+
+
+def event_system(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Function:
+    """Newton on [G(Y) = 0; eᵀh(Y) = level]: ``(Y0, [fixed, p, e, level]) -> Y``."""
+    def build():
+        n = unknown_count(model)
+        Y = ca.SX.sym("Y", n + 1)
+        fixed, p = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names))
+        count = len(margins(model, options))
+        e, level = ca.SX.sym("e", count), ca.SX.sym("level")
+        G, _, h = branch_functions(model, mode, options)(Y, fixed, p)
+        residual = ca.Function("event", [Y, ca.vertcat(fixed, p, e, level)],
+                               [ca.vertcat(G, ca.dot(e, h) - level)])
+        return ca.rootfinder(f"limits_event_{mode}", "newton", residual, _NEWTON)
+
+    return model.function(("limits_event", mode, options.max_steer_angle, options.max_wheel_slip), build)
+
+
+def scales(model: VehicleModel, mode: str, reference_speed: float) -> np.ndarray:
+    """The scale of each coordinate of Y (the arclength is measured in Y/scale): speeds by the
+    reference speed, the yaw rate by V/L, angles by 1 rad, the curvature by 1/L."""
+    span = float(model.p[model.parameter_names.index("position_1")]
+                 - model.p[model.parameter_names.index(f"position_{model.axle_count}")])
+    V = max(float(reference_speed), 1.0)
+    inputs = [1.0 if name == "steer_angle" else V for name in model.input_names]
+    split = [V] * (unknown_count(model) - UNKNOWNS)
+    free = 1.0 / span if mode == "curvature" else V
+    return np.array([V, V, V / span, *inputs, *split, free], dtype=float)
+

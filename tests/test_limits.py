@@ -1,0 +1,211 @@
+"""Limits of the steady states (handling.limits), checked against what they claim to be: the trims
+just inside a limit succeed and just outside fail (the bisection the continuation replaces); a
+fold is a root of the trim equations with a singular Jacobian; a validity limit is a margin at
+zero; mirror turns and SSWV ≡ 6RWTV give the same limits; the command line agrees with the API."""
+
+import csv
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from handling import load_vehicle
+from handling.cli import main
+from handling.limits import Branch, limits
+from handling.limits.equations import LIFT_OFF_LEVEL, branch_functions, unknown_count
+from handling.trim import Trimmer
+from handling.trim.options import TrimOptions
+from handling.trim.residual import robust_start
+
+VEHICLES = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
+SPEEDS = [1.0, 3.0, 10.0]
+
+
+@pytest.fixture(scope="module")
+def envelopes():
+    return {name: limits(name, speeds=SPEEDS) for name in VEHICLES}
+
+
+def tall(name="8rwtv", cg_height=1.6):
+    vehicle = load_vehicle(name)
+    return dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, cg_height=cg_height))
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_trims_just_inside_the_tightest_radius_succeed_and_just_outside_fail(envelopes, name):
+    trimmer = Trimmer(name)
+    for point in envelopes[name].points:
+        assert point.success, point.message
+        inside = trimmer.solve(radius=1.005 * point.radius, speed=point.speed)
+        outside = trimmer.solve(radius=0.995 * point.radius, speed=point.speed)
+        assert inside.success, (point.message, inside.message)
+        assert not outside.success, (point.message, outside.outputs)
+
+
+def test_what_limits_the_shipped_vehicles(envelopes):
+    """The ASWV's locked drive spins its front wheels first (thesis Table 3's turns at 3 and 10 m/s
+    end there: docs/design.md §8.14); the skid steerers saturate the ground."""
+    assert [p.limited_by for p in envelopes["aswv"].points] == ["wheel_spin"] * 3
+    for name in VEHICLES[1:]:
+        assert {p.limited_by for p in envelopes[name].points} == {"friction"}
+        assert all(p.saturated_contacts for p in envelopes[name].points)
+    # a_y = V^2/R and r = V/R at one point; below the friction limit of the pad (peak mu g)
+    limit = 0.94 * 0.8 * 9.81
+    for result in envelopes.values():
+        for p in result.points:
+            assert p.lateral_acceleration == pytest.approx(p.speed ** 2 / p.radius, rel=1e-12)
+            assert p.yaw_rate == pytest.approx(p.speed / p.radius, rel=1e-12)
+            assert 0 < p.lateral_acceleration < limit
+
+
+def test_sswv_and_6rwtv_have_the_same_limits(envelopes):
+    for a, b in zip(envelopes["sswv"].points, envelopes["6rwtv"].points):
+        assert a.radius == pytest.approx(b.radius, rel=1e-9)
+        assert a.steering_input == pytest.approx(b.steering_input, rel=1e-9)
+
+
+def margins_at(vehicle, point):
+    """The branch's validity margins h at a limit point (in the order of handling.limits.equations.margins)."""
+    trimmer = Trimmer(vehicle)
+    branch = Branch(trimmer.model, trimmer.p, "curvature", point.speed, trimmer.options)
+    w = np.array([point.speed * math.cos(point.sideslip), point.speed * math.sin(point.sideslip), point.yaw_rate,
+                  *point.inputs.values()])
+    Y = branch.polish(np.concatenate([robust_start(trimmer.model, w, trimmer.p), [1 / point.radius]]))
+    return branch.evaluate(Y)[2], branch.margins
+
+
+def test_a_wheel_spin_limit_is_the_slip_at_its_validity_limit(envelopes):
+    point = envelopes["aswv"].points[-1]
+    h, margins = margins_at("aswv", point)
+    spin = [value for value, margin in zip(h, margins) if margin.reason == "wheel_spin"]
+    assert point.exact and min(spin) == pytest.approx(0.0, abs=1e-9)  # |s_x| = 0.5 at one wheel
+    assert np.all(h >= -1e-12)
+
+
+def test_the_fold_is_a_root_of_the_trim_equations_with_a_singular_jacobian():
+    trimmer = Trimmer("8rwtv")
+    speed = 10.0
+    straight = trimmer.solve(radius=math.inf, speed=speed).check()
+    w = np.array([*straight.state.values(), *[straight.inputs[n] for n in trimmer.model.input_names]])
+    branch = Branch(trimmer.model, trimmer.p, "curvature", speed, trimmer.options)
+    end = branch.follow(branch.polish(np.concatenate([robust_start(trimmer.model, w, trimmer.p), [0.0]])))
+    fold = max(end.folds, key=lambda f: f.Y[-1])
+    assert fold.exact
+    G, J, h = branch.evaluate(fold.Y)
+    assert np.max(np.abs(G)) < 1e-10 and np.all(h > 0)
+    n = unknown_count(trimmer.model)
+    singular = np.linalg.svd(J[:, :n], compute_uv=False)
+    assert singular[-1] / singular[0] < 1e-8  # G_z singular: a turning point, not a regular point
+    assert singular[-2] / singular[0] > 1e-6  # a simple fold
+    farthest = max(Y[-1] for Y in end.path)  # the steps around it: the fold lies beyond every one
+    assert farthest <= fold.Y[-1] < farthest * (1 + 1e-3)
+    point = limits("8rwtv", speeds=[speed]).points[0]
+    assert point.radius == pytest.approx(1 / fold.Y[-1], rel=1e-12)
+
+
+def test_lift_off_limits_a_tall_vehicle_where_the_trims_report_it():
+    vehicle = tall()
+    point = limits(vehicle, speeds=[10.0]).points[0]
+    assert point.limited_by == "lift_off" and point.exact
+    trimmer = Trimmer(vehicle)
+    inside = trimmer.solve(radius=1.001 * point.radius, speed=10.0)
+    loads = [inside.outputs[f"Fz_{c}"] for c in inside.contact_names]
+    assert inside.success and 0 < min(loads) < 0.01 * vehicle.weight
+    outside = trimmer.solve(radius=0.999 * point.radius, speed=10.0)
+    assert outside.reason == "lift_off"
+    # at the limit itself the lightest normal load is the event level
+    h, margins = margins_at(vehicle, point)
+    loads = [value for value, margin in zip(h, margins) if margin.reason == "lift_off"]
+    assert min(loads) == pytest.approx(LIFT_OFF_LEVEL, abs=1e-10)
+
+
+def test_the_steer_limit_ends_the_branch_when_the_wheel_slip_may_go_further():
+    point = limits("aswv", speeds=[1.0], options=TrimOptions(max_wheel_slip=0.95)).points[0]
+    assert point.limited_by == "steer_limit"
+    assert point.steering_input == pytest.approx(TrimOptions().max_steer_angle, abs=1e-9)
+
+
+def test_mirror_turns_have_the_same_limits():
+    for name in ("aswv", "8rwtv"):
+        left, right = (limits(name, speeds=[7.0], direction=d).points[0] for d in ("left", "right"))
+        assert right.radius == pytest.approx(-left.radius, rel=1e-9)
+        assert right.steering_input == pytest.approx(-left.steering_input, rel=1e-9)
+        assert right.limited_by == left.limited_by
+
+
+def test_the_highest_speed_on_a_radius_is_where_the_trims_stop():
+    for name in ("aswv", "10rwtv"):
+        trimmer = Trimmer(name)
+        for radius, point in zip([30.0, 100.0], limits(name, radii=[30.0, 100.0]).points):
+            assert point.success and point.radius == radius
+            assert trimmer.solve(radius=point.radius, speed=0.995 * point.speed).success
+            assert not trimmer.solve(radius=point.radius, speed=1.005 * point.speed).success
+
+
+def test_a_saturated_branch_ends_at_its_asymptote():
+    """At 1 m/s a tracked vehicle tightens its turn while the outer track speeds up without bound;
+    the limit is the asymptote, the state reported within 0.1 % of it."""
+    point = limits("8rwtv", speeds=[1.0]).points[0]
+    assert point.limited_by == "friction" and point.success
+    assert max(abs(v) for v in point.inputs.values()) > 100 * point.speed  # the outer track spins
+    trimmer = Trimmer("8rwtv")
+    assert not trimmer.solve(radius=0.99 * point.radius, speed=1.0).success
+    assert trimmer.solve(radius=1.01 * point.radius, speed=1.0).success
+
+
+def test_limits_on_the_command_line(tmp_path, capsys):
+    assert main(["limits", "--vehicle", "aswv,8rwtv", "--speed", "3,10", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    rows = data["limits"]
+    assert [r["vehicle"] for r in rows] == ["ASWV", "ASWV", "8RWTV", "8RWTV"]
+    for key in ("speed", "tightest_radius", "max_lateral_acceleration", "max_yaw_rate", "steering_input",
+                "limited_by", "saturated_contacts"):
+        assert all(key in r for r in rows)
+    api = limits("8rwtv", speeds=[10.0]).points[0]
+    assert rows[3]["tightest_radius"] == api.radius and rows[3]["limited_by"] == api.limited_by
+    csv_path, plot = tmp_path / "limits.csv", tmp_path / "envelope.png"
+    assert main(["limits", "--vehicle", "6rwtv", "--radius", "15,100", "--csv", str(csv_path), "--plot",
+                 str(plot)]) == 0
+    with open(csv_path, newline="") as handle:
+        table = list(csv.DictReader(handle))
+    assert [float(r["radius_m"]) for r in table] == [15.0, 100.0] and all(r["success"] == "true" for r in table)
+    assert plot.stat().st_size > 20_000
+    capsys.readouterr()
+    assert main(["limits", "--vehicle", "8rwtv", "--speed", "5"]) == 0
+    assert "tightest R [m]" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--vehicle", "8rwtv", "--speed", "0"], "must be a finite number > 0"),
+    (["--vehicle", "8rwtv", "--speed", "5", "--radius", "15"], "not allowed with argument"),
+    (["--vehicle", "8rwtv"], "one of the arguments --speed --radius is required"),
+    (["--vehicle", "nosuch", "--speed", "5"], "nosuch"),
+    (["--vehicle", "8rwtv,", "--speed", "5"], "empty name"),
+    (["--vehicle", "8rwtv", "--radius", "0"], "must be a finite number > 0"),
+    (["--vehicle", "8rwtv", "--speed", "5", "--plot", "x.docx"], "docx"),
+])
+def test_bad_limits_arguments_give_one_line_and_status_2(capsys, argv, fragment):
+    assert main(["limits", *argv]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "Traceback" not in err
+
+
+def test_the_branch_functions_have_exact_jacobians():
+    """dG/dY of the branch against central differences of G (the library itself uses CasADi's)."""
+    trimmer = Trimmer("aswv")
+    functions = branch_functions(trimmer.model, "curvature", trimmer.options)
+    result = trimmer.solve(radius=30.0, speed=7.0).check()
+    w = np.array([*result.state.values(), *[result.inputs[n] for n in trimmer.model.input_names]])
+    Y = np.concatenate([robust_start(trimmer.model, w, trimmer.p), [1 / 30.0]])
+    J = np.array(functions(Y, 7.0, trimmer.p)[1])
+    numeric = np.zeros_like(J)
+    for k in range(len(Y)):
+        step = 1e-6 * max(1.0, abs(Y[k]))
+        up, down = Y.copy(), Y.copy()
+        up[k] += step
+        down[k] -= step
+        numeric[:, k] = (np.array(functions(up, 7.0, trimmer.p)[0]).ravel()
+                         - np.array(functions(down, 7.0, trimmer.p)[0]).ravel()) / (2 * step)
+    assert np.allclose(J, numeric, rtol=1e-5, atol=1e-6)  # central differences: O(step^2) ~ 1e-10 and rounding
