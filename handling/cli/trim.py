@@ -39,6 +39,8 @@ _QUANTITIES = {
 }
 #: failed points listed one by one on stderr before the rest are counted
 LISTED_FAILURES = 10
+#: most points ``--equilibria`` searches
+MAX_EQUILIBRIA = 1000
 #: points trimmed per block of a grid: on an interrupt the finished blocks are written
 BLOCK = 16384
 
@@ -75,6 +77,10 @@ def register(sub) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--max-points", type=count, default=MAX_POINTS,
                         help=f"refuse grids larger than this (default {MAX_POINTS:,})")
+    parser.add_argument("--equilibria", action="store_true",
+                        help="with --radius and --speed: find every steady state at each point (about 0.2 s per "
+                             "point), say whether the trim is stable and on the branch connected to straight "
+                             "driving, and return that branch's state (see 'handling equilibria')")
     add_terrain_option(parser)
     parser.set_defaults(func=run)
 
@@ -145,6 +151,34 @@ def _solve_in_blocks(args, engine, spec, kind, model):
     return done[0] if len(done) == 1 else TrimBatch.concatenate(done)
 
 
+def _branch_checks(engine, batch):
+    """:func:`handling.limits.check_trim` at every point; the batch takes the connected states."""
+    from ..limits import check_trim
+
+    checks = []
+    for k in range(len(batch)):
+        check = check_trim(engine, batch.point(k))
+        if check.replaced or check.result.reason == "not_connected":
+            batch.set_point(k, check.result)
+        checks.append(check)
+    return checks
+
+
+def _branch_table(spec, checks, kind) -> str:
+    from ..report.text import table
+
+    rows = []
+    for k, check in enumerate(checks):
+        if check.stable is None:
+            rows.append([spec.describe(k), "—", "—", "—"])
+            continue
+        others = "; ".join(f"{kind.format(e.steering_input)} ({'stable' if e.stable else 'unstable'}, "
+                           f"{'connected' if e.connected else 'isolated'})" for e in check.other_steady_states)
+        rows.append([spec.describe(k), "yes" if check.stable else "no",
+                     "yes" + (" (replaced the solver's root)" if check.replaced else ""), others or "none"])
+    return table(["point", "stable", "connected", "other steady states"], rows)
+
+
 def run(args) -> int:
     vehicle = _vehicle(args)
     kind = vehicle.steering_kind
@@ -158,7 +192,13 @@ def run(args) -> int:
     engine = TrimEngine(vehicle)
     spec = engine.specification({outer_name: np.repeat(outer, len(inner)), inner_name: np.tile(inner, len(outer))})
     model = engine.model
+    if args.equilibria and {outer_name, inner_name} != {"radius", "speed"}:
+        raise SpecificationError("--equilibria needs the points as --radius and --speed")
+    if args.equilibria and size > MAX_EQUILIBRIA:
+        raise SpecificationError(f"--equilibria on {size:,} points would take about {0.2 * size:.0f} s; it is for "
+                                 f"up to {MAX_EQUILIBRIA} points (one steady-state search each)")
     batch = _solve_in_blocks(args, engine, spec, kind, model)
+    checks = _branch_checks(engine, batch) if args.equilibria else None
     written = []
     if args.csv:
         write_trim_csv(args.csv, batch, kind, model.output_units, contacts=args.contacts)
@@ -167,12 +207,16 @@ def run(args) -> int:
         pass
     elif args.json:
         records = json_records(batch, kind)
-        for record in records:
+        for k, record in enumerate(records):
             record["vehicle"] = vehicle.name
+            if checks is not None:
+                record.update(checks[k].to_dict())
         print(json.dumps(records[0] if len(records) == 1 else records, indent=2, allow_nan=False))
     elif len(batch) <= SCREENFUL or args.table:
         print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
         print(summary_table(batch, kind))
+        if checks is not None:
+            print(_branch_table(spec, checks, kind))
         if len(batch) == 1 or args.contacts:
             for k in np.flatnonzero(batch.success):
                 result = batch.point(int(k))

@@ -1,8 +1,11 @@
 """Limits of the steady states, solved on the trim equations: the branch connected to straight
 driving followed by continuation (:mod:`handling.limits.continuation`) to its farthest point, and
-the envelope of a vehicle over speeds or radii (:mod:`handling.limits.envelope`)."""
+the envelope of a vehicle over speeds or radii (:mod:`handling.limits.envelope`), and every
+steady state at one point with its stability and branch (:mod:`handling.limits.equilibria`)."""
 
 from .continuation import Branch, BranchEnd, Fold
 from .envelope import LIMITED_BY, LimitPoint, LimitsResult, limits
+from .equilibria import BranchCheck, EquilibriaResult, Equilibrium, check_trim, equilibria
 
-__all__ = ["Branch", "BranchEnd", "Fold", "LIMITED_BY", "LimitPoint", "LimitsResult", "limits"]
+__all__ = ["Branch", "BranchCheck", "BranchEnd", "EquilibriaResult", "Equilibrium", "Fold", "LIMITED_BY",
+           "LimitPoint", "LimitsResult", "check_trim", "equilibria", "limits"]

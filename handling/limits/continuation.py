@@ -150,8 +150,12 @@ class Branch:
             raise TrimError("the trim does not solve the branch equations; the branch cannot start there")
         return solved
 
-    def follow(self, start: np.ndarray, direction: float = 1.0, bound: float = math.inf) -> BranchEnd:
-        """Follow the branch from the steady state ``start`` = (z, λ) towards growing λ·direction.
+    def follow(self, start: np.ndarray, direction: float = 1.0, bound: float = math.inf,
+               return_share: float = RETURN) -> BranchEnd:
+        """Follow the branch from the steady state ``start`` = (z, λ) towards growing λ·direction,
+        through its folds, until it ends, λ·direction reaches ``bound``, or, after a fold,
+        λ·direction falls below ``return_share`` of the farthest fold (0: until the branch returns
+        to λ = 0).
 
         Raises
         ------
@@ -190,10 +194,10 @@ class Branch:
             if (t_new[-1] < 0) != (t[-1] < 0):  # λ turns: a fold between Y and Y_new
                 folds.append(self._fold(Y, Y_new, t, t_new))
                 reach = max(direction * fold.Y[-1] for fold in folds)
-            if folds and direction * Y_new[-1] < RETURN * reach:
+            if folds and direction * Y_new[-1] < return_share * reach:
                 path.append(Y_new)
                 return BranchEnd("returned", Y_new, path=path, steps=steps, folds=folds)
-            if (Y_new[-1] - bound) * direction >= 0:
+            if direction * Y_new[-1] >= bound:
                 path.append(Y_new)
                 return BranchEnd("bound", Y_new, path=path, steps=steps, folds=folds)
             size = float(np.max(np.abs(Y_new / self.scale)))

@@ -213,7 +213,7 @@ def _limit_at_speed(engine: Trimmer, speed: float, sign: float) -> LimitPoint:
     branch = Branch(engine.model, engine.p, "curvature", speed, engine.options)
     span = float(engine.vehicle.axles.positions[0] - engine.vehicle.axles.positions[-1])
     start = branch.polish(np.concatenate([z, [0.0]]))
-    end = branch.follow(start, sign, bound=sign * 1e3 / span)
+    end = branch.follow(start, sign, bound=1e3 / span)
     point = _point(engine, branch, end, sign, f"at {speed:g} m/s")
     if point.success:  # the speed the branch holds (its equation holds it to rounding)
         point.speed = speed

@@ -59,13 +59,14 @@ REASONS = {
     "wrong_direction": "the solver found a state driving the other way",
     "interrupted": "the run was interrupted before this point was solved",
     "too_deep": "a wheel sinks deeper than its radius: the vehicle is immobilised (outside the soft-ground model)",
+    "not_connected": "the only steady states here lie off the branch connected to straight driving",
 }
 
 #: Outcome code -> a few words for a table's status column.
 SHORT_REASONS = {
     "ok": "ok", "not_converged": "no convergence", "friction_limit": "beyond friction limit",
     "no_steady_state": "saturates", "lift_off": "wheel lift-off", "steer_limit": "beyond steer limit",
-    "wheel_spin": "wheel spin", "too_deep": "sinks too deep",
+    "wheel_spin": "wheel spin", "too_deep": "sinks too deep", "not_connected": "off the branch",
     "at_rest": "at rest", "reverse": "only backwards", "wrong_direction": "wrong direction",
     "interrupted": "interrupted",
 }

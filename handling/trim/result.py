@@ -306,6 +306,23 @@ class TrimBatch:
             result.residual = float(self.residual[k])
         return result
 
+    def set_point(self, k: int, result: TrimResult) -> None:
+        """Make point ``k`` the trim ``result`` (of the same point): its state, inputs, outputs,
+        reason and message (NaN for a failure; its closest state kept as :attr:`closest`)."""
+        self.reasons[k], self.messages[k] = result.reason, result.message
+        if result.success:
+            self.w[:, k] = [result.state["u"], result.state["v"], result.state["r"],
+                            *[result.inputs[name] for name in self.input_names]]
+            self.y[:, k] = [result.outputs[name] for name in self.output_names]
+            self.residual[k] = result.residual
+            self.closest.pop(k, None)
+        else:
+            self.w[:, k], self.y[:, k], self.residual[k] = np.nan, np.nan, np.nan
+            if result.closest is not None:
+                self.closest[k] = result.closest
+        self.iterations[k] += result.iterations
+        self.steps[k] += result.continuation_steps
+
     def results(self) -> list[TrimResult]:
         """Every point as a :class:`TrimResult`."""
         return [self.point(k) for k in range(len(self))]

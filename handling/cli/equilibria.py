@@ -1,0 +1,46 @@
+"""``handling equilibria``: every steady state at a radius and speed, stable or not, connected or not."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ..report.text import table
+from .arguments import add_terrain_option, finite_number, positive_number, vehicle_on_ground
+
+
+def register(sub) -> None:
+    parser = sub.add_parser(
+        "equilibria", help="every steady state at a radius and speed, with its stability and branch",
+        description="Finds the steady states at one radius and speed within the model's validity by deflated "
+                    "Newton from a grid of steering inputs and sideslips, and from the branch connected to "
+                    "straight driving (traced by continuation at the speed); each with its steering input, "
+                    "sideslip, eigenvalues, stability and whether it lies on that branch.")
+    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_terrain_option(parser)
+    parser.add_argument("--radius", type=finite_number, required=True, help="turn radius R, m (+ left, - right)")
+    parser.add_argument("--speed", type=positive_number, required=True, help="vehicle speed V, m/s")
+    parser.add_argument("--json", action="store_true", help="print the steady states as JSON (SI)")
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..limits import equilibria
+
+    vehicle = vehicle_on_ground(args.vehicle, args.terrain)
+    result = equilibria(vehicle, args.radius, args.speed)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0 if result.success else 1
+    print(result.message)
+    kind = vehicle.steering_kind
+    rows = []
+    for e in result.equilibria:
+        slowest = max(e.eigenvalues, key=lambda value: value.real)
+        rows.append([kind.format(e.steering_input), f"{math.degrees(e.sideslip):.2f}", f"{e.wheel_slip:.3f}",
+                     "yes" if e.stable else "no", "yes" if e.connected else "no",
+                     f"{slowest.real:.3g}" + (f" ± {abs(slowest.imag):.3g}j" if slowest.imag else "")])
+    if rows:
+        print(table([f"{kind.symbol}", "sideslip [deg]", "largest |s_x|", "stable", "connected",
+                     "least stable eigenvalue [1/s]"], rows))
+    return 0 if result.success else 1
