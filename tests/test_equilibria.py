@@ -4,7 +4,6 @@ stability of its eigenvalues; the trim's branch check refuses a root off the bra
 straight driving; mirror turns mirror the roots; the command line says the same as the API."""
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -91,3 +90,35 @@ def test_equilibria_and_trim_branch_check_on_the_command_line(capsys):
     assert "--radius and --speed" in capsys.readouterr().err
     assert main(["equilibria", "--vehicle", "8rwtv", "--radius", "0", "--speed", "5"]) == 2
     assert "non-zero" in capsys.readouterr().err
+
+
+def test_a_turning_point_of_the_held_steering_input_is_a_saddle_node():
+    """Along the steering input at a fixed mean speed input the steady states solve f(x, u) = 0 at
+    fixed u: where the input turns back, the extended system's fold has det A = 0 — an eigenvalue of
+    the linearisation (a different Function of the same graph) at zero — and the stability changes."""
+    from handling.limits import steady_state_diagram
+
+    diagram = steady_state_diagram("aswv", 20.0)
+    along = diagram.along_input
+    assert len(along.folds) == 1 and along.folds[0]["exact"]
+    fold = along.folds[0]
+    assert fold["smallest_eigenvalue"] < 1e-9  # 1/s; the others are of order 1
+    assert len(along.stability_changes) == 1
+    change = along.stability_changes[0]
+    assert along.steering_input[change] == pytest.approx(fold["steering_input"], abs=1e-12) or \
+        along.steering_input[change + 1] == pytest.approx(fold["steering_input"], abs=1e-12)
+    assert along.stable[0] and not along.stable[-1]
+
+
+def test_the_handling_diagram_leans_the_way_the_vehicle_steers():
+    """Left of the axis for the understeering ASWV, right of it for the oversteering 8RWTV at 20 m/s
+    (their linear classification at 100 m); its tightest point is the limit at that speed."""
+    from handling.limits import steady_state_diagram
+
+    for name, side in (("aswv", -1.0), ("8rwtv", 1.0)):
+        diagram = steady_state_diagram(name, 20.0)
+        at = diagram.at_speed
+        low = (np.abs(at.lateral_acceleration) > 0.5) & (np.abs(at.lateral_acceleration) < 2.0)
+        assert np.all(np.sign(diagram.handling_abscissa[low]) == side)
+        limit = limits(name, speeds=[20.0]).points[0]
+        assert abs(1 / at.curvature[at.tightest]) == pytest.approx(abs(limit.radius), rel=1e-9)

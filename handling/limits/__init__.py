@@ -4,8 +4,10 @@ the envelope of a vehicle over speeds or radii (:mod:`handling.limits.envelope`)
 steady state at one point with its stability and branch (:mod:`handling.limits.equilibria`)."""
 
 from .continuation import Branch, BranchEnd, Fold
+from .diagram import SteadyStateDiagram, steady_state_diagram
 from .envelope import LIMITED_BY, LimitPoint, LimitsResult, limits
 from .equilibria import BranchCheck, EquilibriaResult, Equilibrium, check_trim, equilibria
 
 __all__ = ["Branch", "BranchCheck", "BranchEnd", "EquilibriaResult", "Equilibrium", "Fold", "LIMITED_BY",
-           "LimitPoint", "LimitsResult", "check_trim", "equilibria", "limits"]
+           "LimitPoint", "LimitsResult", "SteadyStateDiagram", "check_trim", "equilibria", "limits",
+           "steady_state_diagram"]

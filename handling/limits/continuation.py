@@ -20,6 +20,7 @@ bisection on trims is involved.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -103,7 +104,7 @@ class Branch:
         self.n = unknown_count(model)
         self.functions = branch_functions(model, mode, options)
         self.margins = margins(model, options)
-        reference = fixed if mode == "curvature" else 10.0
+        reference = fixed if mode in ("curvature", "steering_input") else 10.0
         self.scale = scales(model, mode, reference)
 
     def evaluate(self, Y):
@@ -151,11 +152,11 @@ class Branch:
         return solved
 
     def follow(self, start: np.ndarray, direction: float = 1.0, bound: float = math.inf,
-               return_share: float = RETURN) -> BranchEnd:
+               return_share: float = RETURN, max_step: float = MAX_STEP) -> BranchEnd:
         """Follow the branch from the steady state ``start`` = (z, λ) towards growing λ·direction,
         through its folds, until it ends, λ·direction reaches ``bound``, or, after a fold,
         λ·direction falls below ``return_share`` of the farthest fold (0: until the branch returns
-        to λ = 0).
+        to λ = 0). ``max_step`` bounds the scaled arclength step near the start (a finer trace).
 
         Raises
         ------
@@ -192,7 +193,7 @@ class Branch:
                 return end
             t_new = self._tangent(Y_new, t)
             if (t_new[-1] < 0) != (t[-1] < 0):  # λ turns: a fold between Y and Y_new
-                folds.append(self._fold(Y, Y_new, t, t_new))
+                folds.append(dataclasses.replace(self._fold(Y, Y_new, t, t_new), after=len(path) - 1))
                 reach = max(direction * fold.Y[-1] for fold in folds)
             if folds and direction * Y_new[-1] < return_share * reach:
                 path.append(Y_new)
@@ -212,7 +213,7 @@ class Branch:
                     return BranchEnd("saturation", Y_new, path=path, steps=steps, folds=folds)
             Y, t = Y_new, t_new
             path.append(Y.copy())
-            step = min(step * 1.4, MAX_STEP * max(1.0, size / 2.0))  # long steps far out, where the branch is straight
+            step = min(step * 1.4, max_step * max(1.0, size / 2.0))  # long steps far out, where the branch is straight
         return BranchEnd("stalled", Y, path=path, steps=steps, folds=folds)
 
     def _level(self, k: int) -> float:
@@ -279,7 +280,9 @@ class Branch:
 @dataclass(frozen=True)
 class Fold:
     """A turning point of λ on a branch: ``Y`` = (z, λ) there; ``exact`` False when the extended
-    system did not converge and ``Y`` is the verified state of the last step next to it."""
+    system did not converge and ``Y`` is the verified state of the last step next to it; ``after``
+    the index of the path point it follows."""
 
     Y: np.ndarray
     exact: bool
+    after: int = 0

@@ -27,8 +27,13 @@ from ..model import VehicleModel
 from ..trim.options import TrimOptions
 from ..trim.residual import UNKNOWNS, robust_residual
 
-#: the free quantity of a branch -> the trim's canonical specified pair (curvature, speed)
-MODES = ("curvature", "speed")
+#: the free quantity λ of a branch -> (the trim's canonical specified pair, λ's place in it); the
+#: other quantity of the pair is held fixed
+MODES = {
+    "curvature": (("curvature", "speed"), 0),                      # at a speed
+    "speed": (("curvature", "speed"), 1),                          # on a radius
+    "steering_input": (("mean_speed_input", "steering_input"), 1),  # at a mean speed input
+}
 KEYS = ("curvature", "speed")
 #: a normal load this small (per unit weight) counts as lifted off: the event level of a lift-off
 LIFT_OFF_LEVEL = 1e-9
@@ -62,10 +67,12 @@ def unknown_count(model: VehicleModel) -> int:
 
 
 def _split(model, mode, Y, fixed):
+    """z, the specified pair c and the trim keys at Y = (z, λ) for the branch ``mode``."""
     n = unknown_count(model)
     z, free = Y[:n], Y[n]
-    c = ca.vertcat(free, fixed) if mode == "curvature" else ca.vertcat(fixed, free)
-    return z, c
+    keys, place = MODES[mode]
+    c = ca.vertcat(free, fixed) if place == 0 else ca.vertcat(fixed, free)
+    return z, c, keys
 
 
 def _outputs(model, z, p):
@@ -82,8 +89,8 @@ def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca
         n = unknown_count(model)
         Y, fixed = ca.SX.sym("Y", n + 1), ca.SX.sym("fixed")
         p = ca.SX.sym("p", len(model.parameter_names))
-        z, c = _split(model, mode, Y, fixed)
-        G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
+        z, c, keys = _split(model, mode, Y, fixed)
+        G = robust_residual(model, keys)(z, ca.vertcat(c, p))
         y = _outputs(model, z, p)
         par = {name: p[i] for i, name in enumerate(model.parameter_names)}
         weight = par["mass"] * par["gravity"]
@@ -111,8 +118,8 @@ def corrector(model: VehicleModel, mode: str) -> ca.Function:
         Y = ca.SX.sym("Y", n + 1)
         fixed, p = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names))
         t, Yp, scale = ca.SX.sym("t", n + 1), ca.SX.sym("Yp", n + 1), ca.SX.sym("scale", n + 1)
-        z, c = _split(model, mode, Y, fixed)
-        G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
+        z, c, keys = _split(model, mode, Y, fixed)
+        G = robust_residual(model, keys)(z, ca.vertcat(c, p))
         arclength = ca.dot(t, (Y - Yp) / scale)
         residual = ca.Function("arclength", [Y, ca.vertcat(fixed, p, t, Yp, scale)], [ca.vertcat(G, arclength)])
         return ca.rootfinder(f"limits_corrector_{mode}", "newton", residual, _NEWTON)
@@ -126,8 +133,8 @@ def fold_system(model: VehicleModel, mode: str) -> ca.Function:
         n = unknown_count(model)
         Y, phi = ca.SX.sym("Y", n + 1), ca.SX.sym("phi", n)
         fixed, p, c_vec = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names)), ca.SX.sym("c", n)
-        z, c = _split(model, mode, Y, fixed)
-        G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
+        z, c, keys = _split(model, mode, Y, fixed)
+        G = robust_residual(model, keys)(z, ca.vertcat(c, p))
         Gz = ca.jacobian(G, z)
         unknowns = ca.vertcat(Y, phi)
         residual = ca.Function("fold", [unknowns, ca.vertcat(fixed, p, c_vec)],
@@ -155,12 +162,12 @@ def event_system(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Fun
 
 def scales(model: VehicleModel, mode: str, reference_speed: float) -> np.ndarray:
     """The scale of each coordinate of Y (the arclength is measured in Y/scale): speeds by the
-    reference speed, the yaw rate by V/L, angles by 1 rad, the curvature by 1/L."""
+    reference speed, the yaw rate by V/L, angles (and σ) by 1, the curvature by 1/L."""
     span = float(model.p[model.parameter_names.index("position_1")]
                  - model.p[model.parameter_names.index(f"position_{model.axle_count}")])
     V = max(float(reference_speed), 1.0)
     inputs = [1.0 if name == "steer_angle" else V for name in model.input_names]
     split = [V] * (unknown_count(model) - UNKNOWNS)
-    free = 1.0 / span if mode == "curvature" else V
+    free = {"curvature": 1.0 / span, "speed": V, "steering_input": 1.0}[mode]
     return np.array([V, V, V / span, *inputs, *split, free], dtype=float)
 

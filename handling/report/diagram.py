@@ -1,0 +1,76 @@
+"""The bifurcation picture and the handling diagram of the steady states along the steering input."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from .figures import save_figure
+from .palette import vehicle_colour
+
+
+def _segments(ax, x, y, stable, colour, label):
+    """Stable parts solid, unstable parts dashed."""
+    start = 0
+    for k in range(1, len(x) + 1):
+        if k == len(x) or stable[k] != stable[start]:
+            ax.plot(x[start:k + 1], y[start:k + 1], color=colour, linestyle="-" if stable[start] else "--",
+                    linewidth=1.6 if stable[start] else 1.1, label=label if start == 0 else None)
+            start = k
+
+
+def diagram_figure(diagrams: Sequence, path, title: str | None = None):
+    """Left: lateral acceleration V²/R against the steering input at a fixed mean speed input
+    (the bifurcation picture), stable solid, unstable dashed, turning points of the steering input
+    (saddle-node bifurcations) as circles, changes of stability as crosses. Right: the handling
+    diagram at the fixed speed, a_y against L_eq/R − steering input, its tightest turn as a star.
+    One row per steering kind (δ in degrees, σ), one line per
+    :class:`~handling.limits.diagram.SteadyStateDiagram`; saved atomically."""
+    symbols = [s for s in ("δ", "σ") if any(d.symbol == s for d in diagrams)] or ["σ"]
+    figure = Figure(figsize=(12, 4.3 * len(symbols)))
+    FigureCanvasAgg(figure)
+    axes = np.atleast_2d(figure.subplots(len(symbols), 2))
+    scale = {"δ": 180.0 / np.pi, "σ": 1.0}
+    unit = {"δ": "δ [deg]", "σ": "σ [-]"}
+    for row, symbol in enumerate(symbols):
+        left, right = axes[row]
+        for index, d in enumerate(diagrams):
+            if d.symbol != symbol:
+                continue
+            repeated = sum(other.vehicle == d.vehicle for other in diagrams) > 1
+            colour = f"C{index % 10}" if repeated else vehicle_colour(d.vehicle, index)
+            factor = scale[symbol]
+            label = f"{d.vehicle}, {d.speed:g} m/s"
+            along, at = d.along_input, d.at_speed
+            _segments(left, along.steering_input * factor, along.lateral_acceleration, along.stable, colour, label)
+            _segments(right, d.handling_abscissa * factor, at.lateral_acceleration, at.stable, colour, label)
+            for fold in along.folds:
+                left.plot(fold["steering_input"] * factor, fold["lateral_acceleration"], "o", color=colour,
+                          markersize=7, markerfacecolor="none")
+            for k in along.stability_changes:
+                left.plot(along.steering_input[k] * factor, along.lateral_acceleration[k], "x", color=colour,
+                          markersize=7)
+            k = at.tightest
+            right.plot(d.handling_abscissa[k] * factor, at.lateral_acceleration[k], "*", color=colour, markersize=10)
+        left.set_xlabel(f"steering input {unit[symbol]} (mean speed input held)")
+        right.set_xlabel(f"L_eq/R − {unit[symbol]} (speed held)")
+        right.axvline(0.0, color="black", linewidth=0.8)
+        for ax in (left, right):
+            ax.set_ylabel("lateral acceleration V²/R [m/s²]")
+            ax.grid(True, alpha=0.3)
+        left.legend(fontsize=7)
+    handles = [Line2D([], [], color="black", linestyle="-", label="stable"),
+               Line2D([], [], color="black", linestyle="--", label="unstable"),
+               Line2D([], [], color="black", marker="o", markerfacecolor="none", linestyle="none",
+                      label="input turns back (saddle-node)"),
+               Line2D([], [], color="black", marker="x", linestyle="none", label="stability changes"),
+               Line2D([], [], color="black", marker="*", linestyle="none", label="tightest turn")]
+    axes[0][1].legend(handles=handles, fontsize=7, loc="best")
+    axes[0][1].set_title("handling diagram: neutral on the axis, understeer left of it", fontsize=9)
+    figure.suptitle(title or "Steady states connected to straight driving, along the steering input")
+    figure.tight_layout()
+    return save_figure(figure, path)
