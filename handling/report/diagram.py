@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -74,3 +75,40 @@ def diagram_figure(diagrams: Sequence, path, title: str | None = None):
     figure.suptitle(title or "Steady states connected to straight driving, along the steering input")
     figure.tight_layout()
     return save_figure(figure, path)
+
+
+def diagram_section(diagrams, name: str, speed: float, md_table) -> str:
+    """The report's appendix on the steady states along the steering input (the bifurcation picture
+    and the handling diagram of ``diagrams``, from straight driving at ``speed``; the figure
+    ``name``; ``md_table(headers, rows)`` writes the report's tables)."""
+    rows = []
+    for d in diagrams:
+        along, at = d.along_input, d.at_speed
+        kind_degrees = d.symbol == "δ"
+
+        def shown(value):
+            return f"{math.degrees(value):.3g}°" if kind_degrees else f"{value:.3g}"
+
+        folds = "; ".join(f"{d.symbol} {shown(f['steering_input'])} at a_y {f['lateral_acceleration']:.3g}"
+                          for f in along.folds) or "none"
+        k = at.tightest
+        if all(along.stable):
+            stability = "yes"
+        elif along.stability_changes:
+            stability = f"no: unstable from {d.symbol} {shown(along.steering_input[along.stability_changes[0] + 1])}"
+        else:
+            stability = "no"
+        rows.append([d.vehicle, folds, stability,
+                     f"{abs(1 / at.curvature[k]):.4g} m, a_y {abs(at.lateral_acceleration[k]):.3g} m/s², "
+                     f"{'stable' if at.stable[k] else 'unstable'}",
+                     "the end of the range followed" if along.end == "bound" else along.end.replace("_", " ")])
+    lines = ["", "## Appendix: steady states along the steering input", "",
+             f"From straight driving at {speed:g} m/s, the branch of steady states followed by continuation "
+             "(handling.limits.steady_state_diagram): left, along the steering input with the mean speed input held "
+             "(the driver's inputs; a turning point of the input is a saddle-node bifurcation, det A = 0); right, "
+             "the handling diagram at the speed held — a_y against L_eq/R − steering input, L_eq the low-speed "
+             "steering input per curvature (neutral on the axis, understeer to its left).", "",
+             f"![steady states]({name})", "",
+             md_table(["vehicle", "saddle-nodes along the input", "stable all along",
+                        f"tightest turn at {speed:g} m/s", "input trace ends at"], rows), ""]
+    return "\n".join(lines)

@@ -37,7 +37,7 @@ from ..stability import (GAIN_STEERING_INPUT, NEUTRAL, NEUTRAL_TOLERANCE, OVERST
                         ConstantInputSweep, ConstantRadiusSweep, StabilityAnalyser, StabilityResult)
 from ..vehicle import SteeringKind, Vehicle, load_vehicle, steering_kind
 from ..limits import steady_state_diagram
-from .diagram import diagram_figure
+from .diagram import diagram_figure, diagram_section
 from .figures import save_figure
 from .palette import CLASS_COLOURS, SPARE_COLOURS, VEHICLE_COLOURS, vehicle_style
 
@@ -513,47 +513,12 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
     names["diagram"] = figure("steady_states.png", diagram_figure, diagrams)
     thesis = [s for s in studies if s.vehicle in _THESIS_VEHICLES]
     claims = _claims(thesis, variant_study if base in thesis else None, grid) if thesis else []
-    text = _markdown(studies, variant_study, grid, tolerance, quick, names, claims) + _diagram_section(
-        diagrams, names["diagram"])
+    text = _markdown(studies, variant_study, grid, tolerance, quick, names, claims) + diagram_section(
+        diagrams, names["diagram"], DIAGRAM_SPEED, _md_table)
     markdown = out / "stability_report.md"
     with atomic_write(markdown, "w", "Markdown file") as handle:
         handle.write(text)
     return Report(markdown, figures, studies, variant_study, claims)
-
-
-def _diagram_section(diagrams, name: str) -> str:
-    """The appendix on the steady states along the steering input (bifurcation picture, handling diagram)."""
-    rows = []
-    for d in diagrams:
-        along, at = d.along_input, d.at_speed
-        kind_degrees = d.symbol == "δ"
-
-        def shown(value):
-            return f"{math.degrees(value):.3g}°" if kind_degrees else f"{value:.3g}"
-
-        folds = "; ".join(f"{d.symbol} {shown(f['steering_input'])} at a_y {f['lateral_acceleration']:.3g}"
-                          for f in along.folds) or "none"
-        k = at.tightest
-        if all(along.stable):
-            stability = "yes"
-        elif along.stability_changes:
-            stability = f"no: unstable from {d.symbol} {shown(along.steering_input[along.stability_changes[0] + 1])}"
-        else:
-            stability = "no"
-        rows.append([d.vehicle, folds, stability,
-                     f"{abs(1 / at.curvature[k]):.4g} m, a_y {abs(at.lateral_acceleration[k]):.3g} m/s², "
-                     f"{'stable' if at.stable[k] else 'unstable'}",
-                     "the end of the range followed" if along.end == "bound" else along.end.replace("_", " ")])
-    lines = ["", "## Appendix: steady states along the steering input", "",
-             f"From straight driving at {DIAGRAM_SPEED:g} m/s, the branch of steady states followed by continuation "
-             "(handling.limits.steady_state_diagram): left, along the steering input with the mean speed input held "
-             "(the driver's inputs; a turning point of the input is a saddle-node bifurcation, det A = 0); right, "
-             "the handling diagram at the speed held — a_y against L_eq/R − steering input, L_eq the low-speed "
-             "steering input per curvature (neutral on the axis, understeer to its left).", "",
-             f"![steady states]({name})", "",
-             _md_table(["vehicle", "saddle-nodes along the input", "stable all along",
-                        f"tightest turn at {DIAGRAM_SPEED:g} m/s", "input trace ends at"], rows), ""]
-    return "\n".join(lines)
 
 
 def _markdown(studies, variant, grid, tolerance, quick, names, claims) -> str:
