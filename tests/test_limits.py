@@ -14,7 +14,7 @@ import pytest
 from handling import load_vehicle
 from handling.cli import main
 from handling.limits import Branch, limits
-from handling.limits.equations import LIFT_OFF_LEVEL, branch_functions, unknown_count
+from handling.limits.equations import branch_functions, unknown_count
 from handling.trim import Trimmer
 from handling.trim.options import TrimOptions
 from handling.trim.residual import robust_start
@@ -115,10 +115,10 @@ def test_lift_off_limits_a_tall_vehicle_where_the_trims_report_it():
     assert inside.success and 0 < min(loads) < 0.01 * vehicle.weight
     outside = trimmer.solve(radius=0.999 * point.radius, speed=10.0)
     assert outside.reason == "lift_off"
-    # at the limit itself the lightest normal load is the event level
+    # at the limit itself the lightest normal load (before the clamp at zero) is zero
     h, margins = margins_at(vehicle, point)
     loads = [value for value, margin in zip(h, margins) if margin.reason == "lift_off"]
-    assert min(loads) == pytest.approx(LIFT_OFF_LEVEL, abs=1e-10)
+    assert min(loads) == pytest.approx(0.0, abs=1e-10)
 
 
 def test_the_steer_limit_ends_the_branch_when_the_wheel_slip_may_go_further():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from ..vehicle import load_vehicle, shipped_vehicles
+from ..vehicle import load_vehicle, shipped_vehicles, vehicle_toml
 
 
 def register(sub) -> None:
@@ -14,14 +14,6 @@ def register(sub) -> None:
     parser.add_argument("--show", metavar="NAME", help="a shipped vehicle name or a path to a TOML file")
     parser.add_argument("--json", action="store_true", help="print the parameters as JSON (same keys as the file)")
     parser.set_defaults(func=run)
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return repr(value)
 
 
 def run(args) -> int:
@@ -39,15 +31,9 @@ def run(args) -> int:
         for r in rows:
             print(f"{r[0].ljust(width)}  {r[1].ljust(7)}  {r[2].ljust(9)}  {r[3].ljust(7)}  {r[4]}")
         return 0
-    data = load_vehicle(args.show).to_dict()
+    vehicle = load_vehicle(args.show)
     if args.json:
-        print(json.dumps(data, indent=2))
+        print(json.dumps(vehicle.to_dict(), indent=2))
         return 0
-    for key in ("name", "steering", "contact", "driveline"):
-        if key in data:
-            print(f"{key} = {_toml_value(data[key])}")
-    for section in ("hull", "axles", "ground", "environment"):
-        print(f"\n[{section}]")
-        for key, value in data[section].items():
-            print(f"{key} = {_toml_value(value)}")
+    print(vehicle_toml(vehicle), end="")
     return 0

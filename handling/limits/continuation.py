@@ -30,7 +30,7 @@ from .. import interrupts
 from ..errors import TrimError
 from ..model import VehicleModel
 from ..trim.options import TrimOptions
-from .equations import (LIFT_OFF_LEVEL, Margin, branch_functions, corrector, event_system, fold_system, margins,
+from .equations import (Margin, branch_functions, corrector, event_system, fold_system, margins,
                         scales, unknown_count)
 
 #: most continuation steps per branch
@@ -183,7 +183,7 @@ class Branch:
                     return BranchEnd("stalled", Y, path=path, steps=steps)
                 continue
             _, _, h_new = self.evaluate(Y_new)
-            crossed = [k for k in range(len(h_new)) if h_new[k] < self._level(k)]
+            crossed = [k for k in range(len(h_new)) if h_new[k] < 0]
             if crossed:
                 end = self._event(Y, Y_new, crossed, path, steps, exact_only=step > LOCATE_STEP)
                 if end is None:  # not located from this far: close in with shorter steps
@@ -216,19 +216,16 @@ class Branch:
             step = min(step * 1.4, max_step * max(1.0, size / 2.0))  # long steps far out, where the branch is straight
         return BranchEnd("stalled", Y, path=path, steps=steps, folds=folds)
 
-    def _level(self, k: int) -> float:
-        return LIFT_OFF_LEVEL if self.margins[k].reason == "lift_off" else 0.0
-
     def _event(self, Y, Y_new, crossed, path, steps, exact_only: bool) -> BranchEnd | None:
         """The first margin to reach zero between Y and Y_new, located on the branch."""
         _, _, h = self.evaluate(Y)
         _, _, h_new = self.evaluate(Y_new)
         # linear estimate of where each crossed margin reaches its level; the earliest ends the branch
-        fractions = {k: (h[k] - self._level(k)) / (h[k] - h_new[k]) for k in crossed}
+        fractions = {k: h[k] / (h[k] - h_new[k]) for k in crossed}
         k = min(fractions, key=fractions.get)
         e = np.zeros(len(self.margins))
         e[k] = 1.0
-        q = np.concatenate([[self.fixed], self.p, e, [self._level(k)]])
+        q = np.concatenate([[self.fixed], self.p, e, [0.0]])
         # from the interpolated point, then from the last point inside (a clamped margin, such as a
         # normal load held at zero past lift-off, has no slope to follow outside)
         Y_end = None
@@ -239,9 +236,9 @@ class Branch:
                 interrupts.check(error)
                 continue
             G, _, h_end = self.evaluate(trial)
-            others = np.delete(h_end - np.array([self._level(j) for j in range(len(h_end))]), k)
+            others = np.delete(h_end, k)
             if (np.all(np.isfinite(trial)) and np.max(np.abs(G)) <= TOLERANCE and np.all(others >= -1e-9)
-                    and abs(h_end[k] - self._level(k)) <= 1e-9):
+                    and abs(h_end[k]) <= 1e-9):
                 Y_end = trial
                 break
         exact = Y_end is not None

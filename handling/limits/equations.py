@@ -35,8 +35,6 @@ MODES = {
     "steering_input": (("mean_speed_input", "steering_input"), 1),  # at a mean speed input
 }
 KEYS = ("curvature", "speed")
-#: a normal load this small (per unit weight) counts as lifted off: the event level of a lift-off
-LIFT_OFF_LEVEL = 1e-9
 _NEWTON = {"abstol": 1e-12, "abstolStep": 1e-15, "max_iter": 30, "line_search": True, "error_on_fail": False,
            "show_eval_warnings": False}
 
@@ -94,7 +92,10 @@ def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca
         y = _outputs(model, z, p)
         par = {name: p[i] for i, name in enumerate(model.parameter_names)}
         weight = par["mass"] * par["gravity"]
-        h = [y[model.output_index(f"Fz_{c_}")] / weight for c_ in model.contact_names]
+        x = ca.vertcat(z[0], z[1], z[2], 0, 0, 0)
+        loads = (model.linear_loads_split(x, z[3:5], z[UNKNOWNS:], p) if model.f_split is not None
+                 else model.linear_loads(x, z[3:5], p))
+        h = [loads[k] / weight for k in range(len(model.contact_names))]  # unclamped: smooth through lift-off
         if model.steering.limits_wheel_slip:
             steer = model.steering.steering_input(z[3], z[4])
             h += [options.max_steer_angle - steer, options.max_steer_angle + steer]

@@ -395,6 +395,9 @@ class VehicleModel:
                                          ["x", "u", "d", "p"], ["gap"])
             self.split_start = ca.Function("split_start", [x, u_in, p], [differential.start],
                                            ["x", "u", "p"], ["d0"])
+            self.linear_loads_split = ca.Function(
+                "linear_loads_split", [x, u_in, split, p], [ca.vertcat(*[fc["linear_load"] for fc in forces_given])],
+                ["x", "u", "d", "p"], ["load"])
             # the model's own form: d solved inside the graph (simulations, linearisations)
             accel, d = differential.solve_loop(max(opts.load_iterations, OPEN_LOAD_ITERATIONS))
             forces = differential.forces(accel, d)
@@ -403,7 +406,7 @@ class VehicleModel:
                 con["peripheral"], con["s_x"], con["s_y"] = ca.substitute(
                     [con["peripheral"], con["s_x"], con["s_y"]], [split], [d])
         else:
-            self.f_split = self.outputs_split = self.split_gap = self.split_start = None
+            self.f_split = self.outputs_split = self.split_gap = self.split_start = self.linear_loads_split = None
             loop_with_jacobian = ca.Function("load_loop_newton", [a, x, u_in, p],
                                              [residual, ca.jacobian(residual, a)])
             steps = max(opts.load_iterations, OPEN_LOAD_ITERATIONS) if vehicle.ground.law == "bekker_janosi" \
@@ -433,6 +436,9 @@ class VehicleModel:
                                       if f"sinkage_{c}" in self._output_index], dtype=int)
         self.outputs = ca.Function("outputs", [x, u_in, p], [ca.vertcat(*values)], ["x", "u", "p"], ["y"])
         self.accelerations = ca.Function("accelerations", [x, u_in, p], [accel], ["x", "u", "p"], ["a"])
+        #: the normal loads before the clamp at zero (negative past lift-off): a smooth lift-off margin
+        self.linear_loads = ca.Function("linear_loads", [x, u_in, p],
+                                        [ca.vertcat(*[fc["linear_load"] for fc in forces])], ["x", "u", "p"], ["load"])
         # the contacts under the static loads (no load transfer): straight-line traction tests
         static = contact_forces(ca.DM.zeros(2))
         self.traction_forces = ca.Function(

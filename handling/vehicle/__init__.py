@@ -7,7 +7,7 @@ parameters each force law takes) and :mod:`~handling.vehicle.checks` (validators
 """
 
 from .checks import PerAxle, per_axle
-from .files import load_vehicle, shipped_vehicles, vehicle_from_dict, with_terrain
+from .files import load_vehicle, shipped_vehicles, vehicle_from_dict, vehicle_toml, with_terrain
 from .laws import FORCE_LAWS, LAW_PARAMETERS, LAW_SCHEMAS, LawSchema
 from .parameters import CONTACT_KINDS, DRIVELINES, Axles, Environment, Ground, Hull, Vehicle
 from .steering import ACKERMANN, SKID, STEERING_KINDS, SteeringKind, steering_kind
@@ -16,4 +16,4 @@ from .terrain import TERRAIN_PARAMETERS, TERRAIN_UNITS, Terrain, load_terrain, s
 __all__ = ["ACKERMANN", "CONTACT_KINDS", "DRIVELINES", "FORCE_LAWS", "LAW_PARAMETERS", "LAW_SCHEMAS", "SKID",
            "STEERING_KINDS", "TERRAIN_PARAMETERS", "TERRAIN_UNITS", "Axles", "Environment", "Ground", "Hull", "LawSchema", "PerAxle", "SteeringKind",
            "Terrain", "Vehicle", "load_vehicle", "per_axle", "shipped_vehicles", "steering_kind", "vehicle_from_dict",
-           "with_terrain", "load_terrain", "shipped_terrains"]
+           "with_terrain", "load_terrain", "shipped_terrains", "vehicle_toml"]

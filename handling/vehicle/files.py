@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import json
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -246,3 +247,25 @@ def _parse(text: str, source: str) -> Vehicle:
     except tomllib.TOMLDecodeError as error:
         raise VehicleError(f"is not valid TOML: {error}", source=source) from None
     return vehicle_from_dict(data, source)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value)) if isinstance(value, float) else repr(value)
+
+
+def vehicle_toml(vehicle, comment: str | None = None) -> str:
+    """The vehicle as the text of a vehicle file (its resolved keys, :meth:`Vehicle.to_dict`; a
+    shipped terrain by name), readable by :func:`load_vehicle`; ``comment`` as a first line."""
+    data = load_vehicle(vehicle).to_dict()
+    lines = [f"# {comment}"] if comment else []
+    for key in ("name", "description", "steering", "contact", "driveline"):
+        if key in data:
+            lines.append(f"{key} = {_toml_value(data[key])}")
+    for section in ("hull", "axles", "ground", "environment"):
+        lines += ["", f"[{section}]"]
+        lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
+    return "\n".join(lines) + "\n"
