@@ -15,9 +15,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 
-from ..errors import TrimError
+from ..errors import VehicleError
 from ..model.linear import LINEAR_QUANTITIES
 from ..stability import analyser
 from ..tabular import atomic_write, path_error
@@ -92,7 +91,7 @@ def _clean(value):
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def _measure(vehicle, spec: DesignSpec, name: str, point, free_values: dict) -> float:
+def _measure(vehicle, name: str, point, free_values: dict) -> float:
     """A quantity of the vehicle, measured the way a user would: trim, then the stability analysis."""
     if point is None:
         return float(free_values[name])
@@ -130,7 +129,7 @@ def design(spec, out=None) -> DesignResult:
         solution = problem.solve(least_squares=True)
     try:
         vehicle = problem.vehicle_of(solution.xi)
-    except Exception as error:  # noqa: BLE001 - a VehicleError: the NLP left the file's own validity
+    except VehicleError as error:  # the NLP left the file's own validity (e.g. a track shorter than its span)
         return DesignResult(False, f"the optimiser ended at parameters the vehicle file does not accept: {error}",
                             iterations=solution.iterations)
     path = None
@@ -150,16 +149,16 @@ def design(spec, out=None) -> DesignResult:
     rows = []
     for t in spec.targets:
         where = t.point.describe() if t.point is not None else "parameter"
-        before = _measure(spec.vehicle, spec, t.quantity, t.point, before_values)
-        after = _measure(vehicle, spec, t.quantity, t.point, after_values)
+        before = _measure(spec.vehicle, t.quantity, t.point, before_values)
+        after = _measure(vehicle, t.quantity, t.point, after_values)
         rows.append(TargetRow(t.quantity, where, t.wanted(), before, after, _met(t, after)))
     objective = None
     if spec.objective is not None:
         o = spec.objective
         where = o.point.describe() if o.point is not None else "parameter"
         objective = TargetRow(o.quantity, where, "minimise" if o.sense > 0 else "maximise",
-                              _measure(spec.vehicle, spec, o.quantity, o.point, before_values),
-                              _measure(vehicle, spec, o.quantity, o.point, after_values), True)
+                              _measure(spec.vehicle, o.quantity, o.point, before_values),
+                              _measure(vehicle, o.quantity, o.point, after_values), True)
     stopped = [f"{f.key} at its {side} bound {f.lower if side == 'lower' else f.upper:g}"
                for f, side in solution.active_bounds]
     stopped += sorted({f"{m.reason.replace('_', ' ')}" + (f" of {m.contact}" if m.contact else "")

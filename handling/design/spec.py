@@ -261,7 +261,7 @@ def spec_from_dict(data: dict, source: str = "<dict>", base: Path | None = None)
             raise _error(source, "objective", "must be a table ([objective])")
         for item in table:
             if item not in OBJECTIVE_KEYS:
-                raise _error(source, f"objective.{item}", f"unknown key; allowed: minimise, maximise, radius, speed")
+                raise _error(source, f"objective.{item}", "unknown key; allowed: minimise, maximise, radius, speed")
         senses = [k for k in ("minimise", "minimize", "maximise", "maximize") if k in table]
         if len(senses) != 1:
             raise _error(source, "objective", "give exactly one of minimise or maximise")
