@@ -9,6 +9,7 @@ import sys
 
 from ..errors import SpecificationError
 from ..simulate import MANEUVERS, SimulationOptions, simulator
+from ..simulate import courses
 from ..vehicle import ACKERMANN, SKID
 from ..report.figures import check_figure_path
 from ..report.text import UNDEFINED, number, tidy_values
@@ -26,6 +27,10 @@ _USES = {
 _OPTIONAL = ("radius", "speed", "track_speed", "wheel_speed", "step_angle", "step_sigma", "steer_angle", "sigma",
              "start", "transition", "ramp_time", "slowdown_time", "fraction", "direction", "speed_ramp",
              "steering_ramp", "table")
+#: closed-loop maneuvers and the options they use
+CLOSED_LOOP = {"lane-change": {"course", "speed", "mirror"}, "path": {"path_file", "speed"},
+               "circle": {"radius", "speed"}}
+COURSES = {"iso3888-1": courses.iso3888_1, "iso3888-2": courses.iso3888_2}
 #: the steering options, by what they hold: the step of a step steer, the final input of the ramp
 _STEERING = {"step_angle": ACKERMANN.step_option, "step_sigma": SKID.step_option, "steer_angle": ACKERMANN.option,
              "sigma": SKID.option}
@@ -46,9 +51,20 @@ def register(sub) -> None:
                     "which are in degrees here (--step-angle, --steer-angle); skid steerers take sigma "
                     "(--step-sigma, --sigma).")
     parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
-    parser.add_argument("--maneuver", required=True, choices=sorted(MANEUVERS),
-                        help="point-turn (skid steerers), constant-radius, inner-track-slowdown (skid), ramp "
-                             "(speed ramp, then steering ramp, from rest), step-steer, table (inputs from CSV)")
+    parser.add_argument("--maneuver", required=True, choices=sorted([*MANEUVERS, *CLOSED_LOOP]),
+                        help="open loop: point-turn (skid steerers), constant-radius, inner-track-slowdown (skid), "
+                             "ramp (speed ramp, then steering ramp, from rest), step-steer, table (inputs from CSV); "
+                             "closed loop (a driver follows a path): lane-change (--course), path (--path FILE), "
+                             "circle (--radius)")
+    parser.add_argument("--course", choices=sorted(COURSES), help="lane-change: iso3888-1 (double lane change) or "
+                        "iso3888-2 (obstacle avoidance), scaled with the vehicle's overall width")
+    parser.add_argument("--path", dest="path_file", metavar="FILE",
+                        help="path: CSV with columns X, Y (m) and optionally speed (m/s)")
+    parser.add_argument("--driver", default="preview",
+                        help="closed loop: a shipped driver (preview) or a driver file (TOML; see README)")
+    parser.add_argument("--mirror", action="store_true", help="lane-change: the mirror-image course (right first)")
+    parser.add_argument("--find-max-speed", action="store_true",
+                        help="lane-change, path: the highest entry speed at which the course is passed (bisection)")
     parser.add_argument("--duration", type=positive_number, help="simulated time, s (default: the maneuver's)")
     parser.add_argument("--rate", type=positive_number, default=100.0, help="output sample rate, Hz (default 100)")
     parser.add_argument("--radius", type=finite_number, help="constant-radius: turn radius, m (+ left, - right)")
@@ -209,6 +225,12 @@ def run(args) -> int:
     vehicle = vehicle_on_ground(args.vehicle, args.terrain)
     if args.plot:
         check_figure_path(args.plot)
+    if args.maneuver in CLOSED_LOOP:
+        return _closed_loop(args, vehicle)
+    for name in ("course", "path_file", "find_max_speed", "mirror"):
+        if getattr(args, name):
+            raise SpecificationError(f"--{name.replace('_file', '').replace('_', '-')} is for the closed-loop "
+                                     "maneuvers (lane-change, path, circle)")
     kwargs = _maneuver_arguments(args, vehicle)
     options = _options(args)
     sim = simulator(vehicle)
@@ -241,9 +263,81 @@ def run(args) -> int:
     return 0
 
 
+def _closed_loop(args, vehicle) -> int:
+    """``--maneuver lane-change|path|circle``: a driver follows the course (handling.simulate.closed_loop)."""
+    from ..simulate.closed_loop import find_max_speed, follow
+    from ..simulate.driver import load_driver
+
+    maneuver = args.maneuver
+    given = {name for name in (*_OPTIONAL, "course", "path_file") if getattr(args, name, None) not in (None, False)}
+    unused = sorted(given - CLOSED_LOOP[maneuver])
+    if unused:
+        raise SpecificationError(f"--{unused[0].replace('_file', '').replace('_', '-')} does not apply to "
+                                 f"--maneuver {maneuver}")
+    driver = load_driver(args.driver)
+    if maneuver == "lane-change":
+        if args.course is None:
+            raise SpecificationError("--maneuver lane-change needs --course iso3888-1 or iso3888-2")
+        width = vehicle.hull.overall_width
+        if width is None:
+            raise SpecificationError(f"the {vehicle.name}'s file has no [hull] overall_width: the course is scaled "
+                                     "with it")
+        course = COURSES[args.course](width, mirror=args.mirror)
+    elif maneuver == "path":
+        if args.path_file is None:
+            raise SpecificationError("--maneuver path needs --path FILE.csv (columns X, Y and optionally speed)")
+        course = courses.read_path(args.path_file)
+    else:
+        if args.radius is None:
+            raise SpecificationError("--maneuver circle needs --radius R (m, + left)")
+        if args.find_max_speed:
+            raise SpecificationError("--find-max-speed is for courses with lanes (lane-change, path)")
+        course = courses.circle(args.radius)
+    speed = args.speed
+    if args.find_max_speed:
+        found = find_max_speed(vehicle, course, driver=driver)
+        result, extra = found["run"], {"max_speed": found["max_speed"], "speeds_tried": found["tried"]}
+    else:
+        if speed is None:
+            raise SpecificationError(f"--maneuver {maneuver} needs --speed V (m/s), or --find-max-speed")
+        result = follow(vehicle, course, speed, driver=driver, duration=args.duration, rate=args.rate)
+        extra = {}
+    if args.csv:
+        result.to_csv(args.csv)
+    if args.plot and len(result.t):
+        from ..report.course import course_figure
+
+        course_figure(result, course, vehicle, args.plot)
+    metrics = {**{k: v for k, v in result.metrics.items()}, **extra}
+    if args.json:
+        print(json.dumps({"vehicle": result.vehicle, "maneuver": result.maneuver, "course": course.name,
+                          "driver": driver.name, "success": result.success, "message": result.message,
+                          "metrics": _clean(metrics)}, indent=2))
+    else:
+        print(f"{result.vehicle}: {result.maneuver}")
+        print(f"  {result.message}")
+        if "max_speed" in extra:
+            top = extra["max_speed"]
+            print(f"  highest passing entry speed: {'none (not even the lowest tried)' if top is None else f'{top:.2f} m/s'}")
+        print(f"  passed: {'yes' if metrics['passed'] else 'no'}; lanes left: "
+              f"{', '.join(v['lane'] + ' (' + v['side'] + ')' for v in metrics['boundary_violations']) or 'none'}; "
+              f"max path error {metrics['max_path_error']:.3g} m, max a_y {metrics['max_lateral_acceleration']:.3g} "
+              f"m/s^2, max yaw rate {math.degrees(metrics['max_yaw_rate']):.3g} deg/s, max sideslip "
+              f"{math.degrees(metrics['max_sideslip']):.3g} deg")
+    for label, value in (("time histories", args.csv), ("course figure", args.plot)):
+        if value:
+            print(f"{label}: {value}", file=sys.stderr if args.json else sys.stdout)
+    if not result.success and "max_speed" not in extra:
+        print(f"handling simulate: {result.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _clean(value):
     if isinstance(value, dict):
         return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value

@@ -4,9 +4,15 @@
 (integrator settings), :mod:`~handling.simulate.simulator` (:class:`Simulator`,
 :func:`simulate`), :mod:`~handling.simulate.result` (:class:`SimulationResult`),
 :mod:`~handling.simulate.maneuvers` (the thesis's named maneuvers) and
-:mod:`~handling.simulate.metrics` (ISO 7401 step-response metrics).
+:mod:`~handling.simulate.metrics` (ISO 7401 step-response metrics); closed loop:
+:mod:`~handling.simulate.courses` (ISO 3888 courses, paths), :mod:`~handling.simulate.driver`
+(the preview driver's parameters) and :mod:`~handling.simulate.closed_loop` (:func:`follow`,
+:func:`find_max_speed`).
 """
 
+from .closed_loop import course_metrics, find_max_speed, follow
+from .courses import Course, iso3888_1, iso3888_2, read_path
+from .driver import PreviewDriver, load_driver
 from .maneuvers import (MANEUVERS, constant_radius, inner_track_slowdown, point_turn, speed_and_steering_ramp,
                         step_steer, table_inputs)
 from .metrics import step_response_metrics
@@ -15,7 +21,8 @@ from .result import SimulationResult
 from .signals import Constant, Ramp, Signal, Sine, Step, Table, as_signal, read_input_table
 from .simulator import DEFAULT_RATE, HANDLING_INPUTS, Simulator, as_simulator, simulate, simulator
 
-__all__ = ["DEFAULT_RATE", "HANDLING_INPUTS", "MANEUVERS", "MAX_STEPS", "METHODS", "Constant", "Ramp", "Signal",
+__all__ = ["Course", "PreviewDriver", "course_metrics", "find_max_speed", "follow", "iso3888_1", "iso3888_2",
+           "load_driver", "read_path", "DEFAULT_RATE", "HANDLING_INPUTS", "MANEUVERS", "MAX_STEPS", "METHODS", "Constant", "Ramp", "Signal",
            "SimulationOptions", "SimulationResult", "Simulator", "Sine", "Step", "Table", "as_signal", "as_simulator",
            "constant_radius", "inner_track_slowdown", "point_turn", "read_input_table", "simulate", "simulator",
            "speed_and_steering_ramp", "step_response_metrics", "step_steer", "table_inputs"]

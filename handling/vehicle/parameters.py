@@ -48,6 +48,9 @@ class Hull:
         Frontal area A for the aerodynamic drag, m².
     drag_coefficient : float
         Aerodynamic drag coefficient C_d (0 allowed).
+    overall_length, overall_width : float, optional
+        The footprint of the hull, m, centred on the CG: only closed-loop courses use it (whether
+        the vehicle touches a cone); at least the track width wide.
     """
 
     mass: float
@@ -56,6 +59,8 @@ class Hull:
     track_width: float
     frontal_area: float
     drag_coefficient: float
+    overall_length: float | None = None
+    overall_width: float | None = None
 
     def __post_init__(self):
         _set(self, "mass", positive(self.mass, "hull.mass"))
@@ -64,6 +69,12 @@ class Hull:
         _set(self, "track_width", positive(self.track_width, "hull.track_width"))
         _set(self, "frontal_area", non_negative(self.frontal_area, "hull.frontal_area"))
         _set(self, "drag_coefficient", non_negative(self.drag_coefficient, "hull.drag_coefficient"))
+        for key in ("overall_length", "overall_width"):
+            if getattr(self, key) is not None:
+                _set(self, key, positive(getattr(self, key), f"hull.{key}"))
+        if self.overall_width is not None and self.overall_width < self.track_width:
+            raise VehicleError(f"must be at least the track width {self.track_width:g} m, got {self.overall_width:g}",
+                               "hull.overall_width")
 
 
 @dataclass(frozen=True)
@@ -480,7 +491,7 @@ class Vehicle:
             data["description"] = self.description
         return {
             **data,
-            "hull": dataclasses.asdict(self.hull),
+            "hull": {k: v for k, v in dataclasses.asdict(self.hull).items() if v is not None},
             "axles": axles,
             "ground": ground,
             "environment": dataclasses.asdict(self.environment),

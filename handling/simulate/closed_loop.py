@@ -1,0 +1,270 @@
+"""Closed-loop maneuvers: a path-following driver in the model graph, one integration per run.
+
+:func:`follow` builds the vehicle, the driver and the path into one ODE and integrates it with
+CVODES. The augmented state is the model's (u, v, r, X, Y, ψ), the path coordinate s of the
+vehicle's projection on the path, the steering system's output a (δ or σ) and the integral of
+the speed error. With the path's position p(s), heading ψ_p(s) and curvature κ_p(s) (splines on
+arc length):
+
+* lateral error e = −(X − x_p) sin ψ_p + (Y − y_p) cos ψ_p (+ left of the path) and
+  ṡ = (Ẋ cos ψ_p + Ẏ sin ψ_p)/(1 − κ_p e) (the projection follows the vehicle);
+* the aim point p(s + L_a), L_a = max(V T_p, L_min), at lateral offset y_a and distance d in the
+  vehicle's frame: the aimed curvature κ_c = 2 y_a/d² (pure pursuit);
+* the commanded steering input k L_eq (1 + K V²) κ_c — the linear model's steady-state input for
+  that curvature (docs/design.md §6; 1 + K V² held above 0.2 past an oversteerer's critical
+  speed), within the steering limit (the trims' steer-angle limit, or |σ| ≤ 2: the inner side
+  at rest), and ȧ = (a_c − a)/τ within the rate limit;
+* the mean speed input f V_ref + k_p (V_ref − V) + k_i ∫(V_ref − V) dt, f the straight-driving
+  ratio of speed input to speed at V_ref (from the trim).
+
+The run starts in the straight-driving trim at the path's start and ends when s reaches the end
+of the path (or at the time limit). :func:`course_metrics` checks the footprint against the lanes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from .. import interrupts
+from ..errors import SpecificationError
+from ..model import LinearCriteria, ModelOptions
+from ..numbers import positive
+from ..trim.options import TrimOptions
+from .courses import Course
+from .driver import load_driver
+from .result import SimulationResult
+from .simulator import as_simulator
+
+#: the skid-steering input's limit in closed loop: the inner side at rest
+SIGMA_LIMIT = 2.0
+#: the integration's tolerances and the output rate, Hz
+TOLERANCE, RATE = 1e-8, 100.0
+#: extra time beyond the path length at the reference speed, s (and factor)
+TIME_MARGIN = 5.0
+
+
+def _spline(name, s, values):
+    return ca.interpolant(name, "bspline", [s.tolist()], np.asarray(values, dtype=float).tolist())
+
+
+def _closed_loop(sim, course: Course, driver, speed: float):
+    """The augmented ODE ``(xa, p) -> xdot`` and the inputs ``(xa, p) -> u`` of one run."""
+    model, vehicle = sim.model, sim.vehicle
+    kind = vehicle.steering_kind
+    path = course.path
+    linear = LinearCriteria.static(vehicle)
+    straight = sim.trim(radius=math.inf, speed=speed)
+    ratio = float(straight.outputs["mean_speed_input"]) / speed
+    x_of, y_of = _spline("path_x", path.s, path.x), _spline("path_y", path.s, path.y)
+    heading_of, curvature_of = _spline("path_heading", path.s, path.heading), _spline("path_k", path.s,
+                                                                                       path.curvature)
+    speed_of = _spline("path_speed", path.s, path.speed) if path.speed is not None else None
+    xa = ca.MX.sym("xa", 9)
+    p = ca.MX.sym("p", len(sim.p))
+    x, s, a, integral = xa[:6], xa[6], xa[7], xa[8]
+    u, v, psi = x[0], x[1], x[5]
+    V = ca.sqrt(u * u + v * v + 1e-12)
+    inside = ca.fmin(ca.fmax(s, 0.0), path.length)
+    heading_p = heading_of(inside)
+    error = -(x[3] - x_of(inside)) * ca.sin(heading_p) + (x[4] - y_of(inside)) * ca.cos(heading_p)
+    reach = ca.fmax(V * driver.preview_time, driver.minimum_preview)
+    aim = ca.fmin(inside + reach, path.length)
+    dx, dy = x_of(aim) - x[3], y_of(aim) - x[4]
+    lateral = -dx * ca.sin(psi) + dy * ca.cos(psi)
+    aimed = 2 * lateral / ca.fmax(dx * dx + dy * dy, 1e-6)
+    gain = linear.equivalent_wheelbase * ca.fmax(1 + linear.stability_factor * V * V, 0.2)
+    limit = TrimOptions().max_steer_angle if kind.limits_wheel_slip else SIGMA_LIMIT
+    command = ca.fmin(ca.fmax(driver.steering_gain * gain * aimed, -limit), limit)
+    rate = driver.steer_rate_limit if kind.limits_wheel_slip else driver.sigma_rate_limit
+    steer_rate = ca.fmin(ca.fmax((command - a) / driver.steering_time_constant, -rate), rate)
+    reference = speed_of(inside) if speed_of is not None else speed
+    speed_error = reference - V
+    mean = ratio * reference + driver.speed_gain * speed_error + driver.speed_integral_gain * integral
+    inputs = ca.vertcat(*kind.inputs(a, mean))
+    xdot = model.f(x, inputs, p)
+    xdot_X, xdot_Y = xdot[3], xdot[4]
+    s_dot = (xdot_X * ca.cos(heading_p) + xdot_Y * ca.sin(heading_p)) / ca.fmax(
+        1 - curvature_of(inside) * error, 0.2)
+    ode = ca.vertcat(xdot, s_dot, steer_rate, speed_error)
+    extras = ca.Function("extras", [xa, p], [inputs, error, command, reference], ["xa", "p"],
+                         ["u", "path_error", "steering_command", "speed_reference"])
+    return {"x": xa, "p": p, "ode": ode}, extras, straight
+
+
+def follow(vehicle, course: Course, speed: float, *, driver="preview", duration: float | None = None,
+           rate: float = RATE, model_options: ModelOptions | None = None) -> SimulationResult:
+    """Drive ``course`` in closed loop from straight driving at ``speed`` (see the module docstring).
+
+    Parameters
+    ----------
+    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    course : Course
+        :mod:`handling.simulate.courses`.
+    speed : float
+        Entry (and reference) speed, m/s; a path with its own speeds overrides the reference.
+    driver : PreviewDriver, str or path
+        :func:`~handling.simulate.driver.load_driver`.
+    duration : float, optional
+        s; default the path's length at ``speed`` plus :data:`TIME_MARGIN`.
+    rate : float
+        Output samples per second.
+
+    Returns
+    -------
+    SimulationResult
+        States, the inputs applied, every model output plus ``path_progress``, ``path_error``,
+        ``steering_command`` and ``speed_reference``; ``metrics`` from :func:`course_metrics`.
+    """
+    sim = as_simulator(vehicle, model_options)
+    speed, rate = positive(speed, "speed"), positive(rate, "rate")
+    driver = load_driver(driver)
+    path = course.path
+    if duration is None:
+        duration = path.length / speed + TIME_MARGIN
+    duration = positive(duration, "duration")
+    if duration * rate > 1e6:
+        raise SpecificationError(f"{duration:g} s at {rate:g} Hz is more than a million samples; lower --rate")
+    dae, extras, straight = _closed_loop(sim, course, driver, speed)
+    kind = sim.vehicle.steering_kind
+    x0 = np.array([straight.state["u"], straight.state["v"], straight.state["r"], path.x[0], path.y[0],
+                   path.heading[0], 0.0, float(kind.steering_input(*straight.u)), 0.0])
+    times = np.arange(0.0, duration + 0.5 / rate, 1.0 / rate)
+    states = [x0]
+    message, success = "", True
+    chunk = 1.0  # s: integrated piece by piece, so that a failure keeps what was finished
+    integrators = {}
+    t = 0.0
+    k = 0
+    while k < len(times) - 1:
+        stop = min(k + int(round(chunk * rate)), len(times) - 1)
+        grid = times[k:stop + 1] - times[k]
+        key = len(grid)
+        if key not in integrators:
+            integrators[key] = ca.integrator("closed_loop", "cvodes", dae, 0.0, grid[1:].tolist(),
+                                             {"abstol": TOLERANCE, "reltol": TOLERANCE, "max_num_steps": 100000,
+                                              "disable_internal_warnings": True, "show_eval_warnings": False})
+        try:
+            out = integrators[key](x0=states[-1], p=sim.p)
+        except RuntimeError as error:
+            interrupts.check(error)
+            success, message = False, f"the integration failed at t = {times[k]:.3f} s ({str(error).splitlines()[0]})"
+            break
+        interrupts.check()
+        piece = np.array(out["xf"]).T
+        if not np.all(np.isfinite(piece)):
+            success, message = False, f"the states became non-finite after t = {times[k]:.3f} s"
+            break
+        states.extend(piece)
+        k = stop
+        if piece[-1, 6] >= path.length - 1e-9:
+            break
+        t = times[k]
+    states = np.array(states)
+    ends = np.flatnonzero(states[:, 6] >= path.length - 1e-9)
+    if ends.size:
+        states = states[: ends[0] + 1]
+    n = len(states)
+    t = times[:n]
+    applied, error, command, reference = (np.array(v) for v in extras.map(n)(states.T, np.tile(sim.p[:, None], n)))
+    y = np.array(sim.model.outputs.map(n)(states[:, :6].T, applied, np.tile(sim.p[:, None], n)))
+    outputs = {name: y[i] for i, name in enumerate(sim.model.output_names)}
+    outputs.update(path_progress=states[:, 6], path_error=error.ravel(), steering_command=command.ravel(),
+                   speed_reference=reference.ravel())
+    reached = bool(ends.size)
+    if success and not reached:
+        success, message = False, (f"the end of the path was not reached in {duration:g} s (s = "
+                                   f"{states[-1, 6]:.1f} of {path.length:.1f} m)")
+    if success:
+        message = f"drove {course.name} at {speed:g} m/s with the {driver.name} driver in {t[-1]:.2f} s"
+    result = SimulationResult(
+        success, message, sim.vehicle.name, f"{course.name}, {driver.name} driver, {speed:g} m/s", t,
+        {name: states[:, i] for i, name in enumerate(("u", "v", "r", "X", "Y", "psi"))},
+        {name: applied[i] for i, name in enumerate(sim.model.input_names)}, outputs,
+        stop_time=None if success else float(t[-1]), contact_names=list(sim.model.contact_names),
+        steering=sim.vehicle.steering)
+    result.metrics.update(course_metrics(result, course, sim.vehicle))
+    return result
+
+
+def footprint(x, y, heading, length: float, width: float, per_side: int = 9) -> tuple[np.ndarray, np.ndarray]:
+    """Points along the outline of a length × width rectangle centred at (x, y), for every sample:
+    arrays (samples, points) of X and Y."""
+    edge = np.linspace(-0.5, 0.5, per_side)
+    local = np.concatenate([np.c_[edge * length, np.full(per_side, width / 2)],
+                            np.c_[edge * length, np.full(per_side, -width / 2)],
+                            np.c_[np.full(per_side, length / 2), edge * width],
+                            np.c_[np.full(per_side, -length / 2), edge * width]])
+    c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
+    X = x[:, None] + c * local[None, :, 0] - s * local[None, :, 1]
+    Y = y[:, None] + s * local[None, :, 0] + c * local[None, :, 1]
+    return X, Y
+
+
+def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
+    """``passed`` (the run reached the end and the footprint stayed in every lane),
+    ``boundary_violations`` (per lane touched: when first, which side and how far, m),
+    ``max_path_error`` (m), ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (V r, m/s²),
+    ``max_sideslip`` (rad), ``steering_effort`` (RMS rate of the steering input, rad/s or 1/s)."""
+    states, outputs = result.states, result.outputs
+    violations = []
+    if course.lanes:
+        hull = vehicle.hull
+        if hull.overall_length is None or hull.overall_width is None:
+            raise SpecificationError(f"the {vehicle.name}'s file has no footprint: a course needs [hull] "
+                                     "overall_length and overall_width (m)")
+        X, Y = footprint(states["X"], states["Y"], states["psi"], hull.overall_length, hull.overall_width)
+        for lane in course.lanes:
+            inside = (X >= lane.start) & (X <= lane.end)
+            over_left = np.where(inside, Y - lane.left, -np.inf).max(axis=1)
+            over_right = np.where(inside, lane.right - Y, -np.inf).max(axis=1)
+            depth = np.maximum(over_left, over_right)
+            hits = np.flatnonzero(depth > 0)
+            if hits.size:
+                k = hits[0]
+                violations.append({"lane": lane.name, "time": float(result.t[k]),
+                                   "side": "left" if over_left[hits].max() >= over_right[hits].max() else "right",
+                                   "depth": float(depth[hits].max())})
+    speed = outputs["speed"]
+    t = result.t
+    effort = float(np.sqrt(np.mean(np.gradient(outputs["steering_input"], t) ** 2))) if len(t) > 2 else math.nan
+    return {"passed": bool(result.success and not violations), "boundary_violations": violations,
+            "max_path_error": float(np.max(np.abs(outputs["path_error"]))),
+            "max_yaw_rate": float(np.max(np.abs(states["r"]))),
+            "max_lateral_acceleration": float(np.max(np.abs(speed * states["r"]))),
+            "max_sideslip": float(np.max(np.abs(outputs["sideslip"]))), "steering_effort": effort}
+
+
+def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, high: float = 40.0,
+                   tolerance: float = 0.1, model_options: ModelOptions | None = None) -> dict:
+    """The highest entry speed at which ``course_of(vehicle)`` is passed, by bisection on the speed.
+
+    ``course_of`` is a Course (or a function of the vehicle returning one). Returns ``max_speed``
+    (m/s; None if not even ``low`` passes), the speeds tried with their outcomes, and the run at
+    ``max_speed``.
+    """
+    sim = as_simulator(vehicle, model_options)
+    course = course_of if isinstance(course_of, Course) else course_of(sim.vehicle)
+    tried = []
+
+    def passes(v):
+        run = follow(sim, course, v, driver=driver)
+        tried.append({"speed": v, "passed": run.metrics["passed"]})
+        return run
+
+    best = passes(low)
+    if not best.metrics["passed"]:
+        return {"max_speed": None, "tried": tried, "run": best}
+    top = passes(high)
+    if top.metrics["passed"]:
+        return {"max_speed": high, "tried": tried, "run": top}
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        run = passes(middle)
+        if run.metrics["passed"]:
+            low, best = middle, run
+        else:
+            high = middle
+    return {"max_speed": low, "tried": tried, "run": best}

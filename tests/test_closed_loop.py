@@ -1,0 +1,135 @@
+"""Closed-loop maneuvers (handling.simulate.closed_loop): a straight path stays straight; on a
+circle the driver settles into the trim of the radius and speed it drives (the rootfinder as the
+reference); mirror-image courses give mirror-image runs; ISO 3888-1 is passed at low speed and not
+far above the friction limit; the highest passing speed brackets pass and fail; the command line
+says what the API says."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from handling import load_vehicle
+from handling.cli import main
+from handling.errors import SpecificationError
+from handling.simulate import courses
+from handling.simulate.closed_loop import find_max_speed, follow
+from handling.simulate.driver import load_driver
+from handling.trim import Trimmer
+
+
+def test_a_straight_path_stays_straight():
+    for name in ("aswv", "8rwtv"):
+        run = follow(name, courses.straight(80.0), 10.0)
+        assert run.success and run.metrics["passed"]
+        assert np.max(np.abs(run.states["Y"])) < 1e-9 and np.max(np.abs(run.states["psi"])) < 1e-9
+        assert np.max(np.abs(run.outputs["speed"] - 10.0)) < 1e-6
+
+
+@pytest.mark.parametrize("name", ["aswv", "8rwtv"])
+def test_on_a_circle_the_driver_settles_into_the_trim_of_what_it_drives(name):
+    course = courses.circle(50.0, turns=3)
+    run = follow(name, course, 8.0)
+    assert run.success
+    k = int(np.searchsorted(run.outputs["path_progress"], 0.8 * course.path.length))  # settled, before the end
+    assert np.ptp(run.states["r"][k - 100:k]) < 1e-5  # steady over the last 2 s
+    radius, speed = run.outputs["radius"][k], run.outputs["speed"][k]
+    assert radius == pytest.approx(50.0, abs=0.5) and speed == pytest.approx(8.0, abs=1e-3)
+    trim = Trimmer(name).solve(radius=radius, speed=speed).check()
+    assert run.outputs["steering_input"][k] == pytest.approx(trim.steering_input, rel=1e-5)
+    assert run.outputs["mean_speed_input"][k] == pytest.approx(trim.outputs["mean_speed_input"], rel=1e-6)
+
+
+def test_mirror_courses_give_mirror_runs():
+    width = load_vehicle("8rwtv").hull.overall_width
+    left = follow("8rwtv", courses.iso3888_1(width), 7.0)
+    right = follow("8rwtv", courses.iso3888_1(width, mirror=True), 7.0)
+    assert len(left.t) == len(right.t)
+    # CVODES at 1e-8 (relative and absolute) integrates each on its own steps: agreement to ~1e-7
+    assert np.allclose(right.states["Y"], -left.states["Y"], atol=1e-6)
+    assert np.allclose(right.outputs["steering_input"], -left.outputs["steering_input"], atol=1e-6)
+    assert right.metrics["passed"] == left.metrics["passed"]
+    assert right.metrics["max_path_error"] == pytest.approx(left.metrics["max_path_error"], rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["aswv", "10rwtv"])
+def test_iso3888_1_is_passed_slowly_and_not_far_above_the_friction_limit(name):
+    width = load_vehicle(name).hull.overall_width
+    slow = follow(name, courses.iso3888_1(width), 4.0)
+    assert slow.metrics["passed"] and slow.metrics["max_path_error"] < 0.3
+    fast = follow(name, courses.iso3888_1(width), 25.0)
+    assert not fast.metrics["passed"] and fast.metrics["boundary_violations"]
+
+
+def test_the_highest_passing_speed_brackets_a_pass_and_a_fail():
+    course = courses.iso3888_1(load_vehicle("8rwtv").hull.overall_width)
+    found = find_max_speed("8rwtv", course)
+    top = found["max_speed"]
+    assert found["run"].metrics["passed"] and found["run"].success
+    failed = [t["speed"] for t in found["tried"] if not t["passed"]]
+    assert min(failed) - top <= 0.1 + 1e-12 and all(t["passed"] for t in found["tried"] if t["speed"] <= top)
+
+
+def test_the_iso_courses_have_the_standards_dimensions():
+    b = 3.0
+    one = courses.iso3888_1(b)
+    assert [(l.start, l.end) for l in one.lanes] == [(0, 15), (45, 70), (95, 125)]
+    assert [l.left - l.right for l in one.lanes] == pytest.approx([1.1 * b + 0.25, 1.2 * b + 0.25, 1.3 * b + 0.25])
+    assert one.lanes[1].right == 3.5
+    two = courses.iso3888_2(b)
+    assert [(l.start, l.end) for l in two.lanes] == [(0, 12), (25.5, 36.5), (49, 61)]
+    assert [l.left - l.right for l in two.lanes] == pytest.approx([1.1 * b + 0.25, b + 1, 1.3 * b + 0.25])
+    assert two.lanes[1].right == pytest.approx(1.1 * b + 0.25 + 1.0)
+    assert courses.iso3888_2(1.5).lanes[2].left == 3.0  # the exit lane is at least 3 m wide
+
+
+def test_closed_loop_on_the_command_line(tmp_path, capsys):
+    csv_path, plot = tmp_path / "run.csv", tmp_path / "run.png"
+    assert main(["simulate", "--vehicle", "aswv", "--maneuver", "lane-change", "--course", "iso3888-1",
+                 "--speed", "6", "--json", "--csv", str(csv_path), "--plot", str(plot)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("passed", "boundary_violations", "max_path_error", "max_yaw_rate", "max_lateral_acceleration",
+                "max_sideslip", "steering_effort"):
+        assert key in data["metrics"]
+    api = follow("aswv", courses.iso3888_1(load_vehicle("aswv").hull.overall_width), 6.0)
+    assert data["metrics"]["max_path_error"] == pytest.approx(api.metrics["max_path_error"], rel=1e-12)
+    with open(csv_path, newline="") as handle:
+        header = next(csv.reader(handle))
+    assert {"path_progress", "path_error", "steering_command"} <= set(header)
+    assert plot.stat().st_size > 20_000
+    path = tmp_path / "path.csv"
+    path.write_text("X,Y\n" + "\n".join(f"{x},{0.0}" for x in range(0, 60, 5)) + "\n")
+    assert main(["simulate", "--vehicle", "8rwtv", "--maneuver", "path", "--path", str(path), "--speed", "5"]) == 0
+    assert "passed: yes" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--maneuver", "lane-change", "--speed", "5"], "needs --course"),
+    (["--maneuver", "lane-change", "--course", "iso3888-1"], "needs --speed"),
+    (["--maneuver", "lane-change", "--course", "iso3888-9", "--speed", "5"], "invalid choice"),
+    (["--maneuver", "path", "--speed", "5"], "needs --path"),
+    (["--maneuver", "path", "--path", "nowhere.csv", "--speed", "5"], "nowhere.csv"),
+    (["--maneuver", "circle", "--speed", "5"], "needs --radius"),
+    (["--maneuver", "circle", "--radius", "30", "--speed", "5", "--course", "iso3888-1"], "does not apply"),
+    (["--maneuver", "lane-change", "--course", "iso3888-1", "--speed", "5", "--driver", "nobody"], "nobody"),
+    (["--maneuver", "step-steer", "--speed", "5", "--course", "iso3888-1"], "closed-loop"),
+])
+def test_bad_closed_loop_arguments_give_one_line_and_status_2(capsys, argv, fragment):
+    assert main(["simulate", "--vehicle", "8rwtv", *argv]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "Traceback" not in err
+
+
+def test_a_driver_file_is_validated_like_every_parameter(tmp_path):
+    path = tmp_path / "slow.toml"
+    path.write_text('name = "slow"\npreview_time = 2.0\nminimum_preview = 8.0\nsteering_gain = 1.0\n'
+                    'steering_time_constant = 0.2\nsteer_rate_limit = 0.2\nsigma_rate_limit = 0.5\nspeed_gain = 1.0\n'
+                    'speed_integral_gain = 0.2\n')
+    assert load_driver(path).preview_time == 2.0
+    path.write_text(path.read_text().replace("preview_time = 2.0", "preview_time = -1.0"))
+    with pytest.raises(SpecificationError, match="preview_time"):
+        load_driver(path)
+    path.write_text('name = "x"\n')
+    with pytest.raises(SpecificationError, match="missing"):
+        load_driver(path)
