@@ -133,3 +133,19 @@ def test_a_driver_file_is_validated_like_every_parameter(tmp_path):
     path.write_text('name = "x"\n')
     with pytest.raises(SpecificationError, match="missing"):
         load_driver(path)
+
+
+def test_the_optimal_driver_passes_where_the_preview_driver_no_longer_does():
+    """The model-predictive driver with the course as its horizon, judged by simulating its inputs:
+    it passes ISO 3888-1 above the preview driver's highest passing speed (so its own is higher)."""
+    from handling.simulate.optimal import optimal_run
+
+    course = courses.iso3888_1(load_vehicle("8rwtv").hull.overall_width)
+    top = find_max_speed("8rwtv", course)["max_speed"]
+    faster = top + 1.0
+    assert not follow("8rwtv", course, faster).metrics["passed"]
+    run = optimal_run("8rwtv", course, faster)
+    assert run.success and run.metrics["passed"] and not run.metrics["boundary_violations"]
+    assert run.metrics["optimiser"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    # the verdict is the simulation's: the run ends at the course's end, within every lane
+    assert run.states["X"][-1] > course.lanes[-1].end

@@ -61,7 +61,9 @@ def register(sub) -> None:
     parser.add_argument("--path", dest="path_file", metavar="FILE",
                         help="path: CSV with columns X, Y (m) and optionally speed (m/s)")
     parser.add_argument("--driver", default="preview",
-                        help="closed loop: a shipped driver (preview) or a driver file (TOML; see README)")
+                        help="closed loop: preview (the shipped preview driver), a driver file (TOML; see README), "
+                             "or optimal (the model-predictive driver whose horizon is the whole course, within "
+                             "the preview driver's steering limits)")
     parser.add_argument("--mirror", action="store_true", help="lane-change: the mirror-image course (right first)")
     parser.add_argument("--find-max-speed", action="store_true",
                         help="lane-change, path: the highest entry speed at which the course is passed (bisection)")
@@ -267,6 +269,7 @@ def _closed_loop(args, vehicle) -> int:
     """``--maneuver lane-change|path|circle``: a driver follows the course (handling.simulate.closed_loop)."""
     from ..simulate.closed_loop import find_max_speed, follow
     from ..simulate.driver import load_driver
+    from ..simulate.optimal import find_max_speed_optimal, optimal_run
 
     maneuver = args.maneuver
     given = {name for name in (*_OPTIONAL, "course", "path_file") if getattr(args, name, None) not in (None, False)}
@@ -274,7 +277,10 @@ def _closed_loop(args, vehicle) -> int:
     if unused:
         raise SpecificationError(f"--{unused[0].replace('_file', '').replace('_', '-')} does not apply to "
                                  f"--maneuver {maneuver}")
-    driver = load_driver(args.driver)
+    optimal = args.driver == "optimal"
+    driver = load_driver("preview" if optimal else args.driver)
+    if optimal and maneuver == "circle":
+        raise SpecificationError("the optimal driver is for courses with lanes (lane-change, path)")
     if maneuver == "lane-change":
         if args.course is None:
             raise SpecificationError("--maneuver lane-change needs --course iso3888-1 or iso3888-2")
@@ -294,13 +300,20 @@ def _closed_loop(args, vehicle) -> int:
             raise SpecificationError("--find-max-speed is for courses with lanes (lane-change, path)")
         course = courses.circle(args.radius)
     speed = args.speed
+    if optimal and (args.duration is not None or args.rate != 100.0):
+        raise SpecificationError("the optimal driver's run lasts until the end of the course at 100 Hz; leave out "
+                                 "--duration and --rate")
     if args.find_max_speed:
-        found = find_max_speed(vehicle, course, driver=driver)
+        search = find_max_speed_optimal if optimal else find_max_speed
+        found = search(vehicle, course, driver=driver)
         result, extra = found["run"], {"max_speed": found["max_speed"], "speeds_tried": found["tried"]}
     else:
         if speed is None:
             raise SpecificationError(f"--maneuver {maneuver} needs --speed V (m/s), or --find-max-speed")
-        result = follow(vehicle, course, speed, driver=driver, duration=args.duration, rate=args.rate)
+        if optimal:
+            result = optimal_run(vehicle, course, speed, driver=driver)
+        else:
+            result = follow(vehicle, course, speed, driver=driver, duration=args.duration, rate=args.rate)
         extra = {}
     if args.csv:
         result.to_csv(args.csv)
@@ -311,7 +324,7 @@ def _closed_loop(args, vehicle) -> int:
     metrics = {**{k: v for k, v in result.metrics.items()}, **extra}
     if args.json:
         print(json.dumps({"vehicle": result.vehicle, "maneuver": result.maneuver, "course": course.name,
-                          "driver": driver.name, "success": result.success, "message": result.message,
+                          "driver": "optimal" if optimal else driver.name, "success": result.success, "message": result.message,
                           "metrics": _clean(metrics)}, indent=2))
     else:
         print(f"{result.vehicle}: {result.maneuver}")

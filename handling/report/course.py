@@ -51,7 +51,7 @@ def course_figure(result, course, vehicle, path, title: str | None = None):
     bottom.plot(s_axis, result.outputs["steering_command"] * factor, color="tab:blue", alpha=0.35,
                 label="commanded")
     other = bottom.twinx()
-    other.plot(s_axis, result.outputs["speed"] * result.states["r"], color="tab:green", label="a_y = V r [m/s²]")
+    other.plot(s_axis, result.outputs["lateral_acceleration"], color="tab:green", label="a_y [m/s²]")
     bottom.set_xlabel("path coordinate s [m]")
     bottom.set_ylabel(unit)
     other.set_ylabel("a_y [m/s²]")

@@ -206,7 +206,8 @@ def footprint(x, y, heading, length: float, width: float, per_side: int = 9) -> 
 def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
     """``passed`` (the run reached the end and the footprint stayed in every lane),
     ``boundary_violations`` (per lane touched: when first, which side and how far, m),
-    ``max_path_error`` (m), ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (V r, m/s²),
+    ``max_path_error`` (m, from the reference path, over the lanes' stretch of a course),
+    ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (V r, m/s²),
     ``max_sideslip`` (rad), ``steering_effort`` (RMS rate of the steering input, rad/s or 1/s)."""
     states, outputs = result.states, result.outputs
     violations = []
@@ -227,13 +228,16 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
                 violations.append({"lane": lane.name, "time": float(result.t[k]),
                                    "side": "left" if over_left[hits].max() >= over_right[hits].max() else "right",
                                    "depth": float(depth[hits].max())})
-    speed = outputs["speed"]
     t = result.t
     effort = float(np.sqrt(np.mean(np.gradient(outputs["steering_input"], t) ** 2))) if len(t) > 2 else math.nan
+    error = np.abs(outputs["path_error"])
+    if course.lanes:  # the error that matters: between the first lane's start and the last lane's end
+        within = (states["X"] >= course.lanes[0].start) & (states["X"] <= course.lanes[-1].end)
+        error = error[within] if within.any() else error
     return {"passed": bool(result.success and not violations), "boundary_violations": violations,
-            "max_path_error": float(np.max(np.abs(outputs["path_error"]))),
+            "max_path_error": float(np.max(error)) if error.size else math.nan,
             "max_yaw_rate": float(np.max(np.abs(states["r"]))),
-            "max_lateral_acceleration": float(np.max(np.abs(speed * states["r"]))),
+            "max_lateral_acceleration": float(np.max(np.abs(outputs["lateral_acceleration"]))),
             "max_sideslip": float(np.max(np.abs(outputs["sideslip"]))), "steering_effort": effort}
 
 

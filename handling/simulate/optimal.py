@@ -1,0 +1,239 @@
+"""The model-predictive driver with the whole course as its horizon: what a perfect driver could do.
+
+:func:`optimal_run` solves one optimal-control problem on the model's ``f`` (CasADi ``Opti``,
+IPOPT): direct collocation (Radau, degree 3) on a time grid over the course, the states
+(u, v, r, X, Y, ψ) and the steering input a (a state, its rate the control: the steering
+system's rate limit and the steering limit of the preview driver hold), the mean speed input held
+at its straight-driving value at the entry speed (throttle held), the start in the straight
+trim, and the footprint's corners and edge midpoints within every lane they are in at each node;
+it minimises the steering effort ∫ ȧ² dt. A receding-horizon MPC whose horizon covers the course
+converges to this solution; it is the limit of what any driver of these inputs can achieve. The
+lanes a footprint point must respect at a node are assigned from the previous solution (first
+the preview driver's run) and reassigned until they no longer change (at most
+:data:`ASSIGNMENTS` times).
+
+The optimal inputs are then *simulated* (:class:`~handling.simulate.Simulator`, CVODES, the
+steering input as the piecewise-linear table the optimiser chose) and the run is judged by the
+same :func:`~handling.simulate.closed_loop.course_metrics` as the preview driver's: the verdict
+is the simulation's, not the optimiser's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from .. import interrupts
+from ..errors import SimulationError
+from ..trim.options import TrimOptions
+from .closed_loop import SIGMA_LIMIT, course_metrics, follow
+from .courses import Course
+from .driver import load_driver
+from .result import SimulationResult
+from .signals import Constant, Table
+from .simulator import as_simulator
+
+#: collocation intervals per metre travelled, and the degree of the Radau collocation
+NODES_PER_METRE, DEGREE = 1.0, 3
+#: footprint points kept this far inside the lane boundaries, m (they are constrained at the nodes)
+CLEARANCE = 0.05
+#: most lane assignments (optimisations) per run
+ASSIGNMENTS = 3
+IPOPT = {"expand": False, "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 150,
+         "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-2, "ipopt.acceptable_iter": 3,
+         "ipopt.acceptable_constr_viol_tol": 1e-9}
+#: IPOPT's outcomes taken as solved (the dual infeasibility of the smoothed contact laws stalls near
+#: 1e-3 of the objective's scale; the verdict is the simulation's anyway)
+SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def _points(length: float, width: float) -> np.ndarray:
+    """Corners and edge midpoints of the footprint in the body frame."""
+    L, W = length / 2, width / 2
+    return np.array([[L, W], [L, -W], [-L, W], [-L, -W], [L, 0.0], [-L, 0.0], [0.0, W], [0.0, -W]])
+
+
+def _assignment(course: Course, states: np.ndarray, points: np.ndarray) -> list:
+    """(node, point, lane) for every footprint point of every node that lies within a lane's x-range."""
+    out = []
+    for k, (X, Y, psi) in enumerate(states):
+        for j, point in enumerate(points):
+            x = X + math.cos(psi) * point[0] - math.sin(psi) * point[1]
+            for lane in course.lanes:
+                if lane.start - 0.5 <= x <= lane.end + 0.5:
+                    out.append((k, j, lane))
+    return out
+
+
+def _rescaled(run: SimulationResult, speed: float):
+    """A run at another speed as a first guess at ``speed``: the same path, time scaled by the
+    speed ratio, the velocities by its inverse."""
+    ratio = speed / float(run.metrics["entry_speed"])
+    t = run.t / ratio
+    states = {k: run.states[k] * (ratio if k in ("u", "v", "r") else 1.0) for k in run.states}
+    return t, states, run.outputs["steering_input"]
+
+
+def optimal_run(vehicle, course: Course, speed: float, *, driver="preview",
+                start: SimulationResult | None = None) -> SimulationResult:
+    """The course at ``speed`` with the optimal steering (see the module docstring); ``metrics``
+    as for :func:`~handling.simulate.closed_loop.follow`, plus ``optimiser`` (IPOPT's status).
+    ``start``: an optimal run at another speed as the first guess (instead of the preview driver's
+    run at this one) — the warm start of a search over speeds."""
+    sim = as_simulator(vehicle)
+    driver = load_driver(driver)
+    vehicle = sim.vehicle
+    kind = vehicle.steering_kind
+    hull = vehicle.hull
+    if start is not None and len(start.t):
+        guess_t, guess_states, guess_steering = _rescaled(start, speed)
+    else:
+        guess = follow(sim, course, speed, driver=driver)
+        if not len(guess.t):
+            raise SimulationError(f"no first guess: {guess.message}")
+        guess_t, guess_states, guess_steering = guess.t, guess.states, guess.outputs["steering_input"]
+    straight = sim.trim(radius=math.inf, speed=speed)
+    mean = float(straight.outputs["mean_speed_input"])
+    duration = float(guess_t[-1])
+    finish = (course.lanes[-1].end if course.lanes else course.path.x[-1]) + hull.overall_length / 2
+    n = max(int(math.ceil(duration * speed * NODES_PER_METRE)), 4)
+    dt = duration / n
+    times = np.linspace(0.0, duration, n + 1)
+    limit = TrimOptions().max_steer_angle if kind.limits_wheel_slip else SIGMA_LIMIT
+    rate = driver.steer_rate_limit if kind.limits_wheel_slip else driver.sigma_rate_limit
+    points = _points(hull.overall_length, hull.overall_width)
+    start_states = np.c_[[np.interp(times, guess_t, guess_states[k]) for k in ("u", "v", "r", "X", "Y", "psi")]].T
+    start_steering = np.interp(times, guess_t, guess_steering)
+    x0 = np.array([straight.state["u"], straight.state["v"], straight.state["r"], course.path.x[0],
+                   course.path.y[0], course.path.heading[0]])
+    tau = ca.collocation_points(DEGREE, "radau")
+    C, D, _ = ca.collocation_coeff(tau)
+    status = "not solved"
+    states, steering = start_states, start_steering
+    assignment = _assignment(course, states[:, 3:6], points)
+    interval = _interval_function(sim, kind, tau, C, D)
+    scale = np.array([speed, 1.0, 0.2, 10.0, 1.0, 0.1])
+    for _ in range(ASSIGNMENTS):
+        opti = ca.Opti()
+        # decision variables of order one: each state row scaled by its typical size
+        Zs, Zc = opti.variable(6, n + 1), opti.variable(6 * DEGREE, n)
+        Za, Zw = opti.variable(1, n + 1), opti.variable(1, n)
+        Xs, Xc = ca.diag(ca.DM(scale)) @ Zs, ca.diag(ca.DM(np.tile(scale, DEGREE))) @ Zc
+        A, W = limit * Za, rate * Zw
+        opti.subject_to(Xs[:, 0] == x0)
+        opti.subject_to(A[0] == float(kind.steering_input(*straight.u)))
+        residual, ends = interval.map(n)(Xs[:, :n], Xc, A[:n], W, mean, sim.p, dt)
+        opti.subject_to(ca.vec(residual) == 0)
+        opti.subject_to(Xs[:, 1:] == ends)
+        opti.subject_to(A[1:] == A[:n] + W * dt)
+        opti.set_initial(Zc, np.tile((states[1:] / scale).T, (DEGREE, 1)))
+        cost = ca.sumsqr(Zw) * dt
+        opti.subject_to(opti.bounded(-1.0, Za, 1.0))
+        opti.subject_to(opti.bounded(-1.0, Zw, 1.0))
+        if assignment:
+            nodes = [k for k, _, _ in assignment]
+            px = ca.DM([points[j][0] for _, j, _ in assignment]).T
+            py = ca.DM([points[j][1] for _, j, _ in assignment]).T
+            heading = Xs[5, nodes]
+            y = Xs[4, nodes] + ca.sin(heading) * px + ca.cos(heading) * py
+            opti.subject_to(opti.bounded(ca.DM([lane.right + CLEARANCE for _, _, lane in assignment]).T, y,
+                                         ca.DM([lane.left - CLEARANCE for _, _, lane in assignment]).T))
+        opti.set_initial(Zs, (states / scale).T)
+        opti.set_initial(Za, steering[None, :] / limit)
+        opti.set_initial(Zw, np.clip(np.diff(steering)[None, :] / dt / rate, -1.0, 1.0))
+        opti.minimize(cost)
+        opti.solver("ipopt", IPOPT)
+        try:
+            solution = opti.solve()
+            status = opti.stats()["return_status"]
+        except RuntimeError as error:
+            interrupts.check(error)
+            status = opti.stats().get("return_status", "failed")
+            break
+        interrupts.check()
+        states = np.array(solution.value(Xs)).T
+        steering = np.array(solution.value(A)).ravel()
+        again = _assignment(course, states[:, 3:6], points)
+        if again == assignment:
+            break
+        assignment = again
+    result = _verify(sim, course, speed, times, steering, mean, x0, driver.name, finish)
+    result.metrics.update(optimiser=status, entry_speed=speed)
+    if status not in SOLVED:
+        result.metrics["passed"] = False
+        result.message = f"the optimal driver finds no way through {course.name} at {speed:g} m/s ({status})"
+    return result
+
+
+def _interval_function(sim, kind, tau, C, D) -> ca.Function:
+    """One collocation interval, ``(x_k, X_c, a_k, w_k, mean, p, dt) -> (residual, x_{k+1})``: the
+    Radau equations dt f(X_c,j, inputs(a_k + w_k dt τ_j, mean)) = Σ_r C_rj X_r and the end state."""
+    def build():
+        xk, Xc = ca.SX.sym("xk", 6), ca.SX.sym("Xc", 6 * DEGREE)
+        a, w, mean, dt = ca.SX.sym("a"), ca.SX.sym("w"), ca.SX.sym("mean"), ca.SX.sym("dt")
+        p = ca.SX.sym("p", len(sim.p))
+        columns = [Xc[6 * j:6 * (j + 1)] for j in range(DEGREE)]
+        residual, end = [], D[0] * xk
+        for j in range(DEGREE):
+            inputs = ca.vertcat(*kind.inputs(a + w * dt * tau[j], mean))
+            slope = C[0, j] * xk
+            for m in range(DEGREE):
+                slope = slope + C[m + 1, j] * columns[m]
+            residual.append(dt * sim.model.f(columns[j], inputs, p) - slope)
+            end = end + D[j + 1] * columns[j]
+        return ca.Function("collocation_interval", [xk, Xc, a, w, mean, p, dt], [ca.vertcat(*residual), end])
+
+    return sim.model.function(("optimal_interval", DEGREE, kind.name), build)
+
+
+def _verify(sim, course: Course, speed, times, steering, mean, x0, driver_name, finish) -> SimulationResult:
+    """Simulate the optimal inputs and judge the run like the preview driver's."""
+    run = sim.run({"steering_input": Table(tuple(times), tuple(steering)), "mean_speed_input": Constant(mean)},
+                  float(times[-1]), x0, rate=100.0, maneuver=f"{course.name}, optimal driver, {speed:g} m/s")
+    path = course.path
+    X, Y = run.states["X"], run.states["Y"]
+    nearest = np.array([np.argmin((path.x - x) ** 2 + (path.y - y) ** 2) for x, y in zip(X, Y)])
+    error = -(X - path.x[nearest]) * np.sin(path.heading[nearest]) + (Y - path.y[nearest]) * np.cos(
+        path.heading[nearest])
+    run.outputs.update(path_progress=path.s[nearest], path_error=error,
+                       steering_command=np.interp(run.t, times, steering),
+                       speed_reference=np.full_like(run.t, speed))
+    run.metrics.update(course_metrics(run, course, sim.vehicle))
+    if run.success and run.states["X"][-1] < finish:
+        run.success = False
+        run.message = f"the optimal inputs do not bring the vehicle through {course.name} (X = {run.states['X'][-1]:.1f} m)"
+        run.metrics["passed"] = False
+    if run.success:
+        run.message = f"drove {course.name} at {speed:g} m/s with the optimal ({driver_name}-limited) steering"
+    return run
+
+
+def find_max_speed_optimal(vehicle, course: Course, *, driver="preview", low: float = 2.0, high: float = 30.0,
+                           tolerance: float = 0.25) -> dict:
+    """The highest entry speed at which the optimal driver passes ``course`` (bisection, as
+    :func:`~handling.simulate.closed_loop.find_max_speed`; each trial starts from the fastest
+    passing run so far, then, if that fails, from the preview driver's run). An optimiser that
+    fails at a speed counts as not passing there."""
+    sim = as_simulator(vehicle)
+    tried = []
+
+    def passes(v, start=None):
+        run = optimal_run(sim, course, v, driver=driver, start=start)
+        if not run.metrics["passed"] and start is not None:  # the other first guess: the preview driver's run
+            run = optimal_run(sim, course, v, driver=driver)
+        tried.append({"speed": v, "passed": run.metrics["passed"]})
+        return run
+
+    best = passes(low)
+    if not best.metrics["passed"]:
+        return {"max_speed": None, "tried": tried, "run": best}
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        run = passes(middle, best)
+        if run.metrics["passed"]:
+            low, best = middle, run
+        else:
+            high = middle
+    return {"max_speed": low, "tried": tried, "run": best}
