@@ -24,7 +24,8 @@ from handling.stability import analyser
 from handling.report.stability import write_report
 from handling.trim import Trimmer
 
-from . import common, constant_radius, driveline, exponent, force_laws, gains, point_turn, soft_ground, sprocket
+from . import (common, constant_radius, driveline, exponent, force_laws, gains, lane_change, point_turn, soft_ground,
+               sprocket)
 
 ROOT = pathlib.Path(__file__).resolve().parent
 
@@ -82,6 +83,7 @@ def collect(out: pathlib.Path, quick: bool) -> dict:
         "force_laws": force_laws.run(out, quick),
         "driveline": driveline.run(out, quick),
         "soft_ground": soft_ground.run(out, quick),
+        "lane_change": None if quick else lane_change.run(out, quick),  # minutes: full resolution only
         "stability": _static_and_transitions(quick),
     }
     data["stability_report"] = str(write_report(common.VEHICLES, out, quick=quick).markdown.name)
@@ -321,6 +323,7 @@ def render(data: dict, quick: bool) -> str:
          "load transfer." if linear_skid_under and pad_skid_over else
          "- The linear law does not remove the skid steerers' oversteer at 100 m: it is not only saturation."), ""])
     lines += _soft_ground_lines(data["soft_ground"], data["soft_ground_shear"])
+    lines += _lane_change_lines(data.get("lane_change"))
     return "\n".join(lines) + "\n"
 
 
@@ -390,6 +393,45 @@ def _soft_ground_lines(sg: dict, shear: dict) -> list[str]:
                   + ", ".join(f"{common.LABELS[v]} {firm[v]['max_drawbar_pull_per_weight']:.2f} W" for v in common.VEHICLES)
                   + " (the flexible pad's saturation less the rolling resistance).", ""])
     return lines
+
+
+def _lane_change_lines(lc) -> list[str]:
+    """The section 'Beyond the thesis: closed-loop lane changes' from the lane-change study."""
+    lines = ["## Beyond the thesis: closed-loop lane changes (issue 17)", ""]
+    if lc is None:
+        return lines + ["(not run with --quick: the optimal driver's searches take minutes)", ""]
+    lines += ["(figure: `lane_change_paths.png`; ISO 3888 lanes scaled with each vehicle's overall width; the preview "
+              "driver and the optimal driver — the model-predictive driver with the whole course as its horizon — "
+              "within the same steering limits; highest passing entry speed by bisection on simulated runs)", ""]
+    for course in ("iso3888-1", "iso3888-2"):
+        parts = []
+        for name in common.VEHICLES:
+            if name not in lc:
+                continue
+            entry = lc[name][course]
+            shown = []
+            for driver in ("preview", "optimal"):
+                if driver in entry:
+                    top = entry[driver]["max_speed"]
+                    shown.append(f"{driver} {'none' if top is None else f'{top:.1f} m/s'}")
+            limit = entry["preview"].get("limited_by", "")
+            parts.append(f"{common.LABELS[name]} {', '.join(shown)} (preview just above: {limit})")
+        lines.append(f"- {course.upper().replace('ISO', 'ISO ')}: " + "; ".join(parts) + ".")
+    passes_two = [n for n in lc if any(lc[n]["iso3888-2"][d]["max_speed"] for d in lc[n]["iso3888-2"])]
+    lines.append("- " + ("No vehicle passes ISO 3888-2 at any speed with either driver: the standard's 13.5 m and "
+                         "12.5 m gaps between its lanes, written for passenger cars, are about twice the 6.5–7 m "
+                         "length of these vehicles, whose footprint must stay in a lane for as long as any part of it "
+                         "is beside the lane; scaling only the widths, as the standard prescribes, does not make it a "
+                         "test for 30-t vehicles." if not passes_two else
+                         f"ISO 3888-2 is passed by {', '.join(common.LABELS[n] for n in passes_two)}."))
+    gains = [lc[n]["iso3888-1"]["optimal"]["max_speed"] / lc[n]["iso3888-1"]["preview"]["max_speed"]
+             for n in lc if lc[n]["iso3888-1"].get("optimal", {}).get("max_speed")
+             and lc[n]["iso3888-1"]["preview"]["max_speed"]]
+    if gains:
+        lines.append(f"- The optimal driver passes ISO 3888-1 {min(gains):.2f}–{max(gains):.2f} times as fast as the "
+                     "preview driver: the preview driver's pure pursuit cuts and overshoots the lane transitions, the "
+                     "optimal driver uses the lanes' width and the vehicle's sideslip.")
+    return lines + [""]
 
 
 def main(argv=None) -> int:

@@ -15,7 +15,6 @@ the preview driver on both courses, the optimal driver on ISO 3888-1).
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 

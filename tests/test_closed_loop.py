@@ -149,3 +149,13 @@ def test_the_optimal_driver_passes_where_the_preview_driver_no_longer_does():
     assert run.metrics["optimiser"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     # the verdict is the simulation's: the run ends at the course's end, within every lane
     assert run.states["X"][-1] > course.lanes[-1].end
+
+
+def test_a_path_with_speeds_is_driven_at_them(tmp_path, capsys):
+    path = tmp_path / "speeds.csv"
+    path.write_text("X,Y,speed\n0,0,6\n40,0,6\n80,0,9\n160,0,9\n")
+    course = courses.read_path(path)
+    run = follow("8rwtv", course, 6.0)
+    assert run.success and run.outputs["speed"][-1] == pytest.approx(9.0, abs=0.05)
+    assert main(["simulate", "--vehicle", "8rwtv", "--maneuver", "path", "--path", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["maneuver"].endswith("6 m/s")  # the entry speed: the path's first

@@ -300,6 +300,8 @@ def _closed_loop(args, vehicle) -> int:
             raise SpecificationError("--find-max-speed is for courses with lanes (lane-change, path)")
         course = courses.circle(args.radius)
     speed = args.speed
+    if speed is None and course.path.speed is not None:
+        speed = float(course.path.speed[0])  # the path's own speed at its start
     if optimal and (args.duration is not None or args.rate != 100.0):
         raise SpecificationError("the optimal driver's run lasts until the end of the course at 100 Hz; leave out "
                                  "--duration and --rate")
