@@ -251,22 +251,31 @@ def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, hi
     """
     sim = as_simulator(vehicle, model_options)
     course = course_of if isinstance(course_of, Course) else course_of(sim.vehicle)
+    return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance)
+
+
+def highest_passing(trial, low: float, high: float, tolerance: float, try_high: bool = True) -> dict:
+    """Bisection on the entry speed for the highest that passes: ``trial(speed, best)`` runs the
+    course (``best``: the fastest passing run so far, a warm start) and returns a run whose
+    ``metrics["passed"]`` decides. ``max_speed`` is None when ``low`` does not pass, ``high`` when
+    it does (``try_high``); every speed tried is listed with its outcome."""
     tried = []
 
-    def passes(v):
-        run = follow(sim, course, v, driver=driver)
+    def passes(v, best=None):
+        run = trial(v, best)
         tried.append({"speed": v, "passed": run.metrics["passed"]})
         return run
 
     best = passes(low)
     if not best.metrics["passed"]:
         return {"max_speed": None, "tried": tried, "run": best}
-    top = passes(high)
-    if top.metrics["passed"]:
-        return {"max_speed": high, "tried": tried, "run": top}
+    if try_high:
+        top = passes(high, best)
+        if top.metrics["passed"]:
+            return {"max_speed": high, "tried": tried, "run": top}
     while high - low > tolerance:
         middle = 0.5 * (low + high)
-        run = passes(middle)
+        run = passes(middle, best)
         if run.metrics["passed"]:
             low, best = middle, run
         else:

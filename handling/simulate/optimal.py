@@ -28,7 +28,7 @@ import numpy as np
 from .. import interrupts
 from ..errors import SimulationError
 from ..trim.options import TrimOptions
-from .closed_loop import SIGMA_LIMIT, course_metrics, follow
+from .closed_loop import SIGMA_LIMIT, course_metrics, follow, highest_passing
 from .courses import Course
 from .driver import load_driver
 from .result import SimulationResult
@@ -217,23 +217,11 @@ def find_max_speed_optimal(vehicle, course: Course, *, driver="preview", low: fl
     passing run so far, then, if that fails, from the preview driver's run). An optimiser that
     fails at a speed counts as not passing there."""
     sim = as_simulator(vehicle)
-    tried = []
 
-    def passes(v, start=None):
-        run = optimal_run(sim, course, v, driver=driver, start=start)
-        if not run.metrics["passed"] and start is not None:  # the other first guess: the preview driver's run
+    def trial(v, best):
+        run = optimal_run(sim, course, v, driver=driver, start=best)
+        if not run.metrics["passed"] and best is not None:  # the other first guess: the preview driver's run
             run = optimal_run(sim, course, v, driver=driver)
-        tried.append({"speed": v, "passed": run.metrics["passed"]})
         return run
 
-    best = passes(low)
-    if not best.metrics["passed"]:
-        return {"max_speed": None, "tried": tried, "run": best}
-    while high - low > tolerance:
-        middle = 0.5 * (low + high)
-        run = passes(middle, best)
-        if run.metrics["passed"]:
-            low, best = middle, run
-        else:
-            high = middle
-    return {"max_speed": low, "tried": tried, "run": best}
+    return highest_passing(trial, low, high, tolerance, try_high=False)
