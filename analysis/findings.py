@@ -413,24 +413,29 @@ def _lane_change_lines(lc) -> list[str]:
             for driver in ("preview", "optimal"):
                 if driver in entry:
                     top = entry[driver]["max_speed"]
-                    shown.append(f"{driver} {'none' if top is None else f'{top:.1f} m/s'}")
+                    shown.append(f"{driver} " + ("none" if top is None else f"≥ {top:.1f} m/s (the fastest tried)"
+                                                 if entry[driver].get("at_bound") else f"{top:.1f} m/s"))
             limit = entry["preview"].get("limited_by", "")
             parts.append(f"{common.LABELS[name]} {', '.join(shown)} (preview just above: {limit})")
         lines.append(f"- {course.upper().replace('ISO', 'ISO ')}: " + "; ".join(parts) + ".")
-    passes_two = [n for n in lc if any(lc[n]["iso3888-2"][d]["max_speed"] for d in lc[n]["iso3888-2"])]
-    lines.append("- " + ("No vehicle passes ISO 3888-2 at any speed with either driver: the standard's 13.5 m and "
-                         "12.5 m gaps between its lanes, written for passenger cars, are about twice the 6.5–7 m "
-                         "length of these vehicles, whose footprint must stay in a lane for as long as any part of it "
-                         "is beside the lane; scaling only the widths, as the standard prescribes, does not make it a "
-                         "test for 30-t vehicles." if not passes_two else
-                         f"ISO 3888-2 is passed by {', '.join(common.LABELS[n] for n in passes_two)}."))
+    passes_two = {n: [d for d in lc[n]["iso3888-2"] if lc[n]["iso3888-2"][d]["max_speed"]] for n in lc}
+    none_two = [n for n, drivers in passes_two.items() if not drivers]
+    lines.append("- ISO 3888-2, written for passenger cars and scaled only in width as it prescribes, is tight for "
+                 "6.5–7 m long vehicles: its 13.5 m and 12.5 m gaps are about twice their length, and the footprint "
+                 "must stay in a lane while any part of it is beside the lane. "
+                 + (f"Not passed at any speed tried by {', '.join(common.LABELS[n] for n in none_two)}; "
+                    if none_two else "")
+                 + "passed only by " + (", ".join(f"{common.LABELS[n]} ({' and '.join(d)})"
+                                                  for n, d in passes_two.items() if d) or "no vehicle") + ".")
     gains = [lc[n]["iso3888-1"]["optimal"]["max_speed"] / lc[n]["iso3888-1"]["preview"]["max_speed"]
              for n in lc if lc[n]["iso3888-1"].get("optimal", {}).get("max_speed")
              and lc[n]["iso3888-1"]["preview"]["max_speed"]]
     if gains:
-        lines.append(f"- The optimal driver passes ISO 3888-1 {min(gains):.2f}–{max(gains):.2f} times as fast as the "
-                     "preview driver: the preview driver's pure pursuit cuts and overshoots the lane transitions, the "
-                     "optimal driver uses the lanes' width and the vehicle's sideslip.")
+        bound = any(lc[n]["iso3888-1"].get("optimal", {}).get("at_bound") for n in lc)
+        lines.append(f"- The optimal driver passes ISO 3888-1 {'at least ' if bound else ''}{min(gains):.2f}–"
+                     f"{max(gains):.2f} times as fast as the preview driver: the preview driver's pure pursuit follows "
+                     "the lane centres and overshoots the transitions, the optimal driver uses the lanes' width and "
+                     "the vehicle's sideslip.")
     return lines + [""]
 
 

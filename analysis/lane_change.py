@@ -4,9 +4,11 @@ For ISO 3888-2 (obstacle avoidance) and ISO 3888-1 (double lane change), scaled 
 vehicle's overall width, and each driver — the preview driver (``preview``, pure pursuit on the
 linear model) and the optimal driver (the model-predictive driver with the whole course as its
 horizon, within the same steering limits) — the highest entry speed at which the course is passed
-(bisection on simulated runs), the path at that speed, and what limits it just above: the share
+(every speed of ``SCAN`` simulated, since passing need not be monotone in speed, then bisection
+above the highest that passes), the path at that speed, and what limits it just above: the share
 of the time the steering rate is at its limit, the steering input against its limit, the largest
-use of friction at the front axle and the largest longitudinal slip of any contact.
+use of friction at the front axle and the largest longitudinal slip of any contact (the one
+nearest its limit, if within 10 % of it; else the driver's tracking limits it).
 
 ``python -m analysis.lane_change --out DIR [--quick]`` writes ``lane_change.csv``,
 ``lane_change_paths.png`` and ``lane_change_summary.json`` (``--quick``: the ASWV and the 8RWTV,
@@ -29,6 +31,8 @@ from handling.vehicle import load_vehicle
 from . import common
 
 COURSES = {"iso3888-2": courses.iso3888_2, "iso3888-1": courses.iso3888_1}
+#: entry speeds every search tries first (passing need not be monotone in speed), m/s
+SCAN = (2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 17.0, 20.0, 24.0)
 COLUMNS = ["vehicle", "course", "driver", "max_speed", "rate_limited_share", "steering_share", "front_friction",
            "largest_slip", "limited_by"]
 
@@ -50,7 +54,8 @@ def _limits(vehicle, run) -> dict:
               "largest_slip": slip}
     candidates = {"steering rate": shares["rate_limited_share"] * 4, "steering range": shares["steering_share"],
                   "front axle friction": front, "track or wheel slip": slip / 0.5}
-    shares["limited_by"] = max(candidates, key=candidates.get)
+    name = max(candidates, key=candidates.get)
+    shares["limited_by"] = name if candidates[name] >= 0.9 else "tracking (no input or friction limit reached)"
     return shares
 
 
@@ -64,20 +69,22 @@ def run(out, quick: bool = False) -> dict:
             drivers = ["preview"] + (["optimal"] if not quick or course_name == "iso3888-1" else [])
             for driver in drivers:
                 if driver == "preview":
-                    found = find_max_speed(vehicle, course, tolerance=0.25 if quick else 0.1)
+                    found = find_max_speed(vehicle, course, tolerance=0.25 if quick else 0.1, scan=SCAN)
                 else:
-                    found = find_max_speed_optimal(vehicle, course, high=20.0, tolerance=0.5 if quick else 0.25)
+                    found = find_max_speed_optimal(vehicle, course, tolerance=0.5 if quick else 0.25, scan=SCAN)
                 top = found["max_speed"]
-                entry = {"max_speed": top, "tried": found["tried"]}
-                if top is not None:
+                entry = {"max_speed": top, "tried": found["tried"], "at_bound": found["at_bound"]}
+                if top is not None and not found["at_bound"]:
                     above = top + 0.5
                     failing = follow(vehicle, course, above) if driver == "preview" else optimal_run(vehicle, course,
                                                                                                      above)
                     entry.update(_limits(vehicle, failing))
                     paths[(name, course_name, driver)] = (found["run"].states["X"], found["run"].states["Y"])
+                elif top is not None:
+                    entry["limited_by"] = f"none found: it passes at the highest speed tried, {top:g} m/s"
+                    paths[(name, course_name, driver)] = (found["run"].states["X"], found["run"].states["Y"])
                 else:
-                    entry.update(_limits(vehicle, found["run"]), limited_by="the course's geometry (not even "
-                                 f"{found['tried'][0]['speed']:g} m/s passes)")
+                    entry.update(_limits(vehicle, found["run"]), limited_by="no speed tried passes")
                 summary.setdefault(name, {}).setdefault(course_name, {})[driver] = entry
                 rows.append({"vehicle": name, "course": course_name, "driver": driver,
                              **{k: entry.get(k) for k in COLUMNS[3:]}})

@@ -242,7 +242,8 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
 
 
 def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, high: float = 40.0,
-                   tolerance: float = 0.1, model_options: ModelOptions | None = None) -> dict:
+                   tolerance: float = 0.1, scan: tuple | None = None,
+                   model_options: ModelOptions | None = None) -> dict:
     """The highest entry speed at which ``course_of(vehicle)`` is passed, by bisection on the speed.
 
     ``course_of`` is a Course (or a function of the vehicle returning one). Returns ``max_speed``
@@ -251,28 +252,48 @@ def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, hi
     """
     sim = as_simulator(vehicle, model_options)
     course = course_of if isinstance(course_of, Course) else course_of(sim.vehicle)
-    return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance)
+    return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance, scan=scan)
 
 
-def highest_passing(trial, low: float, high: float, tolerance: float, try_high: bool = True) -> dict:
-    """Bisection on the entry speed for the highest that passes: ``trial(speed, best)`` runs the
-    course (``best``: the fastest passing run so far, a warm start) and returns a run whose
-    ``metrics["passed"]`` decides. ``max_speed`` is None when ``low`` does not pass, ``high`` when
-    it does (``try_high``); every speed tried is listed with its outcome."""
+def highest_passing(trial, low: float, high: float, tolerance: float, try_high: bool = True,
+                    scan: tuple | None = None) -> dict:
+    """The highest entry speed that passes: ``trial(speed, best)`` runs the course (``best``: the
+    fastest passing run so far, a warm start) and returns a run whose ``metrics["passed"]``
+    decides. Without ``scan``, bisection from ``low`` (None when it does not pass) to ``high``
+    (returned when it passes, ``try_high``). With ``scan`` (increasing speeds), every scan speed is
+    run first — passing need not be monotone in speed — and the bisection refines between the
+    highest passing one and the next. ``at_bound`` says the highest speed tried passed; every speed
+    tried is listed with its outcome."""
     tried = []
 
     def passes(v, best=None):
         run = trial(v, best)
-        tried.append({"speed": v, "passed": run.metrics["passed"]})
+        tried.append({"speed": float(v), "passed": bool(run.metrics["passed"])})
         return run
 
-    best = passes(low)
-    if not best.metrics["passed"]:
-        return {"max_speed": None, "tried": tried, "run": best}
-    if try_high:
-        top = passes(high, best)
-        if top.metrics["passed"]:
-            return {"max_speed": high, "tried": tried, "run": top}
+    if scan:
+        runs = []
+        best = None
+        for v in scan:
+            run = passes(v, best)
+            runs.append(run)
+            if run.metrics["passed"]:
+                best = run
+        passing = [k for k, run in enumerate(runs) if run.metrics["passed"]]
+        if not passing:
+            return {"max_speed": None, "tried": tried, "run": runs[0], "at_bound": False}
+        k = passing[-1]
+        if k == len(scan) - 1:
+            return {"max_speed": float(scan[k]), "tried": tried, "run": runs[k], "at_bound": True}
+        low, high, best = scan[k], scan[k + 1], runs[k]
+    else:
+        best = passes(low)
+        if not best.metrics["passed"]:
+            return {"max_speed": None, "tried": tried, "run": best, "at_bound": False}
+        if try_high:
+            top = passes(high, best)
+            if top.metrics["passed"]:
+                return {"max_speed": high, "tried": tried, "run": top, "at_bound": True}
     while high - low > tolerance:
         middle = 0.5 * (low + high)
         run = passes(middle, best)
@@ -280,4 +301,4 @@ def highest_passing(trial, low: float, high: float, tolerance: float, try_high: 
             low, best = middle, run
         else:
             high = middle
-    return {"max_speed": low, "tried": tried, "run": best}
+    return {"max_speed": float(low), "tried": tried, "run": best, "at_bound": False}

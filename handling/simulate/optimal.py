@@ -211,7 +211,7 @@ def _verify(sim, course: Course, speed, times, steering, mean, x0, driver_name, 
 
 
 def find_max_speed_optimal(vehicle, course: Course, *, driver="preview", low: float = 2.0, high: float = 30.0,
-                           tolerance: float = 0.25) -> dict:
+                           tolerance: float = 0.25, scan: tuple | None = None) -> dict:
     """The highest entry speed at which the optimal driver passes ``course`` (bisection, as
     :func:`~handling.simulate.closed_loop.find_max_speed`; each trial starts from the fastest
     passing run so far, then, if that fails, from the preview driver's run). An optimiser that
@@ -224,4 +224,4 @@ def find_max_speed_optimal(vehicle, course: Course, *, driver="preview", low: fl
             run = optimal_run(sim, course, v, driver=driver)
         return run
 
-    return highest_passing(trial, low, high, tolerance, try_high=False)
+    return highest_passing(trial, low, high, tolerance, try_high=True, scan=scan)
