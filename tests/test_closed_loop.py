@@ -159,3 +159,14 @@ def test_a_path_with_speeds_is_driven_at_them(tmp_path, capsys):
     assert run.success and run.outputs["speed"][-1] == pytest.approx(9.0, abs=0.05)
     assert main(["simulate", "--vehicle", "8rwtv", "--maneuver", "path", "--path", str(path), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["maneuver"].endswith("6 m/s")  # the entry speed: the path's first
+
+
+def test_a_vehicle_without_a_footprint_loads_but_cannot_run_a_course():
+    import dataclasses
+
+    vehicle = load_vehicle("8rwtv")
+    bare = dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, overall_length=None, overall_width=None))
+    assert "overall_length" not in bare.to_dict()["hull"]
+    assert follow(bare, courses.straight(40.0), 5.0).success  # no lanes: no footprint needed
+    with pytest.raises(SpecificationError, match="overall_length and overall_width"):
+        follow(bare, courses.iso3888_1(3.2), 5.0)

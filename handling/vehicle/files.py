@@ -31,7 +31,8 @@ _SECTION_KEYS = {
     "ground": {f.name for f in dataclasses.fields(Ground)},
     "environment": {f.name for f in dataclasses.fields(Environment)},
 }
-_OPTIONAL = {"axles": {"positions", "count", "span", "steered", "ackermann", "contact_width", "contact_length",
+_OPTIONAL = {"hull": {"overall_length", "overall_width"},
+             "axles": {"positions", "count", "span", "steered", "ackermann", "contact_width", "contact_length",
                        "wheel_diameter"},
              "ground": set(LAW_PARAMETERS) | {"terrain"}}
 #: the order in which the shipped vehicles are listed (the thesis's)
