@@ -52,7 +52,10 @@ class ModelOptions:
     terrain_points : int
         Gauss–Legendre points per road wheel's share of a track for the laws that act along the
         track (``bekker_janosi``, ``merritt_steeds``; :mod:`handling.model.soft_ground`). The
-        default 8 puts the forces within 1e-4 of their converged values (tests/test_soft_ground.py).
+        default 8 puts the tractive effort at full slip (the hardest case) within 7e-5 of its
+        converged value for the 10RWTV's 0.45 m shares, 2e-4 for the 8RWTV's and 6e-4 for the
+        6RWTV's 1.5 m shares (measured on sandy loam; tests/test_soft_ground.py); in turns within
+        1e-10. Raise it for longer shares.
         On soft ground the load loop is not affine in the accelerations (the compaction grows
         faster than the load), so the model takes at least :data:`OPEN_LOAD_ITERATIONS` steps there.
     """
