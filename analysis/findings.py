@@ -110,7 +110,7 @@ def _shear_variants(quick: bool) -> dict:
     stiff = dataclasses.replace(sand, ground=dataclasses.replace(
         sand.ground, shear_deformation_modulus=sand.ground.shear_deformation_modulus / 10))
     level = dataclasses.replace(sand, hull=dataclasses.replace(sand.hull, cg_height=0.01))
-    speeds = [1.0, 6.0, 12.0] if quick else list(np.arange(1.0, 12.01, 1.0))
+    speeds = [1.0, 12.0] if quick else list(np.arange(1.0, 12.01, 1.0))
     out = {"terrain": "dry_sand", "vehicle": "8rwtv", "speeds": speeds,
            "shear_deformation_modulus": sand.ground.shear_deformation_modulus,
            "default": _sigma_trend(sand, 100.0, speeds), "stiff_shear": _sigma_trend(stiff, 100.0, speeds),

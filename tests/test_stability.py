@@ -622,6 +622,8 @@ def test_report_quick_writes_markdown_and_pngs(tmp_path, capsys):
         assert f"]({png.name})" in text
     for vehicle in ("ASWV", "8RWTV"):
         assert vehicle in text
+    assert "Vehicles (ground): ASWV (flexible_pad), 8RWTV (flexible_pad)." in text
+    assert "## Appendix: steady states along the steering input" in text
     assert "| claim | verdict | evidence |" in text
     assert main(["report", "--vehicle", "aswv,", "--out", str(out)]) == 2
     assert main(["report", "--vehicle", "nosuch", "--out", str(out), "--quick"]) == 2
