@@ -402,7 +402,9 @@ def _lane_change_lines(lc) -> list[str]:
         return lines + ["(not run with --quick: the optimal driver's searches take minutes)", ""]
     lines += ["(figure: `lane_change_paths.png`; ISO 3888 lanes scaled with each vehicle's overall width; the preview "
               "driver and the optimal driver — the model-predictive driver with the whole course as its horizon — "
-              "within the same steering limits; highest passing entry speed by bisection on simulated runs)", ""]
+              "within the same steering limits; the highest passing entry speed from a scan of speeds refined by "
+              "bisection, every run simulated; for the optimal driver 'none' means that the optimiser found no "
+              "passing run at any speed tried, not that none exists)", ""]
     for course in ("iso3888-1", "iso3888-2"):
         parts = []
         for name in common.VEHICLES:
@@ -423,9 +425,9 @@ def _lane_change_lines(lc) -> list[str]:
     lines.append("- ISO 3888-2, written for passenger cars and scaled only in width as it prescribes, is tight for "
                  "6.5–7 m long vehicles: its 13.5 m and 12.5 m gaps are about twice their length, and the footprint "
                  "must stay in a lane while any part of it is beside the lane. "
-                 + (f"Not passed at any speed tried by {', '.join(common.LABELS[n] for n in none_two)}; "
+                 + (f"No passing run found at any speed tried for {', '.join(common.LABELS[n] for n in none_two)}; "
                     if none_two else "")
-                 + "passed only by " + (", ".join(f"{common.LABELS[n]} ({' and '.join(d)})"
+                 + "passed by " + (", ".join(f"{common.LABELS[n]} ({' and '.join(d)})"
                                                   for n, d in passes_two.items() if d) or "no vehicle") + ".")
     gains = [lc[n]["iso3888-1"]["optimal"]["max_speed"] / lc[n]["iso3888-1"]["preview"]["max_speed"]
              for n in lc if lc[n]["iso3888-1"].get("optimal", {}).get("max_speed")
@@ -433,9 +435,10 @@ def _lane_change_lines(lc) -> list[str]:
     if gains:
         bound = any(lc[n]["iso3888-1"].get("optimal", {}).get("at_bound") for n in lc)
         lines.append(f"- The optimal driver passes ISO 3888-1 {'at least ' if bound else ''}{min(gains):.2f}–"
-                     f"{max(gains):.2f} times as fast as the preview driver: the preview driver's pure pursuit follows "
-                     "the lane centres and overshoots the transitions, the optimal driver uses the lanes' width and "
-                     "the vehicle's sideslip.")
+                     f"{max(gains):.2f} times as fast as the preview driver, whose pure pursuit aims along the lane "
+                     "centres and leaves the lanes by tracking error well before any input or friction limit "
+                     "(column 'limited_by' of lane_change.csv); the optimal paths (figure) cut across the lanes' "
+                     "width.")
     return lines + [""]
 
 
