@@ -97,6 +97,8 @@ def run(out, quick: bool = False) -> dict:
                 ax.plot([lane.start, lane.end], [y, y], color="tab:orange", linewidth=1.2)
         for (name, cname, driver), (X, Y) in paths.items():
             if cname == course_name:
+                shown = X <= course.lanes[-1].end + 10.0  # the course ends at its last lane
+                X, Y = X[shown], Y[shown]
                 ax.plot(X, Y, color=common.COLOURS[name], linestyle="-" if driver == "preview" else "--",
                         label=f"{common.LABELS[name]} {driver} "
                               f"{summary[name][cname][driver]['max_speed']:.1f} m/s")
