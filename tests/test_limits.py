@@ -209,3 +209,14 @@ def test_the_branch_functions_have_exact_jacobians():
         numeric[:, k] = (np.array(functions(up, 7.0, trimmer.p)[0]).ravel()
                          - np.array(functions(down, 7.0, trimmer.p)[0]).ravel()) / (2 * step)
     assert np.allclose(J, numeric, rtol=1e-5, atol=1e-6)  # central differences: O(step^2) ~ 1e-10 and rounding
+
+
+def test_a_speed_without_a_steady_state_is_a_failed_row_in_valid_json(capsys):
+    def no_constants(value):
+        raise ValueError(f"non-finite number {value} in the JSON")
+
+    assert main(["limits", "--vehicle", "8rwtv", "--speed", "1e9,5", "--json"]) == 1
+    rows = json.loads(capsys.readouterr().out, parse_constant=no_constants)["limits"]
+    assert [r["speed"] for r in rows] == [1e9, 5.0]
+    assert not rows[0]["success"] and rows[0]["tightest_radius"] is None and "straight driving" in rows[0]["message"]
+    assert rows[1]["success"]

@@ -89,7 +89,8 @@ def run(args) -> int:
             rows = []
             for p in result.points:
                 if not p.success:
-                    rows.append([f"{p.speed:.4g}" if mode == "speed" else "", "—", "—", "—", "—", "—", p.message])
+                    asked = p.speed if mode == "speed" else abs(p.radius)
+                    rows.append([f"{asked:.4g}" if math.isfinite(asked) else "—", "—", "—", "—", "—", "—", p.message])
                     continue
                 a, b = (p.speed, abs(p.radius)) if mode == "speed" else (abs(p.radius), p.speed)
                 rows.append([f"{a:.4g}", f"{b:.4g}", f"{abs(p.lateral_acceleration):.3g}",

@@ -94,15 +94,18 @@ class LimitPoint:
     folds: int = 0
 
     def to_dict(self, mode: str) -> dict:
-        """JSON-ready (SI): per speed (``mode="speed"``) or per radius (``"radius"``)."""
-        head = ({"speed": self.speed, "tightest_radius": abs(self.radius)} if mode == "speed"
-                else {"radius": abs(self.radius), "max_speed": self.speed})
+        """JSON-ready (SI; None where undefined): per speed (``mode="speed"``) or per radius (``"radius"``)."""
+        def clean(value):
+            return float(value) if math.isfinite(value) else None
+
+        head = ({"speed": clean(self.speed), "tightest_radius": clean(abs(self.radius))} if mode == "speed"
+                else {"radius": clean(abs(self.radius)), "max_speed": clean(self.speed)})
         return {"vehicle": self.vehicle, "success": self.success, "message": self.message, **head,
-                "max_lateral_acceleration": abs(self.lateral_acceleration), "max_yaw_rate": abs(self.yaw_rate),
-                "steering_input": self.steering_input, "limited_by": self.limited_by,
-                "saturated_contacts": list(self.saturated_contacts), "sideslip": self.sideslip,
-                "inputs": dict(self.inputs), "utilisation": dict(self.utilisation), "exact": self.exact,
-                "folds": self.folds}
+                "max_lateral_acceleration": clean(abs(self.lateral_acceleration)),
+                "max_yaw_rate": clean(abs(self.yaw_rate)), "steering_input": clean(self.steering_input),
+                "limited_by": self.limited_by, "saturated_contacts": list(self.saturated_contacts),
+                "sideslip": clean(self.sideslip), "inputs": dict(self.inputs), "utilisation": dict(self.utilisation),
+                "exact": self.exact, "folds": self.folds}
 
 
 @dataclass
@@ -209,14 +212,13 @@ def _limit_at_speed(engine: Trimmer, speed: float, sign: float) -> LimitPoint:
     name = engine.vehicle.name
     if z is None:
         return LimitPoint(False, f"no limit at {speed:g} m/s: even straight driving has no steady state "
-                                 f"({result.message})", name)
+                                 f"({result.message})", name, speed=speed)
     branch = Branch(engine.model, engine.p, "curvature", speed, engine.options)
     span = float(engine.vehicle.axles.positions[0] - engine.vehicle.axles.positions[-1])
     start = branch.polish(np.concatenate([z, [0.0]]))
     end = branch.follow(start, sign, bound=1e3 / span)
     point = _point(engine, branch, end, sign, f"at {speed:g} m/s")
-    if point.success:  # the speed the branch holds (its equation holds it to rounding)
-        point.speed = speed
+    point.speed = speed  # the speed the branch holds (its equation holds it to rounding), or the one asked
     return point
 
 
@@ -225,13 +227,12 @@ def _limit_on_radius(engine: Trimmer, radius: float, sign: float) -> LimitPoint:
     name = engine.vehicle.name
     if z is None:
         return LimitPoint(False, f"no limit on {radius:g} m: there is no steady state even at {START_SPEED:g} m/s "
-                                 f"({result.message})", name)
+                                 f"({result.message})", name, radius=sign * radius)
     branch = Branch(engine.model, engine.p, "speed", sign / radius, engine.options)
     start = branch.polish(np.concatenate([z, [START_SPEED]]))
     end = branch.follow(start, 1.0, bound=MAX_SPEED)
     point = _point(engine, branch, end, 1.0, f"on {radius:g} m")
-    if point.success:
-        point.radius = sign * radius
+    point.radius = sign * radius
     return point
 
 
