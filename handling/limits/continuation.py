@@ -112,9 +112,11 @@ class Branch:
         G, J, h = self.functions(Y, self.fixed, self.p)
         return np.array(G).ravel(), np.array(J), np.array(h).ravel()
 
-    def _tangent(self, Y, previous):
-        """The unit tangent (in scaled coordinates) oriented along ``previous``."""
-        _, J, _ = self.evaluate(Y)
+    def _tangent(self, Y, previous, J=None):
+        """The unit tangent (in scaled coordinates) oriented along ``previous`` (``J``: dG/dY at Y,
+        if already evaluated)."""
+        if J is None:
+            _, J, _ = self.evaluate(Y)
         Js = J * self.scale[None, :]
         A = np.vstack([Js, previous[None, :]])
         b = np.zeros(self.n + 1)
@@ -182,7 +184,7 @@ class Branch:
                 if step < MIN_STEP:
                     return BranchEnd("stalled", Y, path=path, steps=steps)
                 continue
-            _, _, h_new = self.evaluate(Y_new)
+            _, J_new, h_new = self.evaluate(Y_new)
             crossed = [k for k in range(len(h_new)) if h_new[k] < 0]
             if crossed:
                 end = self._event(Y, Y_new, crossed, path, steps, exact_only=step > LOCATE_STEP)
@@ -191,7 +193,7 @@ class Branch:
                     continue
                 end.folds = folds
                 return end
-            t_new = self._tangent(Y_new, t)
+            t_new = self._tangent(Y_new, t, J_new)
             if (t_new[-1] < 0) != (t[-1] < 0):  # λ turns: a fold between Y and Y_new
                 folds.append(dataclasses.replace(self._fold(Y, Y_new, t, t_new), after=len(path) - 1))
                 reach = max(direction * fold.Y[-1] for fold in folds)

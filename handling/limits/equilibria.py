@@ -316,8 +316,7 @@ def check_trim(trimmer: Trimmer, result) -> BranchCheck:
     radius, speed = result.outputs["radius"], result.outputs["speed"]
     found = equilibria(trimmer.vehicle, radius, speed, trimmer=trimmer)
     model = trimmer.model
-    n = UNKNOWNS
-    scale = scales(model, "curvature", speed)[:n]
+    scale = scales(model, "curvature", speed)[:UNKNOWNS]
     w = np.array([result.state["u"], result.state["v"], result.state["r"],
                   *[result.inputs[name] for name in model.input_names]])
 

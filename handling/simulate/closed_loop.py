@@ -136,7 +136,6 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
     message, success = "", True
     chunk = 1.0  # s: integrated piece by piece, so that a failure keeps what was finished
     integrators = {}
-    t = 0.0
     k = 0
     while k < len(times) - 1:
         stop = min(k + int(round(chunk * rate)), len(times) - 1)
@@ -161,7 +160,6 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
         k = stop
         if piece[-1, 6] >= path.length - 1e-9:
             break
-        t = times[k]
     states = np.array(states)
     ends = np.flatnonzero(states[:, 6] >= path.length - 1e-9)
     if ends.size:

@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import functools
 import math
+from importlib import resources
 from typing import Any, Callable
 
 from ..errors import VehicleError
@@ -61,3 +63,12 @@ def per_axle(value: PerAxle, count: int) -> tuple[float, ...]:
     if isinstance(value, tuple):
         return value
     return (float(value),) * count
+
+
+@functools.lru_cache(maxsize=None)
+def shipped_names(folder: str, order: tuple[str, ...]) -> tuple[str, ...]:
+    """The names of the TOML files shipped in ``handling/vehicle/<folder>/``: those of ``order``
+    first, in that order, then any others alphabetically."""
+    names = [p.name[:-5] for p in (resources.files("handling.vehicle") / folder).iterdir() if p.name.endswith(".toml")]
+    rank = {name: k for k, name in enumerate(order)}
+    return tuple(sorted(names, key=lambda n: (rank.get(n, len(rank)), n)))

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import TerrainError, VehicleError
-from .checks import positive
+from .checks import positive, shipped_names
 from .laws import LAW_PARAMETERS
 from .parameters import Axles, Environment, Ground, Hull, Vehicle
 from .terrain import TERRAIN_PARAMETERS, load_terrain
@@ -43,16 +43,9 @@ def _shipped_folder():
     return resources.files("handling.vehicle") / "shipped"
 
 
-@functools.lru_cache(maxsize=1)
-def _shipped_names() -> tuple[str, ...]:
-    names = [p.name[:-5] for p in _shipped_folder().iterdir() if p.name.endswith(".toml")]
-    order = {name: k for k, name in enumerate(_SHIPPED_ORDER)}
-    return tuple(sorted(names, key=lambda n: (order.get(n, len(order)), n)))
-
-
 def shipped_vehicles() -> list[str]:
     """Names of the vehicles that ship with the package (``aswv``, ``sswv``, ``6rwtv``, ...)."""
-    return list(_shipped_names())
+    return list(shipped_names("shipped", _SHIPPED_ORDER))
 
 
 def _axle_positions(section: dict[str, Any]) -> tuple[float, ...]:

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import TerrainError, VehicleError
-from .checks import non_negative, number, positive
+from .checks import non_negative, number, positive, shipped_names
 
 TERRAIN_PARAMETERS = ("sinkage_exponent", "cohesive_modulus", "frictional_modulus", "cohesion",
                       "friction_angle", "shear_deformation_modulus")
@@ -141,16 +141,9 @@ def _shipped_folder():
     return resources.files("handling.vehicle") / "terrains"
 
 
-@functools.lru_cache(maxsize=1)
-def _shipped_names() -> tuple[str, ...]:
-    names = [p.name[:-5] for p in _shipped_folder().iterdir() if p.name.endswith(".toml")]
-    order = {name: k for k, name in enumerate(_SHIPPED_ORDER)}
-    return tuple(sorted(names, key=lambda n: (order.get(n, len(order)), n)))
-
-
 def shipped_terrains() -> list[str]:
     """Names of the terrains that ship with the package (``dry_sand``, ``sandy_loam``, ...)."""
-    return list(_shipped_names())
+    return list(shipped_names("terrains", _SHIPPED_ORDER))
 
 
 def load_terrain(terrain: str | Path | Terrain, base: Path | None = None) -> Terrain:
