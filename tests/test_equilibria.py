@@ -11,7 +11,7 @@ import pytest
 from handling.cli import main
 from handling.limits import check_trim, equilibria, limits
 from handling.model.linearise import linearise
-from handling.trim import Trimmer
+from handling.trim import Trimmer, TrimOptions
 
 #: a point past the ASWV's limit at 16 m/s where the solver finds an isolated, unstable power slide
 #: (a 23 deg sideslip, a wheel at the slip limit); found by a scan of trims inside the limits
@@ -51,16 +51,19 @@ def test_the_trim_is_the_connected_root_before_the_fold(near_fold):
 
 def test_a_root_off_the_connected_branch_is_refused_by_the_branch_check():
     name, radius, speed = ISOLATED
-    trimmer = Trimmer(name)
-    result = trimmer.solve(radius=radius, speed=speed)
-    assert result.success  # the plain trim returns the root the solver found ...
+    free = Trimmer(name, options=TrimOptions(connected_only=False))
+    result = free.solve(radius=radius, speed=speed)
+    assert result.success  # asked for any root, the trim returns the one the solver found ...
     assert abs(radius) < abs(limits(name, speeds=[speed]).points[0].radius)  # ... beyond the limit of the branch
-    check = check_trim(trimmer, result)
+    check = check_trim(free, result)
     assert check.result.reason == "not_connected" and not check.result.success
     assert "handling equilibria" in check.result.message
     found = equilibria(name, radius, speed)
     assert found.equilibria and not any(e.connected for e in found.equilibria)
     assert not any(e.stable for e in found.equilibria)
+    plain = Trimmer(name).solve(radius=radius, speed=speed)  # the plain trim refuses it by itself
+    assert plain.reason == "not_connected"
+    assert check_trim(Trimmer(name), plain).result.reason == "not_connected"  # and the search agrees
 
 
 def test_mirror_turns_have_mirror_roots(near_fold):

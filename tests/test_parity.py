@@ -97,6 +97,7 @@ def test_single_batch_sweep_and_cli_agree(doors, name, label, capsys):
         assert one.success == bool(batch.success[k]) == row["success"] == record["success"], where
         assert one.message == batch.messages[k] == record["message"], where
         assert row["message"] == ("" if one.success else one.message), where
+        assert one.connected == batch.point(k).connected == record["connected"], where
         if not one.success:
             assert np.isnan(batch.w[:, k]).all() and math.isnan(row["steering_input"]) and record["inputs"] is None
             continue

@@ -27,7 +27,8 @@ import numpy as np
 
 from .. import interrupts
 from ..errors import SpecificationError
-from ..limits.equations import KEYS, branch_functions, margins, unknown_count
+from ..limits.equations import KEYS, branch_functions, unknown_count
+from ..trim.validity import margins
 from ..model import VehicleModel, shared_model
 from ..model.linear import LINEAR_QUANTITIES
 from ..stability.stiffness import criteria_function

@@ -30,7 +30,8 @@ from .. import interrupts
 from ..errors import TrimError
 from ..model import VehicleModel
 from ..trim.options import TrimOptions
-from .equations import (Margin, branch_functions, corrector, event_system, fold_system, margins,
+from ..trim.validity import Margin, margins
+from .equations import (branch_functions, corrector, event_system, fold_system,
                         scales, unknown_count)
 
 #: most continuation steps per branch

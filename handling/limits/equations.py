@@ -18,14 +18,13 @@ quantity λ (κ or V). Built once per model and mode, with exact Jacobians from 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import casadi as ca
 import numpy as np
 
 from ..model import VehicleModel
 from ..trim.options import TrimOptions
 from ..trim.residual import UNKNOWNS, robust_residual
+from ..trim.validity import margin_values, margins
 
 #: the free quantity λ of a branch -> (the trim's canonical specified pair, λ's place in it); the
 #: other quantity of the pair is held fixed
@@ -37,26 +36,6 @@ MODES = {
 KEYS = ("curvature", "speed")
 _NEWTON = {"abstol": 1e-12, "abstolStep": 1e-15, "max_iter": 30, "line_search": True, "error_on_fail": False,
            "show_eval_warnings": False}
-
-
-@dataclass(frozen=True)
-class Margin:
-    """One validity margin of a steady state: ``reason`` (a trim reason code) and the contact."""
-
-    reason: str
-    contact: str | None = None
-
-
-def margins(model: VehicleModel, options: TrimOptions) -> list[Margin]:
-    """The validity margins of ``model``'s steady states, in the order of :func:`branch_functions`'s ``h``."""
-    out = [Margin("lift_off", c) for c in model.contact_names]
-    if model.steering.limits_wheel_slip:
-        out += [Margin("steer_limit"), Margin("steer_limit")]
-        out += [Margin("wheel_spin", c) for c in model.contact_names for _ in (0, 1)]
-    if model.sinkage_rows.size and model.vehicle.contact == "tyre":
-        out += [Margin("too_deep", c) for c in model.contact_names]
-    out.append(Margin("wrong_direction"))
-    return out
 
 
 def unknown_count(model: VehicleModel) -> int:
@@ -73,13 +52,6 @@ def _split(model, mode, Y, fixed):
     return z, c, keys
 
 
-def _outputs(model, z, p):
-    x = ca.vertcat(z[0], z[1], z[2], 0, 0, 0)
-    if model.f_split is not None:
-        return model.outputs_split(x, z[3:5], z[UNKNOWNS:], p)
-    return model.outputs(x, z[3:5], p)
-
-
 def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Function:
     """``(Y, fixed, p) -> (G, J, h)``: the trim residual at Y, its exact Jacobian dG/dY and the
     validity margins (see the module docstring; ``mode`` is the free quantity)."""
@@ -89,23 +61,7 @@ def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca
         p = ca.SX.sym("p", len(model.parameter_names))
         z, c, keys = _split(model, mode, Y, fixed)
         G = robust_residual(model, keys)(z, ca.vertcat(c, p))
-        y = _outputs(model, z, p)
-        par = {name: p[i] for i, name in enumerate(model.parameter_names)}
-        weight = par["mass"] * par["gravity"]
-        x = ca.vertcat(z[0], z[1], z[2], 0, 0, 0)
-        loads = (model.linear_loads_split(x, z[3:5], z[UNKNOWNS:], p) if model.f_split is not None
-                 else model.linear_loads(x, z[3:5], p))
-        h = [loads[k] / weight for k in range(len(model.contact_names))]  # unclamped: smooth through lift-off
-        if model.steering.limits_wheel_slip:
-            steer = model.steering.steering_input(z[3], z[4])
-            h += [options.max_steer_angle - steer, options.max_steer_angle + steer]
-            for contact in model.contact_names:
-                slip = y[model.output_index(f"sx_{contact}")]
-                h += [options.max_wheel_slip - slip, options.max_wheel_slip + slip]
-        if model.sinkage_rows.size and model.vehicle.contact == "tyre":
-            radius = 0.5 * par["wheel_diameter"]
-            h += [(radius - y[model.output_index(f"sinkage_{c_}")]) / radius for c_ in model.contact_names]
-        h.append(z[0] / ca.fmax(ca.sqrt(z[0] ** 2 + z[1] ** 2), 1e-9))
+        h = margin_values(model, options, z, p)
         return ca.Function(f"branch_{mode}", [Y, fixed, p], [G, ca.jacobian(G, Y), ca.vertcat(*h)],
                            ["Y", "fixed", "p"], ["G", "J", "h"])
 

@@ -32,6 +32,7 @@ from ..trim import Trimmer
 from ..trim.acceptance import REASONS, verify
 from ..trim.residual import UNKNOWNS, robust_residual, robust_start
 from ..trim.spec import Specification
+from ..trim.validity import steady_outputs
 from .continuation import Branch
 from .equations import KEYS, scales, unknown_count
 
@@ -207,10 +208,7 @@ def equilibria(vehicle, radius: float, speed: float, *, starts: int = STEERING_S
 
 
 def _outputs(model, z, p) -> np.ndarray:
-    x = np.array([z[0], z[1], z[2], 0.0, 0.0, 0.0])
-    if model.f_split is not None:
-        return np.array(model.outputs_split(x, z[3:5], z[UNKNOWNS:], p)).ravel()
-    return np.array(model.outputs(x, z[3:5], p)).ravel()
+    return np.array(steady_outputs(model, z, p)).ravel()
 
 
 def _newton(model, z0, c, p, found, scale):
@@ -309,25 +307,34 @@ class BranchCheck:
 
 
 def check_trim(trimmer: Trimmer, result) -> BranchCheck:
-    """The steady states at a successful trim's radius and speed, and whether the trim is the
-    connected one (``handling trim --equilibria``). A failed trim is returned as it is."""
-    if not result.success:
+    """The steady states at a trim's radius and speed, and whether the trim is the connected one
+    (``handling trim --equilibria``). A trim that failed for a reason other than ``not_connected``
+    is returned as it is; one that failed with it (its root had no certificate,
+    :mod:`handling.trim.connected`) gets the search too, which finds connected roots beyond the
+    reach of the trim's homotopies."""
+    if not result.success and not (result.reason == "not_connected" and {"radius", "speed"} <= set(result.spec)):
         return BranchCheck(result, None, None, [])
-    radius, speed = result.outputs["radius"], result.outputs["speed"]
+    if result.success:
+        radius, speed = result.outputs["radius"], result.outputs["speed"]
+    else:
+        radius, speed = result.spec["radius"], result.spec["speed"]
     found = equilibria(trimmer.vehicle, radius, speed, trimmer=trimmer)
     model = trimmer.model
     scale = scales(model, "curvature", speed)[:UNKNOWNS]
-    w = np.array([result.state["u"], result.state["v"], result.state["r"],
-                  *[result.inputs[name] for name in model.input_names]])
+    mine = []
+    if result.success:
+        w = np.array([result.state["u"], result.state["v"], result.state["r"],
+                      *[result.inputs[name] for name in model.input_names]])
 
-    def same(e):
-        other = np.array([e.state["u"], e.state["v"], e.state["r"], *[e.inputs[k] for k in model.input_names]])
-        return np.max(np.abs((w - other) / scale)) < 1e-6
+        def same(e):
+            other = np.array([e.state["u"], e.state["v"], e.state["r"], *[e.inputs[k] for k in model.input_names]])
+            return np.max(np.abs((w - other) / scale)) < 1e-6
 
-    mine = [e for e in found.equilibria if same(e)]
+        mine = [e for e in found.equilibria if same(e)]
     if mine and mine[0].connected:
         others = [e for e in found.equilibria if e is not mine[0]]
-        return BranchCheck(result, mine[0].stable, True, others)
+        kept = result if result.connected else dataclasses.replace(result, connected=True)
+        return BranchCheck(kept, mine[0].stable, True, others)
     connected = found.connected
     if not connected:
         failed = _not_connected(result, found, model.steering)
@@ -338,13 +345,14 @@ def check_trim(trimmer: Trimmer, result) -> BranchCheck:
     if not again.success:
         return BranchCheck(_not_connected(result, found, model.steering), None, None, found.equilibria)
     others = [e for e in found.equilibria if e is not chosen]
-    return BranchCheck(again, chosen.stable, True, others, replaced=True)
+    return BranchCheck(dataclasses.replace(again, connected=True), chosen.stable, True, others, replaced=True)
 
 
 def _not_connected(result, found: EquilibriaResult, kind):
     shown = ", ".join(f"{kind.equation(e.steering_input)} ({'stable' if e.stable else 'unstable'}, sideslip "
                       f"{math.degrees(e.sideslip):.1f} deg)" for e in found.equilibria) or "none"
-    message = (f"no steady state on the branch connected to straight driving: {REASONS['not_connected']}; the "
+    message = (f"{REASONS['not_connected']}; the "
                f"steady states found here are {shown} (see 'handling equilibria')")
     return dataclasses.replace(result, success=False, reason="not_connected", message=message, state=None,
-                               inputs=None, outputs=None, closest=result)
+                               inputs=None, outputs=None, connected=None,
+                               closest=result if result.success else result.closest)

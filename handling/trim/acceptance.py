@@ -24,6 +24,10 @@ A point is a verified steady state when
    sinkages well below the radius; deeper, the hub and the belly plough the soil and the
    vehicle is immobilised — not modelled).
 
+A verified root is then returned only with a certificate that it lies on the branch of steady
+states connected to straight driving (:mod:`handling.trim.connected`); without one the point
+fails with reason ``not_connected``.
+
 Before solving, a point fails at once, with its reason, when its lateral acceleration is beyond
 what the force law can give on any axle (a certain bound), when it can only be held driving
 backwards without a speed input asking for that (a lateral acceleration against the yaw rate or
@@ -59,7 +63,7 @@ REASONS = {
     "wrong_direction": "the solver found a state driving the other way",
     "interrupted": "the run was interrupted before this point was solved",
     "too_deep": "a wheel sinks deeper than its radius: the vehicle is immobilised (outside the soft-ground model)",
-    "not_connected": "the only steady states here lie off the branch connected to straight driving",
+    "not_connected": "no steady state found here is on the branch connected to straight driving",
 }
 
 #: Outcome code -> a few words for a table's status column.

@@ -31,9 +31,11 @@ import numpy as np
 from ..model import LinearCriteria, ModelOptions, VehicleModel, shared_model
 from ..model.evaluate import BLOCK, evaluate_points
 from ..vehicle import load_vehicle
+from . import connected as branch
 from .acceptance import REASONS, precheck, verify
 from .guess import initial_guess
 from .options import TrimOptions
+from .homotopy import homotopy_function
 from .residual import UNKNOWNS, point_function
 from .result import TrimBatch, TrimResult
 from .robust import RobustSolver
@@ -126,6 +128,38 @@ class TrimEngine:
         bar.close()
         return w_all, r_all[0], y_all
 
+    def _follow(self, keys, steps: int, starts, ends, origin, values, grading: int = 1):
+        """The homotopy point (:func:`~handling.trim.homotopy.homotopy_function`) on every column:
+        w (5, N), residual (N,), y (ny, N), reached (N,) bool. It serves the points the batched pass
+        does not certify, usually few: compiled for :data:`COMPILE_AT` of them or more, or once it is."""
+        n = values.shape[1]
+        # compiled like the robust path: for many points, or when it already is (never if asked so)
+        compiled = compile_for(n, False if self.compiled is False else None)
+        point = homotopy_function(self.model, self.options, keys, steps, branch.ITERATIONS, compiled, grading)
+        w_all, r_all, y_all, reached = evaluate_points(
+            self.model, point, ("trim_homotopy", keys, steps, branch.ITERATIONS, grading, self.options.max_steer_angle,
+                                self.options.max_wheel_slip),
+            [starts, ends, origin, values, self.p], self.threads)
+        return w_all, r_all[0], y_all, reached[0] > 0.5
+
+    def _certify(self, w: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(N,) bool: a homotopy of :data:`~handling.trim.connected.CERTIFICATION` from straight
+        driving arrives at the root w (step 3 of :mod:`handling.trim.connected`)."""
+        certified = np.zeros(w.shape[1], dtype=bool)
+        for along, steps, grading in branch.CERTIFICATION:
+            with np.errstate(invalid="ignore"):
+                index = np.flatnonzero(~certified & np.isfinite(y[self.model.output_index(along)]))
+            if index.size == 0:
+                break
+            spec = branch.certification_spec(self.vehicle, along, w[:, index], y[:, index], self.model.output_index)
+            direction = branch.direction_of(self.vehicle, spec)
+            origin, starts, ends = branch.path(self.vehicle, self.linear, spec, direction)
+            w_c, r_c, y_c, reached = self._follow(spec.keys, steps, starts, ends, origin, spec.values, grading)
+            ok = verify(self.model, self.options, spec, w_c, r_c, y_c, direction) == "ok"
+            same = branch.scaled_distance(self.model, self.p, w_c, w[:, index]) <= branch.SAME_ROOT
+            certified[index[ok & reached & same]] = True
+        return certified
+
     # ------------------------------------------------------------------ solving
     def run(self, spec: Specification, guess: np.ndarray | None = None, *, continuation: bool = True,
             neighbours: bool = True, robust: bool = True, progress: bool | None = None) -> TrimBatch:
@@ -174,14 +208,18 @@ class TrimEngine:
         todo = np.flatnonzero(codes == "ok")
         codes[todo] = "not_converged"
 
-        def attempt(index, start, label):
+        def attempt(index, start, label, follow=None):
             if index.size == 0:
                 return np.zeros(0, dtype=bool)
-            w_k, r_k, y_k = self._run(spec.keys, start, spec.values[:, index])
+            if follow is None:
+                w_k, r_k, y_k = self._run(spec.keys, start, spec.values[:, index])
+                with np.errstate(invalid="ignore"):
+                    start_speed = np.hypot(start[0], start[1])
+                    near = np.abs(np.hypot(w_k[0], w_k[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed, 1.0)
+            else:  # the homotopy from straight driving: its own trust region
+                w_k, r_k, y_k, near = self._follow(spec.keys, branch.FOLLOW_STEPS, start, follow[1][:, index],
+                                                   follow[0][:, index], spec.values[:, index])
             outcome = verify(self.model, self.options, spec.subset(index), w_k, r_k, y_k, direction[index])
-            with np.errstate(invalid="ignore"):
-                start_speed = np.hypot(start[0], start[1])
-                near = np.abs(np.hypot(w_k[0], w_k[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed, 1.0)
             good = (outcome == "ok") & near
             chosen = index[good]
             if chosen.size == n and label == "batch":  # every point solved in one pass: keep the arrays
@@ -193,10 +231,25 @@ class TrimEngine:
             codes[chosen], solved_by[chosen] = "ok", label
             return good
 
+        connected = np.full(n, None, dtype=object)
         self._progress = progress
         good = attempt(todo, guesses[:, todo], "batch")
         self._progress = False
         failed, solved = todo[~good], todo[good]
+        assess = guess is None and self.options.connected_only
+        path = branch.path(self.vehicle, self.linear, spec, direction) if assess else None
+        # certified (handling.trim.connected): a turn on the spot has no straight driving to start from
+        assessed = np.zeros(n, dtype=bool) if path is None else direction != 0
+        if assessed.any():  # one step certifies most roots; the turn is followed where it does not
+            allocate()
+            near = branch.one_step(model, self.p, arrays["w"][:, solved], guesses[:, solved])
+            connected[solved[near & assessed[solved]]] = True
+            doubtful = np.sort(np.concatenate([solved[~near & assessed[solved]], failed[assessed[failed]]]))
+            reached = attempt(doubtful, path[1][:, doubtful], "homotopy", follow=(path[0], path[2]))
+            connected[doubtful[reached]] = True
+            failed = np.sort(np.concatenate([failed[~assessed[failed]],
+                                             doubtful[~reached & (codes[doubtful] != "ok")]]))
+            solved = np.flatnonzero(codes == "ok")
         if neighbours and failed.size and solved.size:
             scale = np.maximum(np.abs(spec.values).max(axis=1, keepdims=True), 1e-12)
             nearest = np.empty(failed.size, dtype=int)
@@ -217,7 +270,7 @@ class TrimEngine:
             text[ok & (w[0] < 0)] = REASONS["ok"] + " (driving backwards, as the negative speed input asks)"
             return TrimBatch(vehicle=self.vehicle.name, spec=spec, w=w, residual=residual, y=y, reasons=codes,
                              messages=text.tolist(), iterations=iterations, steps=steps,
-                             solved_by=solved_by, input_names=list(model.input_names),
+                             solved_by=solved_by, connected=connected, input_names=list(model.input_names),
                              output_names=list(model.output_names), contact_names=list(model.contact_names),
                              closest=closest)
 
@@ -240,8 +293,22 @@ class TrimEngine:
         except KeyboardInterrupt as stop:  # keep what is finished: the caller may write it
             for k in remaining:
                 codes[k], messages[k] = "interrupted", REASONS["interrupted"]
+            if path is not None:  # roots found but not yet certified are not kept
+                for k in np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed):
+                    codes[k], messages[k], solved_by[k] = "interrupted", REASONS["interrupted"], ""
+                    w[:, k], residual[k], y[:, k] = np.nan, np.nan, np.nan
             stop.partial = result()
             raise
+        if path is not None:
+            candidates = np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed)
+            if candidates.size:
+                certified = self._certify(w[:, candidates], y[:, candidates])
+                connected[candidates[certified]] = True
+                for k in candidates[~certified]:
+                    codes[k] = "not_connected"
+                    messages[k] = branch.off_branch_message(model.steering, self.vehicle.contact,
+                                                           dict(zip(model.output_names, y[:, k])))
+                    w[:, k], residual[k], y[:, k], solved_by[k] = np.nan, np.nan, np.nan, ""
         return result()
 
     def _closest(self, closest) -> TrimResult:

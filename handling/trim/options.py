@@ -38,6 +38,10 @@ class TrimOptions:
         nearly twice the ground speed (a power slide, e.g. 25 m at 13 m/s with δ = 52° and
         s_x = 0.99 on the inner front wheel); the normal turns of the thesis's ASWV stay below
         0.25. Skid steerers are not limited: their inner side slips by design.
+    connected_only : bool
+        Return only steady states certified to lie on the branch connected to straight driving
+        (default; :mod:`handling.trim.connected`). False: any verified steady state the solver
+        finds (``connected`` is then None: not assessed).
     """
 
     tolerance: float = 1e-9
@@ -46,6 +50,7 @@ class TrimOptions:
     min_step: float = 1.0 / 512
     max_steer_angle: float = math.radians(60.0)
     max_wheel_slip: float = 0.5
+    connected_only: bool = True
 
     def __post_init__(self):
         if not (isinstance(self.tolerance, (int, float)) and self.tolerance > 0):
@@ -60,3 +65,5 @@ class TrimOptions:
             raise SpecificationError("TrimOptions.max_steer_angle must be in (0, pi/2) rad")
         if not (isinstance(self.max_wheel_slip, (int, float)) and self.max_wheel_slip > 0):
             raise SpecificationError("TrimOptions.max_wheel_slip must be a number > 0")
+        if not isinstance(self.connected_only, bool):
+            raise SpecificationError("TrimOptions.connected_only must be True or False")

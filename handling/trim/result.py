@@ -54,8 +54,13 @@ class TrimResult:
     continuation_steps : int
         Solves on the way from straight driving (1 when no continuation was needed).
     solved_by : str
-        The pass that solved the point: ``"batch"``, ``"neighbour"`` or ``"robust"`` (``""``
-        on failure).
+        The pass that solved the point: ``"batch"``, ``"homotopy"``, ``"neighbour"`` or
+        ``"robust"`` (``""`` on failure).
+    connected : bool or None
+        True: the steady state is certified to lie on the branch connected to straight driving
+        (:mod:`handling.trim.connected`); None: not assessed (a failure, a trim from a given
+        guess, a specification without a straight-driving counterpart, or
+        ``TrimOptions(connected_only=False)``).
     closest : TrimResult or None
         On failure after continuation, the verified steady state nearest the request along the
         continuation path (a real steady state of a *different* operating point).
@@ -73,6 +78,7 @@ class TrimResult:
     iterations: int = 0
     continuation_steps: int = 0
     solved_by: str = ""
+    connected: bool | None = None
     closest: "TrimResult | None" = field(default=None, repr=False)
     contact_names: list[str] = field(default_factory=list, repr=False)
 
@@ -159,7 +165,7 @@ class TrimResult:
         data: dict[str, Any] = {"vehicle": self.vehicle, "success": self.success, "reason": self.reason,
                                 "message": self.message, "spec": {k: _clean(v) for k, v in self.spec.items()},
                                 "residual": _clean(self.residual), "iterations": self.iterations,
-                                "solved_by": self.solved_by}
+                                "solved_by": self.solved_by, "connected": self.connected}
         if self.success:
             out = self.outputs
             data.update({
@@ -202,7 +208,9 @@ class TrimBatch:
     iterations, steps : numpy.ndarray of int
         (N,) robust-path Newton iterations and continuation steps.
     solved_by : numpy.ndarray of str
-        (N,) ``"batch"``, ``"neighbour"``, ``"robust"`` or ``""``.
+        (N,) ``"batch"``, ``"homotopy"``, ``"neighbour"``, ``"robust"`` or ``""``.
+    connected : numpy.ndarray of object
+        (N,) True, or None where not assessed (see :attr:`TrimResult.connected`).
     input_names, output_names, contact_names : list of str
     closest : dict
         Point index -> the nearest verified steady state on its continuation path (failed points).
@@ -218,6 +226,7 @@ class TrimBatch:
     iterations: np.ndarray
     steps: np.ndarray
     solved_by: np.ndarray
+    connected: np.ndarray
     input_names: list[str]
     output_names: list[str]
     contact_names: list[str]
@@ -242,7 +251,8 @@ class TrimBatch:
                    messages=[m for b in batches for m in b.messages],
                    iterations=np.concatenate([b.iterations for b in batches]),
                    steps=np.concatenate([b.steps for b in batches]),
-                   solved_by=np.concatenate([b.solved_by for b in batches]), input_names=first.input_names,
+                   solved_by=np.concatenate([b.solved_by for b in batches]),
+                   connected=np.concatenate([b.connected for b in batches]), input_names=first.input_names,
                    output_names=first.output_names, contact_names=first.contact_names, closest=closest)
 
     @property
@@ -289,7 +299,7 @@ class TrimBatch:
     @property
     def passes(self) -> dict[str, int]:
         """How many points each pass solved."""
-        return {name: int(np.sum(self.solved_by == name)) for name in ("batch", "neighbour", "robust")}
+        return {name: int(np.sum(self.solved_by == name)) for name in ("batch", "homotopy", "neighbour", "robust")}
 
     def point(self, k: int) -> TrimResult:
         """Point ``k`` as a :class:`TrimResult`."""
@@ -297,6 +307,7 @@ class TrimBatch:
         result = TrimResult(success, self.messages[k], self.vehicle, self.spec.point(k), reason=str(self.reasons[k]),
                             iterations=int(self.iterations[k]), continuation_steps=int(self.steps[k]),
                             solved_by=str(self.solved_by[k]), closest=self.closest.get(k),
+                            connected=None if self.connected[k] is None else bool(self.connected[k]),
                             contact_names=list(self.contact_names))
         if success:
             w = self.w[:, k]
@@ -310,6 +321,7 @@ class TrimBatch:
         """Make point ``k`` the trim ``result`` (of the same point): its state, inputs, outputs,
         reason and message (NaN for a failure; its closest state kept as :attr:`closest`)."""
         self.reasons[k], self.messages[k] = result.reason, result.message
+        self.connected[k] = result.connected
         if result.success:
             self.w[:, k] = [result.state["u"], result.state["v"], result.state["r"],
                             *[result.inputs[name] for name in self.input_names]]
@@ -339,4 +351,5 @@ class TrimBatch:
         return {"vehicle": self.vehicle, "keys": list(self.keys), "points": listed(self.points),
                 "success": self.success.tolist(), "reasons": self.reasons.tolist(), "messages": list(self.messages),
                 "state": listed(self.state), "inputs": listed(self.inputs), "input_names": self.input_names,
-                "residual": [_clean(float(v)) for v in self.residual], "passes": self.passes}
+                "residual": [_clean(float(v)) for v in self.residual], "passes": self.passes,
+                "connected": [None if c is None else bool(c) for c in self.connected]}

@@ -14,7 +14,6 @@ door alike. Whether a valid point has a steady state is the solver's question
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 

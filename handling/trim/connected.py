@@ -1,0 +1,107 @@
+"""The rule of every trim: the steady state returned is the one connected to straight driving.
+
+The trim equations can have several roots at one operating point: near the friction limit a
+second stable state with a much larger steering input, and isolated branches of power slides
+(sideslip about 30°, spinning wheels) that no amount of steering from straight driving reaches.
+Newton from a guess can converge to any of them. A trim therefore returns a root only with a
+*certificate* that it lies on the branch of steady states that starts at straight driving at
+the same speed (or the same speed input):
+
+1. **one step** — the root lies within :data:`~handling.trim.homotopy.TRUST` of the linear
+   model's prediction for the point (the linear model is that branch's tangent at straight
+   driving); most points of a sweep are certified so, at no cost beyond the Newton solve;
+2. **following the turn** — else the batched homotopy of :mod:`handling.trim.homotopy` tightens
+   the turn from straight driving in :data:`FOLLOW_STEPS` steps, each within the trust region of
+   its predictor; its root replaces whatever the first solve found;
+3. **following the steering** — a root found otherwise (from a neighbour, or by the robust
+   path) is kept only when a homotopy at the root's speed from straight driving arrives at the
+   same root (:data:`SAME_ROOT`): in the *steering input* to the root's steering input, then in
+   finer, graded steps of the curvature and of the steering input (:data:`CERTIFICATION`).
+   Along the steering input the branch passes the folds of the curvature (where two stable turns
+   coexist) that the first homotopy cannot; along the curvature it passes the folds of the
+   steering input.
+
+A root without a certificate is not returned: the point fails with reason ``not_connected``,
+and its message gives the root's steering input, sideslip and wheel spin (``handling
+equilibria`` lists every steady state there, and finds connected ones beyond both homotopies'
+reach). Specifications with no straight-driving counterpart (two turning quantities) and trims
+from a caller's guess are not assessed (``connected`` is None).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .acceptance import REASONS, precheck
+from .guess import initial_guess
+from .homotopy import TRUST, axle_span, unknown_scale
+from .residual import UNKNOWNS
+from .spec import Specification, straight_origin
+
+#: steps of the homotopy that follows the turn (step 2 of the module docstring)
+FOLLOW_STEPS = 3
+#: the homotopies of step 3, tried in turn on the roots not yet certified: (quantity followed,
+#: steps, grading). The graded ones take steps ever finer towards the point, for branches whose
+#: inputs grow without bound as the ground saturates (a track spinning at hundreds of times the
+#: ground speed in the tightest skid-steered turns).
+CERTIFICATION = (("steering_input", 8, 1), ("curvature", 32, 2), ("steering_input", 32, 2), ("curvature", 64, 3))
+#: Newton iterations of a homotopy's last step
+ITERATIONS = 8
+#: two roots closer than this (scaled max norm) are the same steady state: distinct steady states
+#: at one point differ by tenths (sheets of a fold, an isolated branch); one root solved from two
+#: specifications can differ by far more than the trim tolerance where the branch is steep (near
+#: a fold, or where a spinning track's speed grows without bound)
+SAME_ROOT = 1e-2
+
+
+def scaled_distance(model, p, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) max |a − b| / scale over the five trim unknowns, scaled at b
+    (:func:`~handling.trim.homotopy.unknown_scale`)."""
+    speed = np.maximum(np.hypot(b[0], b[1]), 1.0)
+    scale = np.vstack(np.broadcast_arrays(*unknown_scale(model.input_names, speed, axle_span(model, p), b[3:5], np.fmax)))
+    with np.errstate(invalid="ignore"):
+        return np.max(np.abs(a[:UNKNOWNS] - b[:UNKNOWNS]) / scale, axis=0)
+
+
+def one_step(model, p, roots: np.ndarray, guesses: np.ndarray) -> np.ndarray:
+    """(N,) bool: the root lies within the trust region of its linear-model guess (step 1)."""
+    return scaled_distance(model, p, roots, guesses) <= TRUST
+
+
+def path(vehicle, linear, spec: Specification, direction: np.ndarray):
+    """The straight-driving counterpart of ``spec`` and the linear model's guesses at both ends:
+    ``(origin values, start guesses, end guesses)``, or None when ``spec`` has no straight
+    counterpart (:func:`~handling.trim.spec.straight_origin`)."""
+    origin = straight_origin(vehicle, spec.keys, spec.values)
+    if origin is None:
+        return None
+    straight = Specification(spec.user_keys, spec.user_values, spec.keys, origin)
+    return origin, initial_guess(vehicle, linear, straight, direction), initial_guess(vehicle, linear, spec, direction)
+
+
+def certification_spec(vehicle, along: str, w: np.ndarray, y: np.ndarray, output_index) -> Specification:
+    """The specification of each root w along which it is certified (step 3): the root's value of
+    ``along`` (``"steering_input"`` or ``"curvature"``) and its speed (its mean speed input when
+    driving backwards)."""
+    turn = y[output_index(along)]
+    if (w[0] < 0).any():
+        return Specification.of(vehicle, {along: turn, "mean_speed_input": y[output_index("mean_speed_input")]})
+    return Specification.of(vehicle, {along: turn, "speed": np.hypot(w[0], w[1])})
+
+
+def off_branch_message(kind, contact: str, outputs: dict) -> str:
+    """The message of a point whose only root found has no certificate (``contact``: ``"track"``
+    or ``"tyre"``)."""
+    slips = [abs(value) for name, value in outputs.items() if name.startswith("sx_") and math.isfinite(value)]
+    spin = f", largest {'track' if contact == 'track' else 'wheel'} slip {max(slips):.0%}" if slips else ""
+    return (f"{REASONS['not_connected']}: the solver found {kind.equation(outputs['steering_input'])} with sideslip "
+            f"{math.degrees(outputs['sideslip']):.1f} deg{spin}, but neither tightening the turn nor turning the "
+            "steering from straight driving at this speed arrives there (an isolated branch such as a power slide, "
+            "or beyond a fold of the steady states); 'handling equilibria' lists every steady state here")
+
+
+def direction_of(vehicle, spec: Specification) -> np.ndarray:
+    """The direction of travel of each point (:func:`~handling.trim.acceptance.precheck`)."""
+    return precheck(vehicle, spec)[1]

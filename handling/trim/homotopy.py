@@ -1,0 +1,151 @@
+"""The batched trim that follows the turn from straight driving: the root it arrives at lies on
+the branch of steady states connected to straight driving.
+
+For a specification with a straight-driving counterpart c₀ (:func:`~handling.trim.spec.straight_origin`:
+the turning quantity at zero, the speed kept) the fused point of :func:`homotopy_function` solves
+g(w_k; c₀ + t_k (c − c₀)) = 0 for t_k = 1 − (1 − k/K)^g, k = 1 … K, with ``fast_newton``, each
+step from a predictor: the first from the linear model's straight guess along the linear
+model's change of w over the turn, the others the secant through the last two roots.
+
+The path is *reached* when every step
+
+* converged (scaled residual below :data:`STEP_TOLERANCE`),
+* stayed within the model's validity (every margin of :mod:`handling.trim.validity` positive:
+  no wheel lifted off, no steer angle or wheel slip of an Ackermann vehicle beyond its limit, no
+  wheel sunk to its radius), and
+* found its root within :data:`TRUST` (scaled max norm) of its predictor, or within
+  :data:`STEP_SHARE` of the predicted step where that is longer.
+
+A step that jumps to another root — past a fold of the steady states, onto an isolated branch —
+or that passes through states outside the model's validity is a miss, never an answer. The root
+at t = 1 is then the steady state a driver reaches by tightening the turn at constant speed.
+
+This is natural-parameter continuation (Allgower and Georg, *Introduction to Numerical
+Continuation Methods*, 2003, ch. 2), fixed in length so that it maps over many points and
+compiles to C like the plain Newton point of :func:`~handling.trim.residual.point_function`. The
+residual and the validity margins of every step are call nodes of the graph, not K inlined copies.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from ..model import VehicleModel, model_function
+from .options import TrimOptions
+from .residual import UNKNOWNS, nan_aware_max_norm, robust_residual
+from .validity import margin_values
+
+#: most a step's root may lie from its predictor (scaled max norm: speeds by V, the yaw rate by V/L,
+#: a steer angle by 1 rad, a speed input by V)
+TRUST = 0.1
+#: ... or, where the predicted step is longer, within this share of it (the corrector of a step
+#: stays closer to its predictor than the step is long: Allgower and Georg's distance criterion)
+STEP_SHARE = 0.5
+#: an intermediate step has converged when its scaled residual is below this
+STEP_TOLERANCE = 1e-8
+#: Newton iterations of an intermediate step
+LOOSE_ITERATIONS = 4
+
+
+def unknown_scale(input_names, speed, span, inputs, fmax) -> list:
+    """The scale of each trim unknown (u, v, r, input_1, input_2): speeds by the speed V (at least
+    1 m/s), the yaw rate by V/L (L the span of the axles), a steer angle by 1 rad, a speed input
+    by V or by its own size where larger (``inputs``, the unknowns' inputs: a track that spins at
+    many times the ground speed near saturation). Plain arithmetic and ``fmax``: for CasADi
+    symbols and NumPy arrays alike (``fmax`` is ``casadi.fmax`` or ``numpy.fmax``)."""
+    return [speed, speed, speed / span, *[1.0 + 0.0 * speed if name == "steer_angle" else fmax(speed, abs(value))
+                                         for name, value in zip(input_names, inputs)]]
+
+
+def axle_span(model: VehicleModel, p):
+    """L, the distance from the first to the last axle, from the parameter vector."""
+    names = model.parameter_names
+    return p[names.index("position_1")] - p[names.index(f"position_{model.axle_count}")]
+
+
+def homotopy_function(model: VehicleModel, options: TrimOptions, keys: tuple[str, str], steps: int,
+                      iterations: int, compiled: bool | None, grading: int = 1) -> ca.Function:
+    """The fused trim of one point along the turn, ``(w_start, w_end, c0, c, p) -> (w, residual, y, reached)``.
+
+    Parameters
+    ----------
+    model : VehicleModel
+    options : TrimOptions
+        Its validity limits hold at every step (:mod:`handling.trim.validity`).
+    keys : pair of str
+        The canonical specified quantities.
+    steps : int
+        K, the steps from straight driving.
+    grading : int
+        g of the steps' ends t_k = 1 − (1 − k/K)^g: 1 uniform, 2 finer towards the point (a
+        branch whose inputs grow without bound as the ground saturates).
+    iterations : int
+        Newton iterations of each solve (the straight one and every step).
+    compiled : bool or None
+        As :func:`~handling.trim.residual.point_function`.
+
+    Notes
+    -----
+    ``w_start`` and ``w_end`` are the linear model's guesses at c₀ and c (5 each); ``reached`` is 1
+    when every step converged within :data:`TRUST` of its predictor (module docstring), else 0.
+    ``residual`` is the scaled residual at the last root; callers verify it
+    (:func:`handling.trim.acceptance.verify`) like every other root.
+    """
+    def build():
+        split = model.f_split is not None
+        residual = robust_residual(model, keys)
+        newton = ca.rootfinder("trim_step", "fast_newton", residual,
+                               {"max_iter": int(iterations), "abstol": 1e-13, "abstolStep": 1e-15,
+                                "error_on_fail": False})
+        loose = ca.rootfinder("trim_step_loose", "fast_newton", residual,
+                              {"max_iter": LOOSE_ITERATIONS, "abstol": 0.1 * STEP_TOLERANCE, "abstolStep": 1e-12,
+                               "error_on_fail": False})
+        z_sym, q_sym = ca.SX.sym("z", residual.size1_in(0)), ca.SX.sym("q", residual.size1_in(1))
+        # a call node at every step, not the residual's graph inlined K times
+        step_residual = ca.Function("trim_step_residual", [z_sym, q_sym], [nan_aware_max_norm(residual(z_sym, q_sym))],
+                                    {"never_inline": True})
+        p_sym = ca.SX.sym("p", len(model.parameter_names))
+        # the validity margins (forward travel aside: the direction is verified at the end)
+        least_margin = ca.Function("trim_step_margin", [z_sym, p_sym],
+                                   [ca.mmin(ca.vertcat(*margin_values(model, options, z_sym, p_sym)[:-1]))],
+                                   {"never_inline": True})
+        w_start, w_end = ca.SX.sym("w_start", UNKNOWNS), ca.SX.sym("w_end", UNKNOWNS)
+        c0, c = ca.SX.sym("c0", 2), ca.SX.sym("c", 2)
+        p = ca.SX.sym("p", len(model.parameter_names))
+
+        def start(w):
+            if not split:
+                return w
+            return ca.vertcat(w, model.split_start(ca.vertcat(w[0], w[1], w[2], 0, 0, 0), w[3:5], p))
+
+        speed = ca.fmax(ca.sqrt(w_start[0] ** 2 + w_start[1] ** 2), 1.0)
+        span = axle_span(model, p)
+        reached = 1
+        z_prev, z = start(w_start), None
+        t = [1.0 - (1.0 - k / steps) ** grading for k in range(steps + 1)]
+        for k in range(1, steps + 1):
+            ck = c0 + t[k] * (c - c0)
+            if z is None:  # from the linear model's straight guess along its change over the turn
+                guess = start(w_start + t[1] * (w_end - w_start))
+            else:  # the secant through the last two roots
+                guess = z + (t[k] - t[k - 1]) / (t[k - 1] - t[k - 2]) * (z - z_prev)
+            solve = newton if k == steps else loose
+            z_prev, z = (z_prev if z is None else z), solve(guess, ca.vertcat(ck, p))
+            if k < steps:
+                reached *= step_residual(z, ca.vertcat(ck, p)) <= STEP_TOLERANCE
+            reached *= least_margin(z, p) > 0
+            scale = ca.vertcat(*unknown_scale(model.input_names, speed, span, [guess[3], guess[4]], ca.fmax))
+            step = ca.norm_inf((guess[:UNKNOWNS] - z_prev[:UNKNOWNS]) / scale)
+            reached *= ca.norm_inf((z[:UNKNOWNS] - guess[:UNKNOWNS]) / scale) <= ca.fmax(TRUST, STEP_SHARE * step)
+        q = ca.vertcat(c, p)
+        scaled = step_residual(z, q)
+        w = z[:UNKNOWNS]
+        x = ca.vertcat(w[0], w[1], w[2], 0, 0, 0)
+        y = model.outputs_split(x, w[3:5], z[UNKNOWNS:], p) if split else model.outputs(x, w[3:5], p)
+        return ca.Function(f"trim_homotopy_{'_'.join(keys)}_{steps}_{iterations}_{grading}", [w_start, w_end, c0, c, p],
+                           [w, scaled, y, reached], ["w_start", "w_end", "c0", "c", "p"],
+                           ["w", "residual", "y", "reached"])
+
+    key = ("trim_homotopy", keys, int(steps), int(iterations), int(grading), options.max_steer_angle,
+           options.max_wheel_slip)
+    return model_function(model, key, build, compiled=compiled)

@@ -1,0 +1,86 @@
+"""Every trim returns the steady state connected to straight driving (handling.trim.connected).
+
+The certificates of the trim are checked against an independent method — the branch traced by
+pseudo-arclength continuation through its folds, and the deflated search for every steady state
+(:func:`handling.limits.equilibria`) — and against the homotopy they stand for. (That the trim is
+the root before a fold where two connected roots coexist: tests/test_equilibria.py.)
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from handling.cli import main
+from handling.limits import equilibria
+from handling.trim import Trimmer, TrimOptions
+from handling.trim import connected as branch
+
+#: an isolated power slide of the ASWV (sideslip -23 deg, a front wheel at 50 % slip) beyond the
+#: tightest radius at 16 m/s (40.4 m): connected to straight driving only through wheel slips
+#: beyond the model's validity (0.5)
+ISOLATED = ("aswv", 36.398410737100335, 16.0)
+
+
+def test_a_root_off_the_branch_is_never_returned():
+    name, radius, speed = ISOLATED
+    result = Trimmer(name).solve(radius=radius, speed=speed)
+    assert not result.success and result.reason == "not_connected" and result.state is None
+    assert "handling equilibria" in result.message and "sideslip -23.2 deg" in result.message
+    found = equilibria(name, radius, speed)  # independent: no connected root here
+    assert found.equilibria and not found.connected
+    free = Trimmer(name, options=TrimOptions(connected_only=False)).solve(radius=radius, speed=speed)
+    assert free.success and free.connected is None  # asked for any root: the power slide, not assessed
+    assert any(abs(e.steering_input - free.steering_input) < 1e-6 for e in found.equilibria)
+    assert Trimmer(name).solve(radius=-radius, speed=speed).reason == "not_connected"  # the mirror turn
+
+
+def test_relaxing_the_wheel_slip_limit_connects_the_power_slide():
+    """The power slide's path from straight driving leaves the model's validity (a wheel slips
+    more than 0.5); with the limit at 0.9 the same root is certified connected."""
+    name, radius, speed = ISOLATED
+    free = Trimmer(name, options=TrimOptions(connected_only=False)).solve(radius=radius, speed=speed)
+    relaxed = Trimmer(name, options=TrimOptions(max_wheel_slip=0.9)).solve(radius=radius, speed=speed)
+    assert relaxed.success and relaxed.connected is True
+    assert relaxed.steering_input == pytest.approx(free.steering_input, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", ["8rwtv", "aswv"])
+def test_the_one_step_certificate_is_the_root_the_homotopy_arrives_at(name):
+    """Roots certified in one step (near the linear model's guess) are the roots that following
+    the turn from straight driving in many small steps arrives at."""
+    trimmer = Trimmer(name)
+    spec = trimmer.specification({"radius": np.repeat([15.0, 30.0, 60.0, -40.0, 300.0], 3),
+                                  "speed": np.tile([2.0, 6.0, 10.0], 5)})
+    batch = trimmer.run(spec)
+    one_step = np.flatnonzero((batch.solved_by == "batch") & batch.success)
+    assert one_step.size >= 8 and all(batch.connected[k] is True for k in one_step)
+    direction = branch.direction_of(trimmer.vehicle, spec)
+    origin, starts, ends = branch.path(trimmer.vehicle, trimmer.linear, spec, direction)
+    w, _, _, reached = trimmer._follow(spec.keys, 32, starts, ends, origin, spec.values)
+    assert reached[one_step].all()
+    assert branch.scaled_distance(trimmer.model, trimmer.p, w[:, one_step], batch.w[:, one_step]).max() < 1e-8
+
+
+def test_every_door_says_connected_the_same(capsys):
+    name, radius, speed = ISOLATED
+    trimmer = Trimmer(name)
+    assert main(["trim", "--vehicle", name, "--radius", f"{radius!r},100", "--speed", str(speed), "--json"]) == 1
+    records = json.loads(capsys.readouterr().out)
+    batch = trimmer.grid(radius=[radius, 100.0], speed=[speed])
+    for k, r in enumerate((radius, 100.0)):
+        single = trimmer.solve(radius=r, speed=speed)
+        assert single.reason == batch.reasons[k] == records[k]["reason"]
+        assert single.connected == batch.point(k).connected == records[k]["connected"]
+    assert [record["connected"] for record in records] == [None, True]
+
+
+def test_without_straight_driving_to_start_from_nothing_is_assessed():
+    """A turn on the spot (side speeds of zero mean) and a trim from a caller's guess."""
+    trimmer = Trimmer("6rwtv")
+    spot = trimmer.solve(track_speed_left=-1.0, track_speed_right=1.0)
+    assert spot.success and spot.connected is None
+    warm = trimmer.solve(radius=50.0, speed=5.0)
+    again = trimmer.solve(radius=50.0, speed=5.0, guess=warm.w)
+    assert again.success and again.connected is None and warm.connected is True
