@@ -79,6 +79,12 @@ def model_function(model: VehicleModel, key: Hashable, build: Callable[[], ca.Fu
                           lambda: compile_function(model.function(key, build), jacobian=jacobian))
 
 
+def loaded_compiled(model: VehicleModel, key: Hashable, jacobian: bool = False) -> bool:
+    """Whether the compiled version of the Function under ``key`` is loaded in this process
+    (asking costs nothing; asking the disk cache costs a serialization of the graph)."""
+    return model.has(("compiled", jacobian, key))
+
+
 def cached_model_function(model: VehicleModel, key: Hashable, build: Callable[[], ca.Function], *,
                           jacobian: bool = False) -> ca.Function | None:
     """The compiled version of a Function built on ``model`` if it is already compiled (in this

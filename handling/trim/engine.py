@@ -30,12 +30,13 @@ import numpy as np
 
 from ..model import LinearCriteria, ModelOptions, VehicleModel, shared_model
 from ..model.evaluate import BLOCK, evaluate_points
+from ..model.registry import loaded_compiled
 from ..vehicle import load_vehicle
 from . import connected as branch
 from .acceptance import REASONS, precheck, verify
 from .guess import initial_guess
 from .options import TrimOptions
-from .homotopy import homotopy_function
+from .homotopy import homotopy_function, homotopy_key
 from .residual import UNKNOWNS, point_function
 from .result import TrimBatch, TrimResult
 from .robust import RobustSolver
@@ -131,15 +132,19 @@ class TrimEngine:
     def _follow(self, keys, steps: int, starts, ends, origin, values, grading: int = 1):
         """The homotopy point (:func:`~handling.trim.homotopy.homotopy_function`) on every column:
         w (5, N), residual (N,), y (ny, N), reached (N,) bool. It serves the points the batched pass
-        does not certify, usually few: compiled for :data:`COMPILE_AT` of them or more, or once it is."""
+        does not certify, usually few: compiled for :data:`COMPILE_AT` of them or more, or once it is
+        loaded."""
         n = values.shape[1]
-        # compiled like the robust path: for many points, or when it already is (never if asked so)
-        compiled = compile_for(n, False if self.compiled is False else None)
+        key = homotopy_key(self.options, keys, steps, branch.ITERATIONS, grading)
+        if self.compiled is False:
+            compiled = False
+        elif n >= COMPILE_AT:
+            compiled = True
+        else:  # few points: compiled only if it is loaded already (a disk-cache lookup costs more than they do)
+            compiled = None if loaded_compiled(self.model, key) else False
         point = homotopy_function(self.model, self.options, keys, steps, branch.ITERATIONS, compiled, grading)
-        w_all, r_all, y_all, reached = evaluate_points(
-            self.model, point, ("trim_homotopy", keys, steps, branch.ITERATIONS, grading, self.options.max_steer_angle,
-                                self.options.max_wheel_slip),
-            [starts, ends, origin, values, self.p], self.threads)
+        w_all, r_all, y_all, reached = evaluate_points(self.model, point, key, [starts, ends, origin, values, self.p],
+                                                       self.threads)
         return w_all, r_all[0], y_all, reached[0] > 0.5
 
     def _certify(self, w: np.ndarray, y: np.ndarray) -> np.ndarray:

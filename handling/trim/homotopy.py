@@ -33,7 +33,7 @@ import casadi as ca
 from ..model import VehicleModel, model_function
 from .options import TrimOptions
 from .residual import UNKNOWNS, nan_aware_max_norm, robust_residual
-from .validity import margin_values
+from .validity import margin_values, steady_outputs
 
 #: most a step's root may lie from its predictor (scaled max norm: speeds by V, the yaw rate by V/L,
 #: a steer angle by 1 rad, a speed input by V)
@@ -93,22 +93,7 @@ def homotopy_function(model: VehicleModel, options: TrimOptions, keys: tuple[str
     """
     def build():
         split = model.f_split is not None
-        residual = robust_residual(model, keys)
-        newton = ca.rootfinder("trim_step", "fast_newton", residual,
-                               {"max_iter": int(iterations), "abstol": 1e-13, "abstolStep": 1e-15,
-                                "error_on_fail": False})
-        loose = ca.rootfinder("trim_step_loose", "fast_newton", residual,
-                              {"max_iter": LOOSE_ITERATIONS, "abstol": 0.1 * STEP_TOLERANCE, "abstolStep": 1e-12,
-                               "error_on_fail": False})
-        z_sym, q_sym = ca.SX.sym("z", residual.size1_in(0)), ca.SX.sym("q", residual.size1_in(1))
-        # a call node at every step, not the residual's graph inlined K times
-        step_residual = ca.Function("trim_step_residual", [z_sym, q_sym], [nan_aware_max_norm(residual(z_sym, q_sym))],
-                                    {"never_inline": True})
-        p_sym = ca.SX.sym("p", len(model.parameter_names))
-        # the validity margins (forward travel aside: the direction is verified at the end)
-        least_margin = ca.Function("trim_step_margin", [z_sym, p_sym],
-                                   [ca.mmin(ca.vertcat(*margin_values(model, options, z_sym, p_sym)[:-1]))],
-                                   {"never_inline": True})
+        newton, loose, step_residual, least_margin, outputs = _parts(model, options, keys, iterations)
         w_start, w_end = ca.SX.sym("w_start", UNKNOWNS), ca.SX.sym("w_end", UNKNOWNS)
         c0, c = ca.SX.sym("c0", 2), ca.SX.sym("c", 2)
         p = ca.SX.sym("p", len(model.parameter_names))
@@ -140,12 +125,41 @@ def homotopy_function(model: VehicleModel, options: TrimOptions, keys: tuple[str
         q = ca.vertcat(c, p)
         scaled = step_residual(z, q)
         w = z[:UNKNOWNS]
-        x = ca.vertcat(w[0], w[1], w[2], 0, 0, 0)
-        y = model.outputs_split(x, w[3:5], z[UNKNOWNS:], p) if split else model.outputs(x, w[3:5], p)
+        y = outputs(z, p)
         return ca.Function(f"trim_homotopy_{'_'.join(keys)}_{steps}_{iterations}_{grading}", [w_start, w_end, c0, c, p],
                            [w, scaled, y, reached], ["w_start", "w_end", "c0", "c", "p"],
                            ["w", "residual", "y", "reached"])
 
-    key = ("trim_homotopy", keys, int(steps), int(iterations), int(grading), options.max_steer_angle,
-           options.max_wheel_slip)
-    return model_function(model, key, build, compiled=compiled)
+    return model_function(model, homotopy_key(options, keys, steps, iterations, grading), build, compiled=compiled)
+
+
+def _parts(model: VehicleModel, options: TrimOptions, keys: tuple[str, str], iterations: int) -> tuple:
+    """The Functions every homotopy of ``keys`` calls (memoised on the model, shared by every K and
+    grading): the last step's and an intermediate step's ``fast_newton``, the scaled residual,
+    the least validity margin (forward travel aside: the direction is verified at the end) and
+    the outputs, each a call node of the homotopy's graph rather than K inlined copies."""
+    def build():
+        residual = robust_residual(model, keys)
+        newton = ca.rootfinder("trim_step", "fast_newton", residual,
+                               {"max_iter": int(iterations), "abstol": 1e-13, "abstolStep": 1e-15,
+                                "error_on_fail": False})
+        loose = ca.rootfinder("trim_step_loose", "fast_newton", residual,
+                              {"max_iter": LOOSE_ITERATIONS, "abstol": 0.1 * STEP_TOLERANCE, "abstolStep": 1e-12,
+                               "error_on_fail": False})
+        z, q = ca.SX.sym("z", residual.size1_in(0)), ca.SX.sym("q", residual.size1_in(1))
+        p = ca.SX.sym("p", len(model.parameter_names))
+        never = {"never_inline": True}
+        step_residual = ca.Function("trim_step_residual", [z, q], [nan_aware_max_norm(residual(z, q))], never)
+        least_margin = ca.Function("trim_step_margin", [z, p],
+                                   [ca.mmin(ca.vertcat(*margin_values(model, options, z, p)[:-1]))], never)
+        outputs = ca.Function("trim_step_outputs", [z, p], [steady_outputs(model, z, p)], never)
+        return newton, loose, step_residual, least_margin, outputs
+
+    return model.function(("trim_homotopy_parts", keys, int(iterations), options.max_steer_angle,
+                           options.max_wheel_slip), build)
+
+
+def homotopy_key(options: TrimOptions, keys: tuple[str, str], steps: int, iterations: int, grading: int) -> tuple:
+    """The name of a :func:`homotopy_function` among the model's Functions."""
+    return ("trim_homotopy", keys, int(steps), int(iterations), int(grading), options.max_steer_angle,
+            options.max_wheel_slip)
