@@ -60,9 +60,12 @@ def scaled_distance(model, p, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(N,) max |a − b| / scale over the five trim unknowns, scaled at b
     (:func:`~handling.trim.homotopy.unknown_scale`)."""
     speed = np.maximum(np.hypot(b[0], b[1]), 1.0)
-    scale = np.vstack(np.broadcast_arrays(*unknown_scale(model.input_names, speed, axle_span(model, p), b[3:5], np.fmax)))
+    scale = unknown_scale(model.input_names, speed, axle_span(model, p), b[3:5], np.fmax)
     with np.errstate(invalid="ignore"):
-        return np.max(np.abs(a[:UNKNOWNS] - b[:UNKNOWNS]) / scale, axis=0)
+        distance = np.abs(a[0] - b[0]) / scale[0]
+        for row in range(1, UNKNOWNS):
+            np.fmax(distance, np.abs(a[row] - b[row]) / scale[row], out=distance)
+    return np.where(np.isfinite(a[:UNKNOWNS]).all(axis=0), distance, np.inf)
 
 
 def one_step(model, p, roots: np.ndarray, guesses: np.ndarray) -> np.ndarray:

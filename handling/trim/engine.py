@@ -40,7 +40,7 @@ from .homotopy import homotopy_function, homotopy_key
 from .residual import UNKNOWNS, point_function
 from .result import TrimBatch, TrimResult
 from .robust import RobustSolver
-from .spec import Specification
+from .spec import Specification, straight_origin
 
 #: With ``compiled=None`` (the default), a run of at least this many points compiles the batched
 #: pass to C (once per vehicle structure; then it is cached on disk); smaller runs use it compiled
@@ -129,16 +129,17 @@ class TrimEngine:
         bar.close()
         return w_all, r_all[0], y_all
 
-    def _follow(self, keys, steps: int, starts, ends, origin, values, grading: int = 1):
+    def _follow(self, keys, steps: int, starts, ends, origin, values, grading: int = 1, run_size: int = 0):
         """The homotopy point (:func:`~handling.trim.homotopy.homotopy_function`) on every column:
         w (5, N), residual (N,), y (ny, N), reached (N,) bool. It serves the points the batched pass
-        does not certify, usually few: compiled for :data:`COMPILE_AT` of them or more, or once it is
+        does not certify, usually few: compiled when the run they belong to (``run_size`` points)
+        is compiled (:func:`compile_for`), or for :data:`COMPILE_AT` of them or more, or once it is
         loaded."""
         n = values.shape[1]
         key = homotopy_key(self.options, keys, steps, branch.ITERATIONS, grading)
         if self.compiled is False:
             compiled = False
-        elif n >= COMPILE_AT:
+        elif n >= COMPILE_AT or compile_for(run_size, self.compiled):
             compiled = True
         else:  # few points: compiled only if it is loaded already (a disk-cache lookup costs more than they do)
             compiled = None if loaded_compiled(self.model, key) else False
@@ -222,8 +223,8 @@ class TrimEngine:
                     start_speed = np.hypot(start[0], start[1])
                     near = np.abs(np.hypot(w_k[0], w_k[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed, 1.0)
             else:  # the homotopy from straight driving: its own trust region
-                w_k, r_k, y_k, near = self._follow(spec.keys, branch.FOLLOW_STEPS, start, follow[1][:, index],
-                                                   follow[0][:, index], spec.values[:, index])
+                w_k, r_k, y_k, near = self._follow(spec.keys, branch.FOLLOW_STEPS, start, follow[1], follow[0],
+                                                   spec.values[:, index], run_size=n)
             outcome = verify(self.model, self.options, spec.subset(index), w_k, r_k, y_k, direction[index])
             good = (outcome == "ok") & near
             chosen = index[good]
@@ -242,18 +243,20 @@ class TrimEngine:
         self._progress = False
         failed, solved = todo[~good], todo[good]
         assess = guess is None and self.options.connected_only
-        path = branch.path(self.vehicle, self.linear, spec, direction) if assess else None
         # certified (handling.trim.connected): a turn on the spot has no straight driving to start from
-        assessed = np.zeros(n, dtype=bool) if path is None else direction != 0
+        assessed = (direction != 0) if assess and straight_origin(self.vehicle, spec.keys, spec.values[:, :1]) is not None \
+            else np.zeros(n, dtype=bool)
         if assessed.any():  # one step certifies most roots; the turn is followed where it does not
             allocate()
             near = branch.one_step(model, self.p, arrays["w"][:, solved], guesses[:, solved])
             connected[solved[near & assessed[solved]]] = True
             doubtful = np.sort(np.concatenate([solved[~near & assessed[solved]], failed[assessed[failed]]]))
-            reached = attempt(doubtful, path[1][:, doubtful], "homotopy", follow=(path[0], path[2]))
-            connected[doubtful[reached]] = True
-            failed = np.sort(np.concatenate([failed[~assessed[failed]],
-                                             doubtful[~reached & (codes[doubtful] != "ok")]]))
+            if doubtful.size:
+                origin, starts, _ = branch.path(self.vehicle, self.linear, spec.subset(doubtful), direction[doubtful])
+                reached = attempt(doubtful, starts, "homotopy", follow=(origin, guesses[:, doubtful]))
+                connected[doubtful[reached]] = True
+                failed = np.sort(np.concatenate([failed[~assessed[failed]],
+                                                 doubtful[~reached & (codes[doubtful] != "ok")]]))
             solved = np.flatnonzero(codes == "ok")
         if neighbours and failed.size and solved.size:
             scale = np.maximum(np.abs(spec.values).max(axis=1, keepdims=True), 1e-12)
@@ -298,13 +301,13 @@ class TrimEngine:
         except KeyboardInterrupt as stop:  # keep what is finished: the caller may write it
             for k in remaining:
                 codes[k], messages[k] = "interrupted", REASONS["interrupted"]
-            if path is not None:  # roots found but not yet certified are not kept
+            if assess:  # roots found but not yet certified are not kept
                 for k in np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed):
                     codes[k], messages[k], solved_by[k] = "interrupted", REASONS["interrupted"], ""
                     w[:, k], residual[k], y[:, k] = np.nan, np.nan, np.nan
             stop.partial = result()
             raise
-        if path is not None:
+        if assessed.any():
             candidates = np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed)
             if candidates.size:
                 certified = self._certify(w[:, candidates], y[:, candidates])
