@@ -145,13 +145,16 @@ def test_large_graphs_are_built_at_lower_optimisation_with_the_same_results(cach
     fast = BatchTrimmer("10rwtv", ("radius", "speed"), compiled=True)
     points = dict(radius=[15.0, 100.0, 1000.0], speed=[3.0, 10.0])
     a = fast.solve(**points)
-    record = json.loads(next(cache.glob("*.json")).read_text())
+    # the batched trim (the homotopy of the points it does not certify in one step is compiled too)
+    record = next(r for r in (json.loads(path.read_text()) for path in cache.glob("*.json"))
+                  if r["function"].startswith("trim_point"))
     assert record["flags"][0] == "-O3"  # the 10RWTV's C is well below the size threshold
     fresh()
     monkeypatch.setattr(compiled, "OPTIMISATION", (("-O3", 0), ("-O1", 1)))
     cheap = BatchTrimmer("10rwtv", ("radius", "speed"), compiled=True)
     b = cheap.solve(**points)
     records = [json.loads(path.read_text()) for path in cache.glob("*.json")]
+    records = [r for r in records if r["function"].startswith("trim_point")]
     assert sorted(r["flags"][0] for r in records) == ["-O1", "-O3"]  # another rule, another key
     assert a.success.all() and b.success.all()
     np.testing.assert_allclose(b.steering_input, a.steering_input, rtol=0, atol=1e-10)
