@@ -106,21 +106,29 @@ def test_point_turn_study(out):
     assert summary["sswv"]["7.0"]["yaw_rate_simulated"] == summary["6rwtv"]["7.0"]["yaw_rate_simulated"]
 
 
-def test_findings_regenerate_every_claim(tmp_path):
+@pytest.fixture(scope="module")
+def quick_findings(tmp_path_factory):
+    """The quick findings run (every study once), its folder and its summary."""
     from analysis import findings
 
+    folder = tmp_path_factory.mktemp("findings")
     committed = findings.ROOT / "FINDINGS.md"
     before = committed.read_bytes()
-    assert findings.main(["--out", str(tmp_path / "out"), "--quick"]) == 0
+    code = findings.main(["--out", str(folder), "--quick"])
     assert committed.read_bytes() == before, "a quick run must not rewrite the committed findings"
-    target = tmp_path / "out" / "FINDINGS.md"
-    text = target.read_text()
+    return code, folder, json.loads((folder / "findings_summary.json").read_text())
+
+
+def test_findings_regenerate_every_claim(quick_findings):
+    code, folder, _ = quick_findings
+    assert code == 0
+    text = (folder / "FINDINGS.md").read_text()
     assert "(quick grid)" in text
     for number in range(1, 10):
         assert f"\n## {number}. " in text
     assert text.count("**") >= 18          # a verdict per claim
     assert "n/a" not in text.split("## 5.")[1].split("## 6.")[0]
-    assert (tmp_path / "out" / "stability_report.md").exists()
+    assert (folder / "stability_report.md").exists()
 
 
 def test_force_law_study(out):
@@ -139,14 +147,15 @@ def test_force_law_study(out):
     assert summary["15m"]["coulomb"]["speeds_solved"] == summary["15m"]["flexible_pad"]["speeds_solved"]
 
 
-def test_soft_ground_study_writes_its_tables_and_the_claims_follow_from_them(tmp_path):
-    """The soft-ground study in quick mode: its CSV rows agree with single trims, the traction table's
-    drawbar pull is tractive effort minus motion resistance, and the findings' soft-ground
-    statements are what the rows say."""
+def test_soft_ground_study_writes_its_tables_and_the_claims_follow_from_them(quick_findings):
+    """The soft-ground study in quick mode (as the quick findings run ran it): its CSV rows agree
+    with single trims, the traction table's drawbar pull is tractive effort minus motion
+    resistance, and the findings' soft-ground statements are what the rows say."""
     from analysis import findings, soft_ground
     from handling.trim import Trimmer
 
-    summary = soft_ground.run(tmp_path, quick=True)
+    _, tmp_path, data = quick_findings
+    summary = data["soft_ground"]
     turns = read(tmp_path / "soft_ground_turns.csv")
     assert len(turns) == len(soft_ground.GROUNDS) * 5 * len(soft_ground.RADII) * 4
     row = next(r for r in turns if r["vehicle"] == "10rwtv" and r["ground"] == "sandy_loam" and r["radius"] == "15.0"
@@ -158,7 +167,7 @@ def test_soft_ground_study_writes_its_tables_and_the_claims_follow_from_them(tmp
                                                          rel=1e-12, abs=1e-9)
     for name in ("soft_ground_steering.png", "soft_ground_traction.png", "soft_ground_torques_15m.png"):
         assert (tmp_path / name).stat().st_size > 20_000
-    shear = findings._shear_variants(quick=True)
+    shear = data["soft_ground_shear"]
     text = "\n".join(findings._soft_ground_lines(summary, shear))
     ordered = summary["less_steering_with_more_road_wheels"]
     assert f"{ordered['dry_sand']['ordered']} of {ordered['dry_sand']['points']} points on dry sand" in text
