@@ -84,3 +84,37 @@ def test_without_straight_driving_to_start_from_nothing_is_assessed():
     warm = trimmer.solve(radius=50.0, speed=5.0)
     again = trimmer.solve(radius=50.0, speed=5.0, guess=warm.w)
     assert again.success and again.connected is None and warm.connected is True
+
+
+def test_the_trim_json_says_whether_each_steady_state_is_stable(capsys):
+    """``stable`` of the command's JSON (the eigenvalues of A over the batch) is the single point's
+    linearisation; ``other_steady_states`` is only searched with --equilibria."""
+    from handling.model.linearise import linearise_trim
+
+    radii, speeds = [30.0, 100.0, -50.0, 40.0], [5.0, 12.0, 16.0]
+    assert main(["trim", "--vehicle", "aswv", "--radius", ",".join(map(str, radii)),
+                 "--speed", ",".join(map(str, speeds)), "--json"]) in (0, 1)
+    records = json.loads(capsys.readouterr().out)
+    trimmer = Trimmer("aswv")
+    seen = set()
+    for record in records:
+        if not record["success"]:
+            assert record["stable"] is None
+            continue
+        single = trimmer.solve(**record["spec"])
+        assert record["stable"] is linearise_trim(single, trimmer.model).stable
+        assert record["other_steady_states"] is None
+        seen.add(record["stable"])
+    assert seen == {True}  # the connected turns of this grid are stable; the unstable ones lie past folds:
+
+
+def test_the_batched_stability_rule_is_the_linearisation_of_every_root():
+    from handling.model.linearise import stable_states
+
+    name, radius, speed = ISOLATED
+    found = equilibria(name, radius, speed).equilibria + equilibria(name, 100.0, 12.0).equilibria
+    trimmer = Trimmer(name)
+    w = np.array([[e.state["u"], e.state["v"], e.state["r"], *[e.inputs[k] for k in trimmer.model.input_names]]
+                  for e in found]).T
+    assert stable_states(trimmer.model, w, trimmer.p).tolist() == [e.stable for e in found]
+    assert {e.stable for e in found} == {True, False}  # the power slides are unstable, the turn on 100 m not

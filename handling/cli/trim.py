@@ -16,9 +16,10 @@ import sys
 import numpy as np
 
 from ..errors import SpecificationError
+from ..model.linearise import stable_states
 from ..report.trims import (SCREENFUL, contact_table, grid_summary, json_records, summary_table, write_trim_csv)
 from ..trim import TrimBatch, TrimEngine
-from ..trim.engine import progress_bar
+from ..trim.engine import compile_for, progress_bar
 from ..vehicle import ACKERMANN, SKID
 from .arguments import Ordered, add_terrain_option, count, finite_number, number_list, vehicle_on_ground
 
@@ -207,8 +208,11 @@ def run(args) -> int:
         pass
     elif args.json:
         records = json_records(batch, kind)
+        stable = stable_states(model, batch.w, engine.p, compiled=compile_for(len(batch), None))
         for k, record in enumerate(records):
             record["vehicle"] = vehicle.name
+            # stable: the linearisation at the steady state; other_steady_states: searched with --equilibria only
+            record.update(stable=bool(stable[k]) if batch.success[k] else None, other_steady_states=None)
             if checks is not None:
                 record.update(checks[k].to_dict())
         print(json.dumps(records[0] if len(records) == 1 else records, indent=2, allow_nan=False))

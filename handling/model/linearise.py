@@ -281,3 +281,38 @@ def linearise_trim(result, model: VehicleModel, p=None) -> Linearisation:
     """Linearise at a successful trim (a :class:`~handling.trim.TrimResult`)."""
     result.check()
     return linearise(model, result.x, result.u, p)
+
+
+def stable_states(model: VehicleModel, w: np.ndarray, p, *, compiled: bool | None = None) -> np.ndarray:
+    """Whether each steady state decays back to itself: (N,) bool for the trim unknowns
+    w = (u, v, r, input_1, input_2) of N points (False where w is not finite).
+
+    Notes
+    -----
+    The eigenvalues of A = ∂f/∂(u, v, r) at each point (:func:`jacobian_function`, mapped over the
+    points), stable when every real part is negative (:func:`decays`) — the rule of
+    :class:`Linearisation` and of :func:`handling.limits.equilibria`.
+    """
+    from .evaluate import evaluate_points
+
+    w = np.asarray(w, dtype=float).reshape(5, -1)
+    n = w.shape[1]
+    finite = np.isfinite(w).all(axis=0)
+    out = np.zeros(n, dtype=bool)
+    if not finite.any():
+        return out
+    x = np.zeros((len(model.state_names), int(finite.sum())))
+    x[:3] = w[:3, finite]
+    def build():  # A alone, dense, for the zero-copy evaluation of many points
+        xs, us = ca.SX.sym("x", len(model.state_names)), ca.SX.sym("u", len(model.input_names))
+        ps = ca.SX.sym("p", len(model.parameter_names))
+        return ca.Function("handling_state_matrix", [xs, us, ps],
+                           [ca.densify(jacobian_function(model)(xs, us, ps)[0])], ["x", "u", "p"], ["A"])
+
+    function = model_function(model, ("state_matrix",), build, compiled=compiled)
+    A = evaluate_points(model, function, ("state_matrix", function.is_a("External")),
+                        [x, w[3:5, finite], np.asarray(p, float)], 1)[0]
+    states = len(LINEAR_STATES)
+    stacks = A.reshape(states, -1, states).transpose(1, 0, 2)  # point k: columns 3k .. 3k + 2
+    out[finite] = decays(np.linalg.eigvals(stacks))
+    return out
