@@ -118,3 +118,21 @@ def test_the_batched_stability_rule_is_the_linearisation_of_every_root():
                   for e in found]).T
     assert stable_states(trimmer.model, w, trimmer.p).tolist() == [e.stable for e in found]
     assert {e.stable for e in found} == {True, False}  # the power slides are unstable, the turn on 100 m not
+
+
+def test_roots_on_the_branch_are_certified_where_newton_converges_slowly_or_the_speed_input_is_held():
+    """Two roots on the connected branch that an earlier certificate refused: on snow Newton stalls
+    at a kink of the soil model on the way (6RWTV, 100 m, 7.5 m/s), and a specification of the
+    inputs holds the mean speed input, not the speed (8RWTV, sigma = 0.1, 20 m/s)."""
+    from analysis.soft_ground import on_ground
+
+    snow = on_ground("6rwtv", "snow")
+    result = Trimmer(snow).solve(radius=100.0, speed=7.5)
+    assert result.success and result.connected is True
+    found = equilibria(snow, 100.0, 7.5)  # independent: the traced branch crosses the radius there
+    assert any(e.connected and abs(e.steering_input - result.steering_input) < 1e-6 for e in found.equilibria)
+    inputs = {"steering_input": 0.1, "mean_speed_input": 20.0}
+    held = Trimmer("8rwtv").solve(**inputs)
+    free = Trimmer("8rwtv", options=TrimOptions(connected_only=False)).solve(**inputs)
+    assert held.success and held.connected is True
+    assert held.outputs["curvature"] == pytest.approx(free.outputs["curvature"], rel=1e-9)

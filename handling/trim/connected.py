@@ -14,9 +14,10 @@ the same speed (or the same speed input):
    the turn from straight driving in :data:`FOLLOW_STEPS` steps, each within the trust region of
    its predictor; its root replaces whatever the first solve found;
 3. **following the steering** — a root found otherwise (from a neighbour, or by the robust
-   path) is kept only when a homotopy at the root's speed from straight driving arrives at the
-   same root (:data:`SAME_ROOT`): in the *steering input* to the root's steering input, then in
-   finer, graded steps of the curvature and of the steering input (:data:`CERTIFICATION`).
+   path) is kept only when a homotopy from straight driving arrives at the same root
+   (:data:`SAME_ROOT`): the trim's own in finer steps, then in the *steering input* to the
+   root's steering input and in finer, graded steps of the curvature and of the steering input
+   (:data:`CERTIFICATION`), holding what the trim holds — its speed, or its mean speed input.
    Along the steering input the branch passes the folds of the curvature (where two stable turns
    coexist) that the first homotopy cannot; along the curvature it passes the folds of the
    steering input.
@@ -42,11 +43,12 @@ from .spec import Specification, straight_origin
 
 #: steps of the homotopy that follows the turn (step 2 of the module docstring)
 FOLLOW_STEPS = 3
-#: the homotopies of step 3, tried in turn on the roots not yet certified: (quantity followed,
-#: steps, grading). The graded ones take steps ever finer towards the point, for branches whose
-#: inputs grow without bound as the ground saturates (a track spinning at hundreds of times the
-#: ground speed in the tightest skid-steered turns).
-CERTIFICATION = (("steering_input", 8, 1), ("curvature", 32, 2), ("steering_input", 32, 2), ("curvature", 64, 3))
+#: the homotopies of step 3, tried in turn on the roots not yet certified: (quantity followed —
+#: None for the trim's own specification —, steps, grading). The graded ones take steps ever
+#: finer towards the point, for branches whose inputs grow without bound as the ground saturates
+#: (a track spinning at hundreds of times the ground speed in the tightest skid-steered turns).
+CERTIFICATION = ((None, 32, 2), ("steering_input", 8, 1), ("curvature", 32, 2), ("steering_input", 32, 2),
+                 ("curvature", 64, 3))
 #: Newton iterations of a homotopy's last step
 ITERATIONS = 8
 #: two roots closer than this (scaled max norm) are the same steady state: distinct steady states
@@ -84,12 +86,18 @@ def path(vehicle, linear, spec: Specification, direction: np.ndarray):
     return origin, initial_guess(vehicle, linear, straight, direction), initial_guess(vehicle, linear, spec, direction)
 
 
-def certification_spec(vehicle, along: str, w: np.ndarray, y: np.ndarray, output_index) -> Specification:
+def held_quantity(keys: tuple[str, str]) -> str:
+    """What a certification homotopy of a ``keys`` trim holds: the speed where ``keys`` fix it, else
+    the mean speed input (a specification of inputs: the branch at a held speed input)."""
+    return "speed" if "speed" in keys else "mean_speed_input"
+
+
+def certification_spec(vehicle, along: str, held: str, w: np.ndarray, y: np.ndarray, output_index) -> Specification:
     """The specification of each root w along which it is certified (step 3): the root's value of
-    ``along`` (``"steering_input"`` or ``"curvature"``) and its speed (its mean speed input when
-    driving backwards)."""
+    ``along`` (``"steering_input"`` or ``"curvature"``) and of ``held`` (``"speed"`` or
+    ``"mean_speed_input"``; the mean speed input also when driving backwards)."""
     turn = y[output_index(along)]
-    if (w[0] < 0).any():
+    if held == "mean_speed_input" or (w[0] < 0).any():
         return Specification.of(vehicle, {along: turn, "mean_speed_input": y[output_index("mean_speed_input")]})
     return Specification.of(vehicle, {along: turn, "speed": np.hypot(w[0], w[1])})
 

@@ -148,20 +148,23 @@ class TrimEngine:
                                                        self.threads)
         return w_all, r_all[0], y_all, reached[0] > 0.5
 
-    def _certify(self, w: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def _certify(self, spec: Specification, w: np.ndarray, y: np.ndarray) -> np.ndarray:
         """(N,) bool: a homotopy of :data:`~handling.trim.connected.CERTIFICATION` from straight
-        driving arrives at the root w (step 3 of :mod:`handling.trim.connected`)."""
+        driving arrives at the root w of each point of ``spec`` (step 3 of :mod:`handling.trim.connected`)."""
         certified = np.zeros(w.shape[1], dtype=bool)
+        held = branch.held_quantity(spec.keys)
         for along, steps, grading in branch.CERTIFICATION:
             with np.errstate(invalid="ignore"):
-                index = np.flatnonzero(~certified & np.isfinite(y[self.model.output_index(along)]))
+                index = np.flatnonzero(~certified & (True if along is None else
+                                                     np.isfinite(y[self.model.output_index(along)])))
             if index.size == 0:
                 break
-            spec = branch.certification_spec(self.vehicle, along, w[:, index], y[:, index], self.model.output_index)
-            direction = branch.direction_of(self.vehicle, spec)
-            origin, starts, ends = branch.path(self.vehicle, self.linear, spec, direction)
-            w_c, r_c, y_c, reached = self._follow(spec.keys, steps, starts, ends, origin, spec.values, grading)
-            ok = verify(self.model, self.options, spec, w_c, r_c, y_c, direction) == "ok"
+            path_spec = spec.subset(index) if along is None else branch.certification_spec(
+                self.vehicle, along, held, w[:, index], y[:, index], self.model.output_index)
+            direction = branch.direction_of(self.vehicle, path_spec)
+            origin, starts, ends = branch.path(self.vehicle, self.linear, path_spec, direction)
+            w_c, r_c, y_c, reached = self._follow(path_spec.keys, steps, starts, ends, origin, path_spec.values, grading)
+            ok = verify(self.model, self.options, path_spec, w_c, r_c, y_c, direction) == "ok"
             same = branch.scaled_distance(self.model, self.p, w_c, w[:, index]) <= branch.SAME_ROOT
             certified[index[ok & reached & same]] = True
         return certified
@@ -310,7 +313,7 @@ class TrimEngine:
         if assessed.any():
             candidates = np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed)
             if candidates.size:
-                certified = self._certify(w[:, candidates], y[:, candidates])
+                certified = self._certify(spec.subset(candidates), w[:, candidates], y[:, candidates])
                 connected[candidates[certified]] = True
                 for k in candidates[~certified]:
                     codes[k] = "not_connected"

@@ -9,7 +9,7 @@ model's change of w over the turn, the others the secant through the last two ro
 
 The path is *reached* when every step
 
-* converged (scaled residual below :data:`STEP_TOLERANCE`),
+* stayed near the branch (scaled residual below :data:`STEP_TOLERANCE`; the last step converged),
 * stayed within the model's validity (every margin of :mod:`handling.trim.validity` positive:
   no wheel lifted off, no steer angle or wheel slip of an Ackermann vehicle beyond its limit, no
   wheel sunk to its radius), and
@@ -41,10 +41,12 @@ TRUST = 0.1
 #: ... or, where the predicted step is longer, within this share of it (the corrector of a step
 #: stays closer to its predictor than the step is long: Allgower and Georg's distance criterion)
 STEP_SHARE = 0.5
-#: an intermediate step has converged when its scaled residual is below this
-STEP_TOLERANCE = 1e-8
+#: an intermediate step's iterate must have a scaled residual below this: near the branch, not lost
+#: (it need not have converged: at a kink of the soft-ground model Newton can stall at 4e-3 between
+#: roots it reaches on either side; the last step is verified like every trim)
+STEP_TOLERANCE = 1e-2
 #: Newton iterations of an intermediate step
-LOOSE_ITERATIONS = 4
+LOOSE_ITERATIONS = 6
 
 
 def unknown_scale(input_names, speed, span, inputs, fmax) -> list:
@@ -144,7 +146,7 @@ def _parts(model: VehicleModel, options: TrimOptions, keys: tuple[str, str], ite
                                {"max_iter": int(iterations), "abstol": 1e-13, "abstolStep": 1e-15,
                                 "error_on_fail": False})
         loose = ca.rootfinder("trim_step_loose", "fast_newton", residual,
-                              {"max_iter": LOOSE_ITERATIONS, "abstol": 0.1 * STEP_TOLERANCE, "abstolStep": 1e-12,
+                              {"max_iter": LOOSE_ITERATIONS, "abstol": 1e-9, "abstolStep": 1e-12,
                                "error_on_fail": False})
         z, q = ca.SX.sym("z", residual.size1_in(0)), ca.SX.sym("q", residual.size1_in(1))
         p = ca.SX.sym("p", len(model.parameter_names))
