@@ -7,8 +7,13 @@
 2. the batched pass — the fused ``fast_newton`` point (:func:`~handling.trim.residual.point_function`,
    compiled to C by default) mapped over chunks of points on every core, from the first guess
    (:func:`~handling.trim.guess.initial_guess`) or the guesses given;
-3. the neighbour pass — failed points again, each from the nearest solved point;
-4. the robust path (:class:`~handling.trim.robust.RobustSolver`) for what is left.
+3. the homotopy pass — points whose root is not certified in one step (near the linear guess),
+   and failed ones, followed from straight driving (:mod:`handling.trim.connected`);
+4. the neighbour pass — failed points again, each from the nearest solved point;
+5. the robust path (:class:`~handling.trim.robust.RobustSolver`) for what is left;
+6. the certification of the other roots (passes 2, 4 and 5 that neither step 3 nor one step
+   certified): kept only when a homotopy from straight
+   driving arrives at them, else the point fails with ``not_connected``.
 
 The batched passes keep a root only within a trust region of its starting point
 (:data:`SPEED_TRUST`); a root beyond it — another branch that Newton without a line search can jump
