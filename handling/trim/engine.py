@@ -11,9 +11,9 @@
    and failed ones, followed from straight driving (:mod:`handling.trim.connected`);
 4. the neighbour pass — failed points again, each from the nearest solved point;
 5. the robust path (:class:`~handling.trim.robust.RobustSolver`) for what is left;
-6. the certification of the other roots (passes 2, 4 and 5 that neither step 3 nor one step
-   certified): kept only when a homotopy from straight
-   driving arrives at them, else the point fails with ``not_connected``.
+6. the certification of the other roots (of passes 2, 4 and 5, certified neither in one step
+   nor by pass 3): kept only when a homotopy from straight driving arrives at them, else the
+   point fails with ``not_connected``.
 
 The batched passes keep a root only within a trust region of its starting point
 (:data:`SPEED_TRUST`); a root beyond it — another branch that Newton without a line search can jump
