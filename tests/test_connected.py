@@ -7,7 +7,6 @@ the root before a fold where two connected roots coexist: tests/test_equilibria.
 """
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -16,6 +15,7 @@ from handling.cli import main
 from handling.limits import equilibria
 from handling.trim import Trimmer, TrimOptions
 from handling.trim import connected as branch
+from handling.trim.spec import implied_direction
 
 #: an isolated power slide of the ASWV (sideslip -23 deg, a front wheel at 50 % slip) beyond the
 #: tightest radius at 16 m/s (40.4 m): connected to straight driving only through wheel slips
@@ -56,9 +56,9 @@ def test_the_one_step_certificate_is_the_root_the_homotopy_arrives_at(name):
     batch = trimmer.run(spec)
     one_step = np.flatnonzero((batch.solved_by == "batch") & batch.success)
     assert one_step.size >= 8 and all(batch.connected[k] is True for k in one_step)
-    direction = branch.direction_of(trimmer.vehicle, spec)
-    origin, starts, ends = branch.path(trimmer.vehicle, trimmer.linear, spec, direction)
-    w, _, _, reached = trimmer._follow(spec.keys, 32, starts, ends, origin, spec.values)
+    direction = implied_direction(trimmer.vehicle, spec)[0]
+    origin, starts = branch.straight_start(trimmer.vehicle, trimmer.linear, spec, direction)
+    w, _, _, reached = trimmer._follow(spec.keys, 32, starts, trimmer.guess(spec), origin, spec.values)
     assert reached[one_step].all()
     assert branch.scaled_distance(trimmer.model, trimmer.p, w[:, one_step], batch.w[:, one_step]).max() < 1e-8
 

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from .acceptance import REASONS, precheck
+from .acceptance import REASONS
 from .guess import initial_guess
 from .homotopy import TRUST, axle_span, unknown_scale
 from .residual import UNKNOWNS
@@ -75,15 +75,16 @@ def one_step(model, p, roots: np.ndarray, guesses: np.ndarray) -> np.ndarray:
     return scaled_distance(model, p, roots, guesses) <= TRUST
 
 
-def path(vehicle, linear, spec: Specification, direction: np.ndarray):
-    """The straight-driving counterpart of ``spec`` and the linear model's guesses at both ends:
-    ``(origin values, start guesses, end guesses)``, or None when ``spec`` has no straight
-    counterpart (:func:`~handling.trim.spec.straight_origin`)."""
+def straight_start(vehicle, linear, spec: Specification, direction: np.ndarray):
+    """The straight-driving counterpart of ``spec`` and the linear model's guesses there:
+    ``(origin values, start guesses)``, or None when ``spec`` has no straight counterpart
+    (:func:`~handling.trim.spec.straight_origin`). A homotopy runs from there to ``spec``, whose
+    own guesses are :func:`~handling.trim.guess.initial_guess`."""
     origin = straight_origin(vehicle, spec.keys, spec.values)
     if origin is None:
         return None
     straight = Specification(spec.user_keys, spec.user_values, spec.keys, origin)
-    return origin, initial_guess(vehicle, linear, straight, direction), initial_guess(vehicle, linear, spec, direction)
+    return origin, initial_guess(vehicle, linear, straight, direction)
 
 
 def held_quantity(keys: tuple[str, str]) -> str:
@@ -111,8 +112,3 @@ def off_branch_message(kind, contact: str, outputs: dict) -> str:
             f"{math.degrees(outputs['sideslip']):.1f} deg{spin}, but neither tightening the turn nor turning the "
             "steering from straight driving at this speed arrives there (an isolated branch such as a power slide, "
             "or beyond a fold of the steady states); 'handling equilibria' lists every steady state here")
-
-
-def direction_of(vehicle, spec: Specification) -> np.ndarray:
-    """The direction of travel of each point (:func:`~handling.trim.acceptance.precheck`)."""
-    return precheck(vehicle, spec)[1]

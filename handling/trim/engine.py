@@ -45,7 +45,7 @@ from .homotopy import homotopy_function, homotopy_key
 from .residual import UNKNOWNS, point_function
 from .result import TrimBatch, TrimResult
 from .robust import RobustSolver
-from .spec import Specification, straight_origin
+from .spec import Specification, implied_direction, straight_origin
 
 #: With ``compiled=None`` (the default), a run of at least this many points compiles the batched
 #: pass to C (once per vehicle structure; then it is cached on disk); smaller runs use it compiled
@@ -166,8 +166,9 @@ class TrimEngine:
                 break
             path_spec = spec.subset(index) if along is None else branch.certification_spec(
                 self.vehicle, along, held, w[:, index], y[:, index], self.model.output_index)
-            direction = branch.direction_of(self.vehicle, path_spec)
-            origin, starts, ends = branch.path(self.vehicle, self.linear, path_spec, direction)
+            direction = implied_direction(self.vehicle, path_spec)[0]
+            origin, starts = branch.straight_start(self.vehicle, self.linear, path_spec, direction)
+            ends = initial_guess(self.vehicle, self.linear, path_spec, direction)
             w_c, r_c, y_c, reached = self._follow(path_spec.keys, steps, starts, ends, origin, path_spec.values, grading)
             ok = verify(self.model, self.options, path_spec, w_c, r_c, y_c, direction) == "ok"
             same = branch.scaled_distance(self.model, self.p, w_c, w[:, index]) <= branch.SAME_ROOT
@@ -260,7 +261,8 @@ class TrimEngine:
             connected[solved[near & assessed[solved]]] = True
             doubtful = np.sort(np.concatenate([solved[~near & assessed[solved]], failed[assessed[failed]]]))
             if doubtful.size:
-                origin, starts, _ = branch.path(self.vehicle, self.linear, spec.subset(doubtful), direction[doubtful])
+                origin, starts = branch.straight_start(self.vehicle, self.linear, spec.subset(doubtful),
+                                                       direction[doubtful])
                 reached = attempt(doubtful, starts, "homotopy", follow=(origin, guesses[:, doubtful]))
                 connected[doubtful[reached]] = True
                 failed = np.sort(np.concatenate([failed[~assessed[failed]],
