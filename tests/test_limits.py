@@ -14,7 +14,7 @@ import pytest
 from handling import load_vehicle
 from handling.cli import main
 from handling.limits import Branch, limits
-from handling.limits.equations import branch_functions, unknown_count
+from handling.trim.branch_equations import branch_functions, unknown_count
 from handling.trim import Trimmer
 from handling.trim.options import TrimOptions
 from handling.trim.residual import robust_start
@@ -45,9 +45,14 @@ def test_trims_just_inside_the_tightest_radius_succeed_and_just_outside_fail(env
 
 
 def test_what_limits_the_shipped_vehicles(envelopes):
-    """The ASWV's locked drive spins its front wheels first (thesis Table 3's turns at 3 and 10 m/s
-    end there: docs/design.md §8.14); the skid steerers saturate the ground."""
-    assert [p.limited_by for p in envelopes["aswv"].points] == ["wheel_spin"] * 3
+    """The ASWV's locked drive: at 1 and 3 m/s the branch folds (its front wheels saturated) just
+    before the inner front wheel reaches the slip limit on the returning sheet; at 10 m/s the
+    wheel spins first (thesis Table 3's turn at 10 m/s ends there: docs/design.md §8.14). The skid
+    steerers saturate the ground."""
+    aswv = envelopes["aswv"].points
+    assert [p.limited_by for p in aswv] == ["friction", "friction", "wheel_spin"]
+    assert all({"1L", "1R"} <= set(p.saturated_contacts) for p in aswv)
+    assert [p.folds for p in aswv[:2]] == [1, 1]
     for name in VEHICLES[1:]:
         assert {p.limited_by for p in envelopes[name].points} == {"friction"}
         assert all(p.saturated_contacts for p in envelopes[name].points)
@@ -67,7 +72,7 @@ def test_sswv_and_6rwtv_have_the_same_limits(envelopes):
 
 
 def margins_at(vehicle, point):
-    """The branch's validity margins h at a limit point (in the order of handling.limits.equations.margins)."""
+    """The branch's validity margins h at a limit point (in the order of handling.trim.branch_equations.margins)."""
     trimmer = Trimmer(vehicle)
     branch = Branch(trimmer.model, trimmer.p, "curvature", point.speed, trimmer.options)
     w = np.array([point.speed * math.cos(point.sideslip), point.speed * math.sin(point.sideslip), point.yaw_rate,
@@ -121,10 +126,18 @@ def test_lift_off_limits_a_tall_vehicle_where_the_trims_report_it():
     assert min(loads) == pytest.approx(0.0, abs=1e-10)
 
 
-def test_the_steer_limit_ends_the_branch_when_the_wheel_slip_may_go_further():
-    point = limits("aswv", speeds=[1.0], options=TrimOptions(max_wheel_slip=0.95)).points[0]
-    assert point.limited_by == "steer_limit"
-    assert point.steering_input == pytest.approx(TrimOptions().max_steer_angle, abs=1e-9)
+def test_a_fold_in_the_same_step_as_a_margin_is_the_limit_where_it_turns_tighter():
+    """At 1 m/s with the wheel-slip limit raised to 0.95 the ASWV's branch folds at R = 9.43 m
+    (δ = 56°) and reaches the steer limit (60°) only on the returning, wider sheet: one continuation
+    step can pass both, and the tighter fold is the limit (trims just inside it succeed, just
+    outside fail; the steer-limit point is at a wider radius)."""
+    options = TrimOptions(max_wheel_slip=0.95)
+    point = limits("aswv", speeds=[1.0], options=options).points[0]
+    assert point.limited_by == "friction" and point.folds == 1
+    assert point.steering_input < options.max_steer_angle
+    trimmer = Trimmer("aswv", options=options)
+    assert trimmer.solve(radius=point.radius * (1 + 1e-4), speed=1.0).success
+    assert not trimmer.solve(radius=point.radius * (1 - 1e-4), speed=1.0).success
 
 
 def test_mirror_turns_have_the_same_limits():

@@ -469,23 +469,56 @@ def test_understeer_gradient_is_the_derivative_of_re_solved_trims(tmp_path):
 
 
 def test_sweeps_end_where_no_steady_state_exists():
+    """The end of a sweep is solved directly (a fold of the branch here): trims just below it, none
+    just above; the last speed with a trim lies within a sixteenth of the grid step below it."""
     an = analyser("aswv")
     sweep = an.constant_radius(15.0, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], refine=5)
     assert sweep.end_speed is not None and 4.0 < sweep.end_speed <= 5.0
     assert sweep.points[-1].speed == 4.0
     assert an.trimmer.solve(radius=15.0, speed=sweep.last_steady_speed).success
-    assert not an.trimmer.solve(radius=15.0, speed=sweep.end_speed).success
-    assert 0 < sweep.end_speed - sweep.last_steady_speed <= 1.0 / 2 ** 5 + 1e-12
+    assert an.trimmer.solve(radius=15.0, speed=sweep.end_speed * (1 - 1e-4)).success
+    assert not an.trimmer.solve(radius=15.0, speed=sweep.end_speed * (1 + 1e-4)).success
+    assert 0 < sweep.end_speed - sweep.last_steady_speed <= 1.0 / 16
+    assert "limited by friction" in sweep.end_message
     gains = an.constant_input([1.0, 10.0, 20.0, 30.0, 40.0], refine=4)
     assert gains.end_speed is not None and 30.0 < gains.end_speed <= 40.0
     assert gains.end_vehicle_speed == pytest.approx(gains.points[-1].speed)
-    assert not an.trimmer.solve(steering_input=0.1, mean_speed_input=gains.end_speed).success
+    assert not an.trimmer.solve(steering_input=0.1, mean_speed_input=gains.end_speed * (1 + 1e-4)).success
+    assert an.trimmer.solve(steering_input=0.1, mean_speed_input=gains.end_speed * (1 - 1e-4)).success
     assert an.trimmer.solve(steering_input=0.1, mean_speed_input=gains.last_steady_speed).success
-    assert 0 < gains.end_speed - gains.last_steady_speed <= 10.0 / 2 ** 4 + 1e-12
+    assert 0 < gains.end_speed - gains.last_steady_speed <= 10.0 / 16
     json.dumps(sweep.to_dict(), allow_nan=False)
     json.dumps(gains.to_dict(), allow_nan=False)
     for k, p in enumerate(gains.points):
         assert gains.gains()["radius_gain"][k] == pytest.approx(p.radius / 0.1)
+
+
+@pytest.mark.parametrize("max_wheel_slip, limited_by", [(0.5, "friction"), (0.3, "wheel_spin")])
+def test_the_end_of_a_sweep_is_where_the_continuation_of_the_limits_finds_it(max_wheel_slip, limited_by):
+    """Two algorithms, one answer: the sweep's end solved directly from its last trim (a fold, or
+    the wheel-slip margin reaching zero with a lower slip limit) and the highest speed on the
+    radius found by pseudo-arclength continuation from 1 m/s (handling.limits), to 1e-9."""
+    from handling.limits import limits
+    from handling.trim import TrimOptions
+    options = TrimOptions(max_wheel_slip=max_wheel_slip)
+    sweep = StabilityAnalyser("aswv", trim_options=options).constant_radius(15.0, np.arange(1.0, 6.01, 0.5))
+    limit = limits("aswv", radii=[15.0], options=options).to_dict()["limits"][0]
+    assert limit["limited_by"] == limited_by
+    assert sweep.end_speed == pytest.approx(limit["max_speed"], rel=1e-9)
+    assert f"limited by {limited_by.replace('_', ' ')}" in sweep.end_message
+
+
+def test_where_the_end_cannot_be_solved_directly_the_bisection_brackets_it(monkeypatch):
+    """The fallback of the march (no fold or margin found): bisection with warm starts, proven by the
+    trim that continues from straight driving; it brackets the directly solved end."""
+    from handling.stability import sweeps
+    speeds = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    direct = analyser("aswv").constant_radius(15.0, speeds)
+    monkeypatch.setattr(sweeps, "branch_end", lambda *args: None)
+    bisected = analyser("aswv").constant_radius(15.0, speeds, refine=5)
+    assert bisected.last_steady_speed < direct.end_speed < bisected.end_speed
+    assert bisected.end_speed - bisected.last_steady_speed <= 1.0 / 2 ** 5 + 1e-12
+    assert [p.speed for p in bisected.points] == [p.speed for p in direct.points]
 
 
 # =============================================================================== thesis formulas

@@ -4,7 +4,7 @@ the trim equations, solved by IPOPT with CasADi's exact derivatives through ``p`
 The unknowns are the free parameters θ (scaled to [0, 1] between their bounds) and, at every
 operating point j, the trim unknowns z_j. The constraints are the trim equations G(z_j, κ_j, V_j,
 p(θ)) = 0 (the same residual every trim solves), the validity margins of the steady states
-(:func:`handling.limits.equations.branch_functions`: no wheel lifted off, the steer angle and the
+(:func:`handling.trim.branch_equations.branch_functions`: no wheel lifted off, the steer angle and the
 wheel slips of Ackermann vehicles within their limits, wheels above their radius) and the
 targets; the objective is the one asked for (normalised by its value for the base design), or —
 without one — the squared scaled distance from the base design, so that the design returned is
@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import interrupts
 from ..errors import SpecificationError
-from ..limits.equations import KEYS, branch_functions, unknown_count
+from ..trim.branch_equations import KEYS, branch_functions, unknown_count
 from ..trim.validity import margins
 from ..model import VehicleModel, shared_model
 from ..model.linear import LINEAR_QUANTITIES

@@ -1,7 +1,7 @@
 """Pseudo-arclength continuation of a branch of steady states, to where it ends.
 
 From a verified steady state (straight driving at a speed, or a slow turn on a radius) the branch
-is followed in the free quantity λ (:mod:`handling.limits.equations`) with a tangent predictor
+is followed in the free quantity λ (:mod:`handling.trim.branch_equations`) with a tangent predictor
 and Keller's arclength corrector, the tangent solved from the exact Jacobian, the step adapted
 to the corrector's work. The branch *ends* at the first of
 
@@ -31,7 +31,7 @@ from ..errors import TrimError
 from ..model import VehicleModel
 from ..trim.options import TrimOptions
 from ..trim.validity import Margin, margins
-from .equations import (branch_functions, corrector, event_system, fold_system,
+from ..trim.branch_equations import (branch_functions, corrector, event_system, fold_system,
                         scales, unknown_count)
 
 #: most continuation steps per branch
@@ -187,14 +187,21 @@ class Branch:
                 continue
             _, J_new, h_new = self.evaluate(Y_new)
             crossed = [k for k in range(len(h_new)) if h_new[k] < 0]
+            t_new = self._tangent(Y_new, t, J_new)
             if crossed:
                 end = self._event(Y, Y_new, crossed, path, steps, exact_only=step > LOCATE_STEP)
                 if end is None:  # not located from this far: close in with shorter steps
                     step *= 0.5
                     continue
+                if (t_new[-1] < 0) != (t[-1] < 0):
+                    # the step also passed a fold: inside every margin, it comes before the margin's
+                    # end on the branch (the ASWV on 15 m folds at 4.6147 m/s, and its front wheel
+                    # reaches the slip limit just after, at 4.6137 m/s on the returning sheet)
+                    fold = self._fold(Y, Y_new, t, t_new)
+                    if fold.exact:
+                        folds.append(dataclasses.replace(fold, after=len(path) - 2))
                 end.folds = folds
                 return end
-            t_new = self._tangent(Y_new, t, J_new)
             if (t_new[-1] < 0) != (t[-1] < 0):  # λ turns: a fold between Y and Y_new
                 folds.append(dataclasses.replace(self._fold(Y, Y_new, t, t_new), after=len(path) - 1))
                 reach = max(direction * fold.Y[-1] for fold in folds)

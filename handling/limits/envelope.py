@@ -19,7 +19,8 @@ import numpy as np
 from ..errors import SpecificationError
 from ..numbers import finite, positive
 from ..trim import Trimmer
-from ..trim.acceptance import force_limits
+from ..trim.acceptance import friction_utilisation
+from ..trim.branch_equations import LIMITED_BY, SATURATED, limited_by
 from ..trim.options import TrimOptions
 from ..trim.residual import UNKNOWNS, robust_start
 from .continuation import Branch, BranchEnd
@@ -28,19 +29,6 @@ from .continuation import Branch, BranchEnd
 START_SPEED = 1.0
 #: the highest speed a branch along speed is followed to, m/s
 MAX_SPEED = 100.0
-#: a contact using at least this share of its friction counts as saturated
-SATURATED = 0.95
-#: why a branch goes no farther, by code
-LIMITED_BY = {
-    "friction": "the ground saturates: a tighter turn (or a higher speed) has no steady state",
-    "fold": "the steady states fold back (a turning point of the trim equations) before any contact saturates",
-    "lift_off": "a wheel lifts off",
-    "steer_limit": "the steer angle reaches the model's validity limit",
-    "wheel_spin": "a wheel spins or locks beyond the model's validity limit (a power slide)",
-    "too_deep": "a wheel sinks to its radius",
-    "wrong_direction": "the vehicle stops moving forward",
-    "none": "no limit within the range followed",
-}
 
 
 @dataclass
@@ -254,30 +242,19 @@ def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: 
     else:
         y = np.array(model.outputs(x, z[3:5], engine.p)).ravel()
     out = model.output_dict(y)
-    capacities = force_limits(engine.vehicle)
-    utilisation = {}
-    for contact in model.contact_names:
-        capacity = capacities[int(contact[:-1]) - 1] * out[f"Fz_{contact}"]
-        force = math.hypot(out[f"Fx_{contact}"], out[f"Fy_{contact}"])
-        utilisation[contact] = force / capacity if capacity > 0 and math.isfinite(capacity) else (
-            0.0 if math.isinf(capacity) else 1.0)
+    utilisation = friction_utilisation(engine.vehicle, model.contact_names, out)
     saturated = sorted((c for c, u in utilisation.items() if u >= SATURATED), key=lambda c: -utilisation[c])
-    if kind in ("fold", "saturation"):
-        limited_by = "friction" if saturated or kind == "saturation" else "fold"
-    elif kind == "bound":
-        limited_by = "none"
-    else:
-        limited_by = kind
+    limit = limited_by(kind, utilisation)
     speed = float(math.hypot(z[0], z[1]))
     yaw_rate = float(z[2])
     radius = speed / yaw_rate if yaw_rate else math.inf
     kind_of = model.steering
     steering = float(kind_of.steering_input(z[3], z[4]))
     text = (f"{name} {where}: R = {abs(radius):.4g} m, V = {speed:.4g} m/s, a_y = {speed * abs(yaw_rate):.3g} m/s^2, "
-            f"{kind_of.equation(steering)}; limited by {limited_by.replace('_', ' ')} "
-            f"({LIMITED_BY[limited_by]})")
+            f"{kind_of.equation(steering)}; limited by {limit.replace('_', ' ')} "
+            f"({LIMITED_BY[limit]})")
     return LimitPoint(True, text, name, speed=speed, radius=radius, lateral_acceleration=speed * yaw_rate,
                       yaw_rate=yaw_rate, steering_input=steering,
                       inputs=dict(zip(model.input_names, map(float, z[3:5]))),
-                      sideslip=float(math.atan2(z[1], z[0])), limited_by=limited_by, saturated_contacts=saturated,
+                      sideslip=float(math.atan2(z[1], z[0])), limited_by=limit, saturated_contacts=saturated,
                       utilisation=utilisation, exact=bool(exact), folds=len(end.folds))

@@ -34,7 +34,7 @@ from ..trim.residual import UNKNOWNS, robust_residual, robust_start
 from ..trim.spec import Specification
 from ..trim.validity import steady_outputs
 from .continuation import Branch
-from .equations import KEYS, scales, unknown_count
+from ..trim.branch_equations import KEYS, scales, unknown_count
 
 #: most roots one deflated solve keeps away from
 DEFLATION_SLOTS = 12

@@ -88,12 +88,23 @@ def evaluate(function: ca.Function, arguments: Sequence, results: Sequence[np.nd
 BLOCK = 4096
 
 
+#: Fewer points than this per call are mapped serially: a threaded map starts its threads at every
+#: call (about 150 µs on the project's 2-core machine), more than a few hundred trims' worth of
+#: work split in two wins back (8RWTV trim point, compiled: 39 points 189 µs serial, 222 µs on two
+#: threads; 320 points 1.38 ms against 0.84 ms)
+THREADED_AT = 256
+
+
 def mapped(model, point: ca.Function, key, n: int, threads: int) -> ca.Function:
-    """``point`` mapped over ``n`` points on ``threads`` threads, memoised on ``model``."""
+    """``point`` mapped over ``n`` points on ``threads`` threads (serially below
+    :data:`THREADED_AT` points), memoised on ``model``."""
     if n == 1:
         return point
+    if n < THREADED_AT:
+        threads = 1
     kind = "compiled" if point.is_a("External") else "vm"
-    return model.function(("map", key, kind, n, threads), lambda: point.map(n, "thread", threads))
+    return model.function(("map", key, kind, n, threads),
+                          lambda: point.map(n, "thread", threads) if threads > 1 else point.map(n))
 
 
 def evaluate_points(model, point: ca.Function, key, columns: Sequence[np.ndarray], threads: int,

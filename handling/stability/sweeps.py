@@ -20,6 +20,7 @@ from ..model import classify_many
 from ..model.evaluate import evaluate_points
 from ..model.linearise import decays
 from ..trim import Specification, TrimResult
+from .ends import FINE, LEVELS, BranchEnd, branch_end
 from .stiffness import trim_derivatives
 from .steady_state import ConstantInputSweep, ConstantRadiusSweep, SteadyStatePoint
 
@@ -130,13 +131,10 @@ class SteadyStateSweeps:
         """The leading trims of a march along ``speeds``, found in batched runs.
 
         The march trims each speed warm-started from the previous speed's trim. Batched: every
-        speed first from its own first guess; then, in rounds, every speed not yet settled from the
-        current trim at the speed before it. A speed whose start is settled gets exactly the
-        march's step (the same Newton from the same start) and is settled; so is the next one while
-        the new trim equals the one its start came from. Each round settles at least one speed; the
-        rounds stop at the first speed whose Newton solve fails — there the march goes on one by
-        one (the single solve also tries its continuation). No run continues from straight
-        driving, so speeds beyond the end cost one Newton solve per round.
+        speed first from its own first guess; then, in rounds (:meth:`_rounds`), every speed not
+        yet settled from the current trim at the speed before it. The rounds stop at the first
+        speed whose Newton solve fails. No run continues from straight driving, so speeds beyond
+        the end cost one Newton solve per round.
         """
         n = len(speeds)
         if n < 2:
@@ -145,39 +143,91 @@ class SteadyStateSweeps:
         cold = self.trimmer.run(spec, continuation=False, neighbours=False, robust=False)
         if not cold.success[0]:
             return []
-        current = np.array(cold.w)  # the latest trim (or guess) at every speed
-        good = [(speeds[0], cold.point(0))]
+        return self._rounds(spec, speeds, np.array(cold.w), [(speeds[0], cold.point(0))])
+
+    def _rounds(self, spec: Specification, speeds, current: np.ndarray, good: list) -> list:
+        """The march's trims along ``speeds`` (of ``spec``) in batched rounds, from the settled
+        ``good`` (the first of them) and the current trims or guesses ``current`` (5, N).
+
+        Each round solves every speed not yet settled from the current trim at the speed before
+        it. A speed whose start is settled gets exactly the march's step (the same Newton from
+        the same start) and is settled; so is the next one while the new trim equals the one its
+        start came from. Each round settles at least one speed; the rounds stop at the first
+        speed whose Newton solve fails.
+        """
+        n = len(speeds)
         while len(good) < n:
             settled = len(good)
             warm = self.trimmer.run(spec.subset(np.arange(settled, n)), current[:, settled - 1:n - 1],
                                     continuation=False, neighbours=False, robust=False)
-            chained = True  # the start of the next speed is the trim settled before it
+            # the next speed started from current[k]: still the march's step if the new trim equals it
+            with np.errstate(invalid="ignore"):
+                same = np.all(np.abs(warm.w - current[:, settled:n]) <= 1e-12 + 1e-9 * np.abs(current[:, settled:n]),
+                              axis=0)
             for i in range(n - settled):
-                k = settled + i
-                if chained:
-                    if not warm.success[i]:
-                        return good
-                    good.append((speeds[k], warm.point(i)))
-                    # the next speed started from current[k]: still the march's step if this equals it
-                    chained = np.allclose(warm.w[:, i], current[:, k], rtol=1e-9, atol=1e-12)
-                if warm.success[i]:
-                    current[:, k] = warm.w[:, i]
+                if not warm.success[i]:
+                    return good
+                good.append((speeds[settled + i], warm.point(i)))
+                if not same[i]:
+                    break
+            solved = np.flatnonzero(warm.success)
+            current[:, settled + solved] = warm.w[:, solved]
         return good
 
-    def _march(self, speeds, make_spec, refine: int):
-        """Trim along increasing speeds with warm starts; stop at the first speed without a steady
-        state and bisect between it and the last good one (``refine`` halvings).
+    def _closing_in(self, good: list, failed: float, make_spec, mode: str, fixed: float):
+        """Close in on the end of the march between its last steady state and ``failed`` (the first
+        speed without one) with :data:`~handling.stability.ends.FINE` finer speeds per level, and
+        solve the end directly (:func:`~handling.stability.ends.branch_end`).
 
-        Returns ``(good, end, end_message, last)``: the (speed, trim) pairs, the lowest speed found
-        without a steady state (None if every speed has one), why, and the highest speed with one.
+        Returns ``("end", BranchEnd, last speed with a steady state)``, ``("reached", trim)`` where
+        the finer steps reach ``failed`` after all, or None where the end is neither a fold nor a
+        margin between the speeds (the march then bisects, :meth:`_march`).
+        """
+        def unknowns(trim):
+            return np.concatenate([trim.x[:3], trim.u])
+
+        low, trim = good[-1]
+        before = (good[-2][0], unknowns(good[-2][1])) if len(good) > 1 else None
+        high = failed
+        for level in range(LEVELS):
+            speeds = [low, *np.linspace(low, high, FINE + 1)[1:].tolist()]
+            spec = self.trimmer.specification(make_spec(np.asarray(speeds)))
+            start = unknowns(trim)
+            chain = self._rounds(spec, speeds, np.repeat(start[:, None], len(speeds), axis=1), [(low, trim)])
+            if len(chain) == len(speeds):
+                return ("reached", chain[-1][1]) if level == 0 else None
+            if len(chain) > 1:
+                before = (chain[-2][0], unknowns(chain[-2][1]))
+                low, trim = chain[-1]
+            high = speeds[len(chain)]
+            end = branch_end(self, mode, fixed, (low, unknowns(trim)), before, high)
+            if isinstance(end, BranchEnd):
+                return "end", end, low
+            if end is None:
+                return None
+        return None
+
+    def _march(self, speeds, make_spec, refine: int, mode: str, fixed: float, where: str):
+        """Trim along increasing speeds with warm starts; where a speed has no steady state, find the
+        end of the steady states between it and the last good one.
+
+        Returns ``(good, end, end_message, last)``: the (speed, trim) pairs, the speed at which the
+        steady states end (None if every speed has one), why, and the highest speed with a trim.
 
         Notes
         -----
-        The warm-started Newton solves of the march and of the bisection do not continue from
-        straight driving; the end they find is then proven by one solve that does
-        (:class:`~handling.trim.robust.RobustSolver`). Where that one finds a steady state after
-        all, the speed of the grid the march stopped at is proven the same way: if it has a steady
-        state the march goes on from it, otherwise the bisection is repeated with proven solves.
+        The march closes in on its end with finer warm-started steps and solves the end directly
+        — the fold of the branch, or the validity margin that reaches zero
+        (:mod:`handling.stability.ends`) — at the cost of a few trims. ``end`` is then the speed
+        of the fold or of the margin's zero and ``last`` the speed of the last step before it.
+        Where neither ends the branch (``mode``, ``fixed``: the branch of
+        :mod:`handling.trim.branch_equations`; ``where`` names it in messages), the end is
+        bisected (``refine`` halvings) with warm starts and proven by one solve that continues
+        from straight driving (:class:`~handling.trim.robust.RobustSolver`); ``end`` is then the
+        lowest speed found without a steady state. Where that solve finds a steady state after
+        all, the speed of the grid the march stopped at is proven the same way: if it has a
+        steady state the march goes on from it, otherwise the bisection is repeated with proven
+        solves.
         """
         speeds = sorted(float(s) for s in speeds)
         if not speeds or speeds[0] <= 0:
@@ -202,6 +252,18 @@ class SteadyStateSweeps:
         k = len(good)
         while k < len(speeds):
             speed = speeds[k]
+            closing = self._closing_in(good, speed, make_spec, mode, fixed) if good else None
+            if closing is not None and closing[0] == "reached":  # march on in batched rounds from there
+                rest = speeds[k:]
+                start = np.concatenate([closing[1].x[:3], closing[1].u])
+                spec = self.trimmer.specification(make_spec(np.asarray(rest)))
+                good += self._rounds(spec, rest, np.repeat(start[:, None], len(rest), axis=1), [(speed, closing[1])])
+                k = len(good)
+                continue
+            if closing is not None:
+                _, end, last = closing
+                label = "V =" if mode == "speed" else "a speed input of"
+                return good, end.speed, f"no steady state {where} above {label} {end.speed:.5g} m/s: {end.describe()}", last
             guess = warm(good[-1]) if good else None
             result = self.trimmer.solve(guess=guess, continuation=not good, **make_spec(speed))
             if result.success:
@@ -245,7 +307,8 @@ class SteadyStateSweeps:
                                        f"no steady state at {REFERENCE_SPEED} m/s on R = {radius:g} m: "
                                        f"{reference.message}", None, reference.message, radius=radius)
         delta0 = reference.steering_input
-        good, end, end_message, last = self._march(speeds, lambda s: {"radius": radius, "speed": s}, refine)
+        good, end, end_message, last = self._march(speeds, lambda s: {"radius": radius, "speed": s}, refine,
+                                                   "speed", 1.0 / radius, f"on R = {radius:g} m")
         points = self._points(good, lambda s: {"radius": radius, "speed": s}, "radius", delta0)
         message = (f"{len(points)} steady states on R = {radius:g} m" +
                    (f"; none at {end:.3g} m/s and above" if end is not None else ""))
@@ -279,7 +342,8 @@ class SteadyStateSweeps:
                                       f"{reference.message}", None, reference.message,
                                       steering_input=steering_input)
         kappa0 = reference.outputs["curvature"] / steering_input
-        good, end, end_message, last = self._march(speeds, spec, refine)
+        good, end, end_message, last = self._march(speeds, spec, refine, "mean_speed_input", steering_input,
+                                                   f"at a steering input of {steering_input:g}")
         points = self._points(good, spec, "input", kappa0)
         message = (f"{len(points)} steady states at steering input {steering_input:g}" +
                    (f"; none at a speed input of {end:.3g} m/s and above" if end is not None else

@@ -203,6 +203,26 @@ def force_limits(vehicle: Vehicle) -> list[float]:
     return [law.limit(law_parameters(vehicle, i)) for i in range(vehicle.axle_count)]
 
 
+def friction_utilisation(vehicle: Vehicle, contact_names, outputs: dict) -> dict[str, float]:
+    """|F|/(μ_max F_z) of every contact at a steady state with ``outputs`` (``{name: value}``):
+    the share of its force law's largest force it uses (0 for the linear law, which has none; 1 for
+    a contact without load)."""
+    capacities = force_limits(vehicle)
+    share = {}
+    for contact in contact_names:
+        capacity = capacities[int(contact[:-1]) - 1] * outputs[f"Fz_{contact}"]
+        force = math.hypot(outputs[f"Fx_{contact}"], outputs[f"Fy_{contact}"])
+        share[contact] = force / capacity if capacity > 0 and math.isfinite(capacity) else (
+            0.0 if math.isinf(capacity) else 1.0)
+    return share
+
+
+def utilisation_text(utilisation: dict[str, float], count: int = 4) -> str:
+    """The ``count`` most used contacts, ``"1L 100%, 1R 99%"``, highest first."""
+    ranked = sorted(utilisation.items(), key=lambda item: -item[1])[:count]
+    return ", ".join(f"{name} {100 * share:.0f}%" for name, share in ranked)
+
+
 def _lateral_acceleration_asked(spec: Specification):
     keys, col = set(spec.keys), spec.column
     if {"speed", "curvature"} <= keys:

@@ -21,7 +21,7 @@ import numpy as np
 from .. import interrupts
 from ..model import LinearCriteria, VehicleModel
 from ..vehicle import Vehicle
-from .acceptance import REASONS, force_limits, verify
+from .acceptance import REASONS, friction_utilisation, utilisation_text, verify
 from .guess import initial_guess
 from .options import TrimOptions
 from .residual import UNKNOWNS, robust_residual, robust_solvers, robust_start
@@ -209,7 +209,8 @@ class RobustSolver:
     def _failure_message(self, spec: Specification, y: np.ndarray, lam: float, rejected) -> str:
         """Why the continuation stopped, in the user's terms."""
         out = dict(zip(self.model.output_names, y.tolist()))
-        where = (f"the turn could be followed only {100 * lam:.0f}% of the way from straight driving, to "
+        # rounded down: a path that stalls at λ = 0.9999 was not followed "100%" of the way
+        where = (f"the turn could be followed only {math.floor(1000 * lam) / 10:g}% of the way from straight driving, to "
                  f"R = {out['radius']:.1f} m at V = {out['speed']:.2f} m/s, lateral acceleration "
                  f"{out['lateral_acceleration']:.2f} m/s^2")
         point = spec.canonical_point(0)
@@ -223,14 +224,7 @@ class RobustSolver:
         if rejected is not None and rejected[0] == "too_deep":
             return (f"no valid steady state: {where}; the next step of the way sinks a wheel deeper than its radius "
                     "(the vehicle is immobilised; Bekker's rigid-wheel theory does not hold there)")
-        limits = force_limits(self.vehicle)
-        utilisation = []
-        for name in self.model.contact_names:
-            capacity = limits[int(name[:-1]) - 1] * out[f"Fz_{name}"]
-            force = math.hypot(out[f"Fx_{name}"], out[f"Fy_{name}"])
-            utilisation.append((force / capacity if capacity > 0 else 1.0, name))
-        utilisation.sort(reverse=True)
-        saturated = ", ".join(f"{name} {100 * share:.0f}%" for share, name in utilisation[:4])
+        saturated = utilisation_text(friction_utilisation(self.vehicle, self.model.contact_names, out))
         extra = ""
         if rejected is not None and rejected[0] in ("steer_limit", "wheel_spin"):
             extra = ("; beyond it the only steady states need a steer angle over the validity limit"

@@ -14,6 +14,9 @@ quantity λ (κ or V). Built once per model and mode, with exact Jacobians from 
 * :func:`fold_system` — Newton on the minimally extended system of a fold (Moore–Spence):
   [G(Y) = 0; G_z φ = 0; cᵀφ = 1], whose root is the turning point of λ on the branch;
 * :func:`event_system` — Newton on [G(Y) = 0; eᵀh(Y) = level]: where a validity margin ends.
+
+:data:`LIMITED_BY` and :func:`limited_by` name why a branch goes no farther, for the limits of
+:mod:`handling.limits` and the ends of the sweeps of :mod:`handling.stability` alike.
 """
 
 from __future__ import annotations
@@ -22,9 +25,9 @@ import casadi as ca
 import numpy as np
 
 from ..model import VehicleModel
-from ..trim.options import TrimOptions
-from ..trim.residual import UNKNOWNS, robust_residual
-from ..trim.validity import margin_values, margins
+from .options import TrimOptions
+from .residual import UNKNOWNS, robust_residual
+from .validity import margin_values, margins
 
 #: the free quantity λ of a branch -> (the trim's canonical specified pair, λ's place in it); the
 #: other quantity of the pair is held fixed
@@ -32,10 +35,36 @@ MODES = {
     "curvature": (("curvature", "speed"), 0),                      # at a speed
     "speed": (("curvature", "speed"), 1),                          # on a radius
     "steering_input": (("mean_speed_input", "steering_input"), 1),  # at a mean speed input
+    "mean_speed_input": (("mean_speed_input", "steering_input"), 0),  # at a steering input
 }
 KEYS = ("curvature", "speed")
 _NEWTON = {"abstol": 1e-12, "abstolStep": 1e-15, "max_iter": 30, "line_search": True, "error_on_fail": False,
            "show_eval_warnings": False}
+
+
+#: a contact using at least this share of its friction counts as saturated
+SATURATED = 0.95
+#: why a branch goes no farther, by code
+LIMITED_BY = {
+    "friction": "the ground saturates: a tighter turn (or a higher speed) has no steady state",
+    "fold": "the steady states fold back (a turning point of the trim equations) before any contact saturates",
+    "lift_off": "a wheel lifts off",
+    "steer_limit": "the steer angle reaches the model's validity limit",
+    "wheel_spin": "a wheel spins or locks beyond the model's validity limit (a power slide)",
+    "too_deep": "a wheel sinks to its radius",
+    "wrong_direction": "the vehicle stops moving forward",
+    "none": "no limit within the range followed",
+}
+
+
+def limited_by(kind: str, utilisation: dict) -> str:
+    """The :data:`LIMITED_BY` code of a branch end of ``kind`` (``"fold"``, ``"saturation"``,
+    ``"bound"`` or a validity margin's reason) where the contacts use ``utilisation`` of their
+    friction (:func:`~handling.trim.acceptance.friction_utilisation`): a fold or the saturation
+    asymptote is *friction* where a contact is saturated (:data:`SATURATED`), else a plain fold."""
+    if kind in ("fold", "saturation"):
+        return "friction" if kind == "saturation" or any(u >= SATURATED for u in utilisation.values()) else "fold"
+    return "none" if kind == "bound" else kind
 
 
 def unknown_count(model: VehicleModel) -> int:
@@ -125,6 +154,6 @@ def scales(model: VehicleModel, mode: str, reference_speed: float) -> np.ndarray
     V = max(float(reference_speed), 1.0)
     inputs = [1.0 if name == "steer_angle" else V for name in model.input_names]
     split = [V] * (unknown_count(model) - UNKNOWNS)
-    free = {"curvature": 1.0 / span, "speed": V, "steering_input": 1.0}[mode]
+    free = {"curvature": 1.0 / span, "speed": V, "steering_input": 1.0, "mean_speed_input": V}[mode]
     return np.array([V, V, V / span, *inputs, *split, free], dtype=float)
 
