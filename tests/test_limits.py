@@ -233,3 +233,18 @@ def test_a_speed_without_a_steady_state_is_a_failed_row_in_valid_json(capsys):
     assert [r["speed"] for r in rows] == [1e9, 5.0]
     assert not rows[0]["success"] and rows[0]["tightest_radius"] is None and "straight driving" in rows[0]["message"]
     assert rows[1]["success"]
+
+
+@pytest.mark.parametrize("speed, radius, limited_by, words", [(7.0, 15.0, "wheel_spin", "spin a wheel"),
+                                                               (1.0, 8.0, "friction", "the ground saturates")])
+def test_a_trim_beyond_the_limit_fails_where_the_continuation_of_the_limits_ends(speed, radius, limited_by, words):
+    """The robust path of a trim that cannot be held solves the end of its continuation directly (the
+    fold, or the margin that reaches zero): its nearest steady state is the limit that
+    pseudo-arclength continuation finds at that speed, to 1e-9, with the same reason."""
+    trimmer = Trimmer("aswv")
+    batch = trimmer.run(trimmer.specification({"radius": radius, "speed": speed}))
+    assert batch.reasons[0] == "no_steady_state" and words in batch.messages[0]
+    limit = limits("aswv", speeds=[speed]).points[0]
+    assert limit.limited_by == limited_by
+    assert batch.closest[0].outputs["radius"] == pytest.approx(limit.radius, rel=1e-9)
+    assert batch.closest[0].outputs["speed"] == pytest.approx(speed, rel=1e-12)
