@@ -49,8 +49,11 @@ class StabilityAnalyser(SteadyStateSweeps):
         Jacobian and stiffness Functions are shared by every vehicle of the structure.
     compiled : bool
         Evaluate the Jacobians, stiffnesses and trim derivatives with Functions compiled to C
-        (:mod:`handling.model.compiled`; compiled on first use, then loaded from the disk cache).
-        The trims themselves always go through the default trim engine.
+        (:mod:`handling.model.compiled`; compiled on first use, then loaded from the disk cache),
+        and every trim (the batched pass, the homotopies of its certificate) too. False: the
+        analysis Functions on CasADi's virtual machine, the trims as the trim engine decides by
+        default (compiled from :data:`~handling.trim.engine.COMPILE_AT` points on, or where the
+        library is cached already).
     """
 
     def __init__(self, vehicle, model_options: ModelOptions | None = None,
@@ -62,7 +65,7 @@ class StabilityAnalyser(SteadyStateSweeps):
         self.tolerance = float(tolerance)
         self.compiled = bool(compiled)
         model = model if model is not None else shared_model(vehicle, model_options)
-        self.trimmer = Trimmer(vehicle, options=trim_options, model=model)
+        self.trimmer = Trimmer(vehicle, options=trim_options, model=model, compiled=True if compiled else None)
         self.model: VehicleModel = model
         self.p = self.trimmer.p
         self._stiffness = stiffness_function(model, self.compiled)

@@ -66,7 +66,9 @@ def compile_for(points: int, compiled: bool | None) -> bool | None:
 #: point's by more than this fraction (of at least 1 m/s) is left to the robust path. Newton without
 #: a line search can jump from a guess to a distant root on another branch (at a high speed input,
 #: a sliding state at a third of the speed); the robust path decides those points the way the single
-#: trim always did, so that every door gives the same answer.
+#: trim always did, so that every door gives the same answer. A specification that fixes the speed
+#: fixes the root's: there the rule would only measure how far the start lies from the point (a
+#: march from 1 to 1.5 m/s sat on its edge) and does not apply.
 SPEED_TRUST = 0.5
 
 
@@ -228,9 +230,13 @@ class TrimEngine:
                 return np.zeros(0, dtype=bool)
             if follow is None:
                 w_k, r_k, y_k = self._run(spec.keys, start, spec.values[:, index])
-                with np.errstate(invalid="ignore"):
-                    start_speed = np.hypot(start[0], start[1])
-                    near = np.abs(np.hypot(w_k[0], w_k[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed, 1.0)
+                if "speed" in spec.keys:
+                    near = np.ones(index.size, dtype=bool)
+                else:
+                    with np.errstate(invalid="ignore"):
+                        start_speed = np.hypot(start[0], start[1])
+                        near = np.abs(np.hypot(w_k[0], w_k[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed,
+                                                                                                            1.0)
             else:  # the homotopy from straight driving: its own trust region
                 w_k, r_k, y_k, near = self._follow(spec.keys, branch.FOLLOW_STEPS, start, follow[1], follow[0],
                                                    spec.values[:, index], run_size=n)
