@@ -670,7 +670,9 @@ def test_compiled_analysis_equals_the_virtual_machine(tmp_path, monkeypatch):
     monkeypatch.setenv("HANDLING_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(compiled, "_LOADED", {})
     vm = StabilityAnalyser("8rwtv").at_trim(radius=100.0, speed=7.0)
-    fast = StabilityAnalyser("8rwtv", compiled=True).at_trim(radius=100.0, speed=7.0)
+    analyser = StabilityAnalyser("8rwtv", compiled=True)
+    assert analyser.trimmer.compiled is True  # its trims compiled too
+    fast = analyser.at_trim(radius=100.0, speed=7.0)
     assert fast.success and fast.trim.steering_input == pytest.approx(vm.trim.steering_input, rel=1e-10)
     np.testing.assert_allclose(fast.linearisation.A, vm.linearisation.A, rtol=1e-10, atol=1e-9)
     np.testing.assert_allclose(fast.axle_cornering_stiffness, vm.axle_cornering_stiffness, rtol=1e-10)

@@ -186,3 +186,16 @@ def test_result_to_dict_has_the_documented_keys(trimmers):
     assert set(data["wheels"][0]) >= {"axle", "side", "normal_force", "longitudinal_force", "lateral_force",
                                       "slip", "slip_angle"}
     assert math.isclose(sum(w["normal_force"] for w in data["wheels"]), 30000 * 9.81, rel_tol=1e-12)
+
+
+def test_a_warm_start_at_a_specified_speed_is_kept_by_the_batched_pass():
+    """A march from 1 to 1.5 m/s on 15 m: the speed is specified, so the batched pass keeps the root
+    Newton finds from the previous trim (the speed trust region applies only where the
+    specification leaves the speed free) — the same root the trim finds from its own guess."""
+    trimmer = Trimmer("8rwtv")
+    start = trimmer.solve(radius=15.0, speed=1.0)
+    guess = np.concatenate([start.x[:3], start.u])
+    warm = trimmer.run(trimmer.specification({"radius": 15.0, "speed": 1.5}), guess, robust=False)
+    assert warm.success[0] and warm.solved_by[0] == "batch"
+    cold = trimmer.solve(radius=15.0, speed=1.5)
+    assert np.allclose(warm.w[:, 0], np.concatenate([cold.x[:3], cold.u]), rtol=1e-9, atol=1e-12)
