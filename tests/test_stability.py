@@ -474,7 +474,7 @@ def test_sweeps_end_where_no_steady_state_exists():
     an = analyser("aswv")
     sweep = an.constant_radius(15.0, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], refine=5)
     assert sweep.end_speed is not None and 4.0 < sweep.end_speed <= 5.0
-    assert sweep.points[-1].speed == 4.0
+    assert sweep.points[-1].speed == pytest.approx(4.0, rel=1e-12)
     assert an.trimmer.solve(radius=15.0, speed=sweep.last_steady_speed).success
     assert an.trimmer.solve(radius=15.0, speed=sweep.end_speed * (1 - 1e-4)).success
     assert not an.trimmer.solve(radius=15.0, speed=sweep.end_speed * (1 + 1e-4)).success

@@ -116,6 +116,14 @@ class VehicleModel:
     ``split_start`` ``(x, u, p)`` — so that d can be unknowns of the trim's Newton system
     (:func:`handling.trim.residual.split_residual`) instead of iterations unrolled in its graph;
     for other drivelines these attributes are None.
+
+    *The steady form* (trims). With u̇ = v̇ = ṙ = 0 the accelerations are a = (−v r, u r), so the
+    loads follow from the state: ``f_steady`` ``(x, u, p)`` gives (ΣF_x − m a_x)/m,
+    (ΣF_y − m a_y)/m and M_z/I_z with the forces at those loads, zero exactly where ẋ of ``f``
+    is (the load loop is affine with a non-singular Jacobian, so at a root its solution is that
+    a), at one evaluation of the contact model instead of two. With open differentials
+    ``f_steady_split`` and ``split_gap_steady`` ``(x, u, d, p)`` are the same with d given (and
+    ``f_steady`` is None); for other drivelines those two are None.
     """
 
     def __init__(self, vehicle, options: ModelOptions | None = None):
@@ -304,6 +312,33 @@ class VehicleModel:
             sum_y = sum(fc["f_yb"] for fc in forces)
             return ca.vertcat(mass * accel[0] - sum_x, mass * accel[1] - sum_y)
 
+        def yaw_moment_of(forces):
+            """M_z of the contact forces about the centre of gravity."""
+            return sum(con["x"] * fc["f_yb"] - con["y"] * fc["f_xb"] + fc["m_z"] for con, fc in zip(contacts, forces))
+
+        # the steady state's form of the equations of motion: with u̇ = v̇ = ṙ = 0 the accelerations
+        # are a = (−v r, u r), so the loads follow from the state without the load loop; the
+        # imbalance (ΣF − m a)/m and M_z/I_z vanish exactly where ẋ of f does
+        steady_accel = ca.vertcat(-v * r, u * r)
+
+        def steady_equations(forces):
+            imbalance = loop_residual_of(forces, steady_accel)
+            return ca.vertcat(-imbalance[0] / mass, -imbalance[1] / mass, yaw_moment_of(forces) / inertia)
+
+        steady_forces = contact_forces(steady_accel)  # with open differentials, for the symbolic split d
+        if open_drive:
+            self.f_steady = None
+            self.f_steady_split = ca.Function("f_steady_split", [x, u_in, split, p], [steady_equations(steady_forces)],
+                                              ["x", "u", "d", "p"], ["xdot"])
+            self.split_gap_steady = ca.Function(
+                "split_gap_steady", [x, u_in, split, p],
+                [ca.vertcat(*[steady_forces[2 * i]["f_x"] - steady_forces[2 * i + 1]["f_x"] for i in range(n)])],
+                ["x", "u", "d", "p"], ["gap"])
+        else:
+            self.f_steady_split = self.split_gap_steady = None
+            self.f_steady = ca.Function("f_steady", [x, u_in, p], [steady_equations(steady_forces)],
+                                        ["x", "u", "p"], ["xdot"])
+
         if open_drive:
             differential = OpenDifferentials(contact_forces, loop_residual_of, contacts, split, a, x, u_in, p,
                                               wheel_speed, eps, opts.differential_iterations)
@@ -317,9 +352,7 @@ class VehicleModel:
             """ẋ and the named outputs for the accelerations, contact forces and contact
             kinematics given (and, with open differentials, the speed differences d)."""
             a_x, a_y = accel[0], accel[1]
-            yaw_moment = sum(con["x"] * fc["f_yb"] - con["y"] * fc["f_xb"] + fc["m_z"]
-                             for con, fc in zip(contacts, forces))
-            yaw_acceleration = yaw_moment / inertia
+            yaw_acceleration = yaw_moment_of(forces) / inertia
             xdot = ca.vertcat(
                 a_x + v * r,
                 a_y - u * r,

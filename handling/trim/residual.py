@@ -31,8 +31,10 @@ def trim_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
 
     Notes
     -----
-    Equilibrium (docs/design.md §5): m u̇/(m g), m v̇/(m g), I_z ṙ/(m g L) of f at w with
-    X = Y = ψ = 0. Specification equations, each scaled to be of order one: speed V − V*; the
+    Equilibrium (docs/design.md §5): m u̇/(m g), m v̇/(m g), I_z ṙ/(m g L) of the steady form
+    :attr:`VehicleModel.f_steady <handling.model.VehicleModel>` at w with X = Y = ψ = 0 — the
+    forces at the loads of the steady accelerations a = (−v r, u r), no load loop; its roots are
+    those of f (for open differentials, whose speed differences f solves inside, of f itself). Specification equations, each scaled to be of order one: speed V − V*; the
     curvature L (r − κ* V)/max(V, 1); the yaw rate L (r − r*)/max(V, 1); the lateral
     acceleration (u r − a*)/g; the steering input as the steering kind writes it
     (:meth:`~handling.vehicle.SteeringKind.steering_residual`); the mean speed input; an input
@@ -73,7 +75,10 @@ def _build_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
     w = ca.SX.sym("w", UNKNOWNS)
     c = ca.SX.sym("c", 2)
     p = ca.SX.sym("p", len(model.parameter_names))
-    xdot = model.f(ca.vertcat(w[0], w[1], w[2], 0, 0, 0), w[3:5], p)
+    # the steady form where the model has one (with open differentials the speed differences are
+    # solved inside f: split_residual is the trim's form there, this one its check)
+    f = model.f_steady if model.f_steady is not None else model.f
+    xdot = f(ca.vertcat(w[0], w[1], w[2], 0, 0, 0), w[3:5], p)
     q = ca.vertcat(c, p)
     return ca.Function("trim_residual", [w, q], [ca.vertcat(*_equations(model, keys, w, c, p, xdot))],
                        ["w", "q"], ["residual"], SX_OPTIONS)
@@ -99,8 +104,8 @@ def split_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
         p = ca.SX.sym("p", len(model.parameter_names))
         x, inputs, split = ca.vertcat(z[0], z[1], z[2], 0, 0, 0), z[3:5], z[UNKNOWNS:]
         weight = p[model.parameter_names.index("mass")] * p[model.parameter_names.index("gravity")]
-        equations = _equations(model, keys, z, c, p, model.f_split(x, inputs, split, p))
-        equations.append(model.split_gap(x, inputs, split, p) / weight)
+        equations = _equations(model, keys, z, c, p, model.f_steady_split(x, inputs, split, p))
+        equations.append(model.split_gap_steady(x, inputs, split, p) / weight)
         return ca.Function("trim_split_residual", [z, ca.vertcat(c, p)], [ca.vertcat(*equations)], ["z", "q"],
                            ["residual"], SX_OPTIONS)
 
