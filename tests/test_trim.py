@@ -199,3 +199,11 @@ def test_a_warm_start_at_a_specified_speed_is_kept_by_the_batched_pass():
     assert warm.success[0] and warm.solved_by[0] == "batch"
     cold = trimmer.solve(radius=15.0, speed=1.5)
     assert np.allclose(warm.w[:, 0], np.concatenate([cold.x[:3], cold.u]), rtol=1e-9, atol=1e-12)
+
+
+def test_a_turn_just_past_the_tightest_one_is_not_followed_100_percent_of_the_way():
+    """Just beyond the ASWV's fold on 15 m (4.6147 m/s) the continuation stops at 99.9x % of the way:
+    the message rounds that share down, never to a "100%" that contradicts its failure."""
+    result = Trimmer("aswv").solve(radius=15.0, speed=4.62)
+    assert not result.success
+    assert "only 99.9% of the way" in result.message and "100%" not in result.message.split("contacts")[0]
