@@ -248,3 +248,6 @@ def test_a_trim_beyond_the_limit_fails_where_the_continuation_of_the_limits_ends
     assert limit.limited_by == limited_by
     assert batch.closest[0].outputs["radius"] == pytest.approx(limit.radius, rel=1e-9)
     assert batch.closest[0].outputs["speed"] == pytest.approx(speed, rel=1e-12)
+    mirror = trimmer.run(trimmer.specification({"radius": -radius, "speed": speed}))  # a right turn
+    assert mirror.reasons[0] == "no_steady_state" and mirror.steps[0] == batch.steps[0]
+    assert mirror.closest[0].outputs["radius"] == pytest.approx(-limit.radius, rel=1e-9)

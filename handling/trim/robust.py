@@ -22,14 +22,11 @@ from .. import interrupts
 from ..model import LinearCriteria, VehicleModel
 from ..vehicle import Vehicle
 from .acceptance import REASONS, friction_utilisation, utilisation_text, verify
-from .branch_equations import branch_functions, event_system, fold_system
-from .connected import scaled_distance
+from .branch_ends import end_ahead
 from .guess import initial_guess
-from .homotopy import TRUST
 from .options import TrimOptions
 from .residual import UNKNOWNS, robust_residual, robust_solvers, robust_start
 from .spec import Specification, implied_direction, straight_origin
-from .validity import margins, steady_outputs
 
 #: The path of a specification with two turning quantities.
 PATH_KEYS = ("curvature", "speed")
@@ -207,20 +204,22 @@ class RobustSolver:
                 rejected = (code, w, y, values)
             if lam_last != end_tried:  # the path may end before the step's end: solve where, directly
                 end_tried = lam_last
-                end = self._end_ahead(keys, origin, target, w_last, lam_last, trial,
-                                      None if code == "not_converged" else w)
-                if end is not None and not end[5]:  # not yet within the trust region: step most of the way
-                    if (end[0] - lam_last) * APPROACH >= self.options.min_step:
-                        step = (end[0] - lam_last) * APPROACH
+                ahead = self._end_ahead(keys, origin, target, w_last, lam_last, trial,
+                                        None if code == "not_converged" else w)
+                if ahead is not None and not ahead[1].near:  # not yet within the trust region: step most of the way
+                    if (ahead[0] - lam_last) * APPROACH >= self.options.min_step:
+                        step = (ahead[0] - lam_last) * APPROACH
                         continue
-                elif end is not None:
-                    lam_end, w_end, y_end, kind, contact, _ = end
+                elif ahead is not None:
+                    lam_end, end = ahead
                     here = origin + lam_end * (target - origin)
-                    ended = None if kind == "fold" else (kind, w_end, y_end, here)
-                    return Outcome(kind if kind in ("lift_off", "too_deep") else "no_steady_state",
-                                   self._failure_message(spec, y_end, lam_end, ended, contact),
+                    w_end = end.z[:UNKNOWNS]
+                    ended = None if end.margin is None else (end.kind, w_end, end.y, here)
+                    return Outcome(end.kind if end.kind in ("lift_off", "too_deep") else "no_steady_state",
+                                   self._failure_message(spec, end.y, lam_end, ended,
+                                                         None if end.margin is None else end.margin.contact),
                                    iterations=iterations, steps=steps,
-                                   closest=(w_end, y_end, dict(zip(keys, here.tolist()))))
+                                   closest=(w_end, end.y, dict(zip(keys, here.tolist()))))
             step *= 0.5
             if step < self.options.min_step:
                 here = origin + lam * (target - origin)
@@ -234,82 +233,23 @@ class RobustSolver:
 
     def _end_ahead(self, keys, origin, target, w_last, lam_last: float, trial: float, beyond=None):
         """Where the path ends between λ = ``lam_last`` (its root ``w_last``) and ``trial``, solved
-        directly: ``(λ, w, y, kind, contact, near)`` there — ``kind`` ``"fold"`` or the reason of
-        the validity margin that reaches zero, ``contact`` the margin's contact, ``near`` whether it
-        lies within the trust region of ``w_last`` —, or None.
-
-        Notes
-        -----
-        Where the path is a branch of :mod:`~handling.trim.branch_equations` (:data:`PATH_BRANCHES`:
-        the curvature at a speed, the steering input at a mean speed input), Newton from
-        ``w_last`` on the Moore–Spence system (the null vector started from the branch's tangent)
-        gives the turning point of λ. Where that fold lies outside a validity margin — or where
-        the step converged to ``beyond`` outside one —, the margin that the two extrapolate to
-        zero first is solved as an equation instead. The point ends the path when it keeps every
-        other margin, lies between ``lam_last`` and ``trial`` and within the trust region of
-        ``w_last`` (``near``; :data:`~handling.trim.homotopy.TRUST`, scaled max norm: the end of
-        this branch, not of another); the continuation then need not halve its step down to
-        :attr:`TrimOptions.min_step <handling.trim.options.TrimOptions.min_step>` against it.
-        Farther away, the continuation steps :data:`APPROACH` of the way towards it and asks again.
+        directly (:func:`~handling.trim.branch_ends.end_ahead`), as ``(λ, EndAhead)``; None where
+        the path is not a branch of :mod:`~handling.trim.branch_equations` (:data:`PATH_BRANCHES`:
+        the curvature at a speed, the steering input at a mean speed input) or no end is found.
+        ``beyond``: the root of a step at ``trial`` that converged outside the validity.
         """
         path = PATH_BRANCHES.get(tuple(keys))
         if path is None or target[path[1]] == origin[path[1]]:
             return None
         mode, free, held = path
-        fixed, scale = float(target[held]), float(target[free] - origin[free])
-        model, p = self.model, self.p
-        functions = branch_functions(model, mode, self.options)
+        scale = float(target[free] - origin[free])
 
-        def solve(system, start, q):
-            try:
-                root = np.array(system(start, q)).ravel()
-            except RuntimeError as error:
-                interrupts.check(error)
-                return None
-            interrupts.check()
-            return root if np.all(np.isfinite(root)) else None
+        def along(lam):  # the path's λ as the branch's free quantity
+            return origin[free] + lam * scale
 
-        Y = np.concatenate([robust_start(model, w_last, p), [origin[free] + lam_last * scale]])
-        n = Y.size - 1
-        _, J, h_last = (np.array(value) for value in functions(Y, fixed, p))
-        h_last = h_last.ravel()
-        if beyond is None:
-            seed = np.zeros(n + 1)
-            seed[-1] = 1.0
-            try:
-                tangent = np.linalg.solve(np.vstack([J, seed]), seed)
-            except np.linalg.LinAlgError:
-                return None
-            phi = tangent[:n] / np.linalg.norm(tangent[:n])
-            root = solve(fold_system(model, mode), np.concatenate([Y, phi]), np.concatenate([[fixed], p, phi]))
-            if root is None:
-                return None
-            Y_end, kind, margin = root[:n + 1], "fold", None
-        else:
-            Y_end = np.concatenate([robust_start(model, beyond, p), [origin[free] + trial * scale]])
-        h_end = np.array(functions(Y_end, fixed, p)[2]).ravel()
-        if beyond is not None or np.any(h_end < 0):  # a margin reaches zero first: the earliest on the way
-            with np.errstate(divide="ignore", invalid="ignore"):
-                share = np.where(h_end < 0, h_last / (h_last - h_end), np.inf)
-            margin = int(np.argmin(share))
-            if not np.isfinite(share[margin]):
-                return None
-            e = np.zeros(h_last.size)
-            e[margin] = 1.0
-            Y_end = solve(event_system(model, mode, self.options), Y, np.concatenate([[fixed], p, e, [0.0]]))
-            if Y_end is None:
-                return None
-            kind = margins(model, self.options)[margin].reason
-        G, _, h = (np.array(value).ravel() for value in functions(Y_end, fixed, p))
-        others = h if margin is None else np.delete(h, margin)
-        lam = float((Y_end[n] - origin[free]) / scale)
-        w = Y_end[:UNKNOWNS]
-        if not (np.max(np.abs(G)) <= self.options.tolerance and np.all(others >= -1e-9)
-                and lam_last <= lam <= trial):
-            return None
-        near = scaled_distance(model, p, w[:, None], w_last[:, None])[0] <= TRUST
-        contact = None if margin is None else margins(model, self.options)[margin].contact
-        return lam, w, np.array(steady_outputs(model, Y_end[:n], p)).ravel(), kind, contact, near
+        end = end_ahead(self.model, self.p, self.options, mode, float(target[held]), (along(lam_last), w_last),
+                        along(trial), beyond=beyond)
+        return None if end is None else (float((end.lam - origin[free]) / scale), end)
 
     # ------------------------------------------------------------------ messages
     def _failure_message(self, spec: Specification, y: np.ndarray, lam: float, rejected, contact=None) -> str:
