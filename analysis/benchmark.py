@@ -388,19 +388,30 @@ def compile_time() -> float | None:
         return float(run.stdout.strip().splitlines()[-1])
 
 
-def open_differential_compile() -> float | None:
+def open_differential_compile() -> tuple[float, float] | None:
     """Compiling the batched trim of the ASWV with open differentials into an empty cache (its
-    speed differences are unknowns of the trim's Newton system, not iterations unrolled in it)."""
+    speed differences are unknowns of the trim's Newton system, not iterations unrolled in it),
+    then its batched trim of a 30 x 30 radius x speed grid (30 to 1000 m, 1 to 10 m/s): (compile
+    seconds, seconds per point, best of five)."""
     if compiler() is None:
         return None
     with tempfile.TemporaryDirectory() as folder:
         environment = dict(os.environ, HANDLING_CACHE_DIR=folder)
-        code = ("import dataclasses, time; from handling import load_vehicle; from handling.trim import Trimmer; "
+        code = ("import dataclasses, time; import numpy as np; from handling import load_vehicle; "
+                "from handling.trim import Trimmer; "
                 "v = dataclasses.replace(load_vehicle('aswv'), driveline='open'); t = time.perf_counter(); "
-                "Trimmer(v, compiled=True).solve(radius=100.0, speed=7.0).check(); print(time.perf_counter() - t)")
+                "trimmer = Trimmer(v, compiled=True); trimmer.solve(radius=100.0, speed=7.0).check(); "
+                "first = time.perf_counter() - t; "
+                "spec = trimmer.specification({'radius': np.repeat(np.geomspace(30.0, 1000.0, 30), 30), "
+                "'speed': np.tile(np.linspace(1.0, 10.0, 30), 30)}); trimmer.run(spec); times = []\n"
+                "for _ in range(5):\n"
+                "    t = time.perf_counter(); batch = trimmer.run(spec); times.append(time.perf_counter() - t)\n"
+                "assert batch.success.all()\n"
+                "print(first, min(times) / len(spec))")
         run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=environment,
                              check=True)
-        return float(run.stdout.strip().splitlines()[-1])
+        first, per_point = run.stdout.strip().splitlines()[-1].split()
+        return float(first), float(per_point)
 
 
 def import_and_first_trim() -> float:
@@ -471,9 +482,12 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
     rows.append(["compile the batched trim of the 10RWTV (empty cache)", "–", "–",
                  f"{compile_seconds:.2f} s" if compile_seconds is not None else "no compiler", "–", "–"])
     if not quick:  # about half a minute
-        seconds = open_differential_compile()
+        open_drive = open_differential_compile()
         rows.append(["compile the batched trim of the open-differential ASWV (empty cache)", "–", "–",
-                     f"{seconds:.1f} s" if seconds is not None else "no compiler", "–", "–"])
+                     f"{open_drive[0]:.1f} s" if open_drive is not None else "no compiler", "–", "–"])
+        if open_drive is not None:
+            rows.append(["batched trim of the open-differential ASWV, radius x speed (900 points)", "–", "–",
+                         _fmt_time(open_drive[1] * 900, 900), "–", "–"])
     rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock)", "–", "–",
                  f"{import_and_first_trim():.2f} s", "–", "–"])
     stab = measured["sweep with stability outputs, 8RWTV radius x speed"]
