@@ -157,9 +157,12 @@ class ConstantRadiusSweep(_Sweep):
         Steering input trimmed at :data:`REFERENCE_SPEED` on the same radius (the low-speed,
         "Ackermann" steering δ_0 or σ_0).
     end_speed : float or None
-        The lowest speed without a steady state (refined by bisection), None if every speed had one.
+        Where the steady states end: the speed of the branch's fold or of the validity margin
+        reaching zero, solved directly (``end_message`` says which) — where neither is found, the
+        lowest speed found without a steady state by bisection. None if every speed had one.
     last_steady_speed : float or None
-        The highest speed of the bisection that had a steady state (the end lies between the two).
+        The highest speed of the march that had a steady state, below the end (within 1/16 of a
+        grid step of a directly solved end; the bisection's last good speed otherwise).
 
     Notes
     -----
@@ -191,10 +194,11 @@ class ConstantInputSweep(_Sweep):
     reference_curvature_gain : float
         (1/R)/δ at :data:`REFERENCE_SPEED` of the speed input.
     end_speed : float or None
-        The lowest speed *input* (wheel or mean track speed, m/s) without a steady state,
-        refined by bisection; None if the whole range had one.
+        Where the steady states end, as a speed *input* (wheel or mean track speed, m/s): the fold
+        or the validity margin, solved directly — where neither is found, the lowest speed input
+        found without a steady state by bisection. None if the whole range had one.
     last_steady_speed : float or None
-        The highest speed input of the bisection with a steady state.
+        The highest speed input of the march with a steady state, below the end.
     end_vehicle_speed : float or None
         The vehicle speed of the last grid point with a steady state below it.
 

@@ -296,7 +296,8 @@ class SteadyStateSweeps:
         speeds : sequence of float
             Vehicle speeds, m/s (sorted ascending internally).
         refine : int
-            Bisection steps that locate the highest speed with a steady state.
+            Bisection steps that locate the highest speed with a steady state where the end of the
+            steady states is neither a fold nor a validity margin (those are solved directly).
         """
         radius = float(radius)
         if not math.isfinite(radius) or radius == 0:
@@ -326,7 +327,8 @@ class SteadyStateSweeps:
         steering_input : float
             δ in rad (Ackermann) or σ (skid); default 0.1 as in the thesis.
         refine : int
-            Bisection steps that locate the speed above which no steady state exists.
+            Bisection steps that locate the speed above which no steady state exists, where that
+            end is neither a fold nor a validity margin (those are solved directly).
         """
         steering_input = float(steering_input)
         if not math.isfinite(steering_input) or steering_input == 0:
