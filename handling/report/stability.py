@@ -632,7 +632,7 @@ def _markdown(studies, variant, grid, tolerance, quick, names, claims) -> str:
         for r in grid.radii:
             sw = s.radius_sweeps[r]
             last = sw.points[-1].speed if sw.points else math.nan
-            row.append(f"{last:.3g}" + (f" (none at {sw.end_speed:.3g})" if sw.end_speed is not None else ""))
+            row.append(f"{last:.3g}" + (f" (none above {sw.end_speed:.4g})" if sw.end_speed is not None else ""))
         row += [f"{100 * s.radius_sweeps[r].agreement:.0f} %" if s.radius_sweeps[r].points else "–" for r in grid.radii]
         rows.append(row)
     lines += [_md_table(headers, rows), ""]
