@@ -119,6 +119,27 @@ def test_soft_ground_turns_mirror(name, terrain):
         assert right.outputs[f"Fy_{contact}"] == pytest.approx(-left.outputs[f"Fy_{mirror}"], rel=1e-12, abs=1e-9)
 
 
+@pytest.mark.parametrize("name,terrain", [("8rwtv", "sandy_loam"), ("aswv", "dry_sand"), ("sswv", "snow")])
+def test_soft_ground_trims_are_equilibria_of_the_model_graph(name, terrain):
+    """The trims solve the steady form of the equations (loads at the steady accelerations); on soft
+    ground its load loop is not affine and the model's f solves it with Newton steps: the trims
+    are roots of f too, and its accelerations are the steady ones, to 1e-9."""
+    trimmer = Trimmer(with_terrain(name, terrain))
+    model, weight = trimmer.model, trimmer.vehicle.hull.mass * trimmer.vehicle.environment.gravity
+    solved = 0
+    for radius, speed in [(60.0, 4.0), (-30.0, 2.0), (200.0, 6.0)]:
+        result = trimmer.solve(radius=radius, speed=speed)
+        if not result.success:
+            continue
+        solved += 1
+        xdot = np.array(model.f(result.x, result.u, trimmer.p)).ravel()
+        assert np.max(np.abs(trimmer.vehicle.hull.mass * xdot[:2] / weight)) < 1e-9
+        a = np.array(model.accelerations(result.x, result.u, trimmer.p)).ravel()
+        u, v, r = result.x[:3]
+        assert a == pytest.approx([-v * r, u * r], abs=1e-9 * 9.81)
+    assert solved >= 2
+
+
 def test_very_stiff_soil_without_cohesion_approaches_coulomb_friction_tan_phi():
     """k_φ → ∞ leaves no sinkage and no compaction, K → 0 saturates the shear at once: the Janosi
     law becomes Coulomb friction μ = tan φ along the track, the Merritt/Steeds law."""
