@@ -119,7 +119,7 @@ def test_soft_ground_turns_mirror(name, terrain):
         assert right.outputs[f"Fy_{contact}"] == pytest.approx(-left.outputs[f"Fy_{mirror}"], rel=1e-12, abs=1e-9)
 
 
-@pytest.mark.parametrize("name,terrain", [("8rwtv", "sandy_loam"), ("aswv", "dry_sand"), ("sswv", "snow")])
+@pytest.mark.parametrize("name,terrain", [("8rwtv", "sandy_loam"), ("aswv", "dry_sand"), ("6rwtv", "snow")])
 def test_soft_ground_trims_are_equilibria_of_the_model_graph(name, terrain):
     """The trims solve the steady form of the equations (loads at the steady accelerations); on soft
     ground its load loop is not affine and the model's f solves it with Newton steps: the trims
