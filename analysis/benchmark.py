@@ -294,7 +294,7 @@ def report(quick: bool, repeat: int) -> dict:
     runs = max(1, repeat // 40)
     data = {"scipy": _median_time(peer, runs), "vm": _median_time(lambda: package(False), runs),
             "compiled": None, "points": trims}
-    if not quick:  # compiling the analysis Functions of four vehicle structures takes about 40 s, once
+    if not quick:  # compiling the analysis and trim Functions of four vehicle structures: 13-18 s each, once
         fast = package(True)
         for a, b in zip(fast, mine):
             for radius, sweep_ in a.radius_sweeps.items():
