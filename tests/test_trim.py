@@ -164,6 +164,7 @@ def test_other_specifications_reproduce_the_constant_radius_trim(trimmers):
     ({"speed": -2.0, "radius": 50.0}, "speed must be > 0"),
     ({"radius": 100.0, "velocity": 7.0}, "unknown trim quantity"),
     ({"radius": "far", "speed": 7.0}, "must be a number"),
+    ({"radius": 1e-310, "speed": 3.0}, "too small: its curvature 1/R is not a finite number"),
 ])
 def test_bad_specifications_name_what_to_fix(spec, match):
     with pytest.raises(SpecificationError, match=match):

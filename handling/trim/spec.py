@@ -183,8 +183,14 @@ def _canonical_column(key: str, name: str, column: np.ndarray) -> np.ndarray:
             raise SpecificationError(
                 "radius 0 is a point turn: it has no speed to fix; trim it with the two track "
                 "(or wheel) speeds instead, e.g. track_speed_left=-7, track_speed_right=7")
-        with np.errstate(divide="ignore"):
-            column = np.where(np.isinf(column), 0.0, 1.0 / column)
+        with np.errstate(divide="ignore", over="ignore"):
+            curvature = np.where(np.isinf(column), 0.0, 1.0 / column)
+        overflow = ~np.isfinite(curvature) & np.isfinite(column)  # a radius so small that 1/R overflows
+        if overflow.any():
+            raise SpecificationError(f"{key} {column[np.flatnonzero(overflow)[0]]:g} is too small: its curvature 1/R is "
+                                     "not a finite number; a turn on the spot is trimmed with the two track (or wheel) "
+                                     "speeds")
+        column = curvature
     infinite = ~np.isfinite(column)
     if infinite.any():
         raise SpecificationError(f"{key} must be finite, got {column[np.flatnonzero(infinite)[0]]:g}")
