@@ -508,6 +508,18 @@ def test_the_end_of_a_sweep_is_where_the_continuation_of_the_limits_finds_it(max
     assert f"limited by {limited_by.replace('_', ' ')}" in sweep.end_message
 
 
+def test_a_sweep_that_ends_at_lift_off_ends_where_the_limits_do():
+    """A tall 8RWTV (CG at 1.6 m) on 15 m: its inner track lifts off before the ground saturates; the
+    sweep's end (the lift-off margin's zero) equals the continuation's highest speed, to 1e-9."""
+    from handling.limits import limits
+    vehicle = load_vehicle("8rwtv")
+    tall = dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, cg_height=1.6))
+    sweep = StabilityAnalyser(tall).constant_radius(15.0, np.arange(1.0, 12.01, 1.0))
+    limit = limits(tall, radii=[15.0]).to_dict()["limits"][0]
+    assert limit["limited_by"] == "lift_off" and "limited by lift off" in sweep.end_message
+    assert sweep.end_speed == pytest.approx(limit["max_speed"], rel=1e-9)
+
+
 def test_where_the_end_cannot_be_solved_directly_the_bisection_brackets_it(monkeypatch):
     """The fallback of the march (no fold or margin found): bisection with warm starts, proven by the
     trim that continues from straight driving; it brackets the directly solved end."""
