@@ -50,6 +50,22 @@ def check(error: BaseException | None = None) -> None:
             raise KeyboardInterrupt() from error
 
 
+def disguised(error: BaseException) -> KeyboardInterrupt | None:
+    """The user's interrupt that arrived as ``error``, or None.
+
+    An interrupt raised while NumPy converts a CasADi matrix (``DM.__array__`` is Python code
+    called from C) comes out as a ``SystemError`` ("returned a result with an exception set")
+    whose context is the ``KeyboardInterrupt``; CasADi's own calls report one as a
+    ``RuntimeError`` (see :func:`check`).
+    """
+    try:
+        check(error)
+    except KeyboardInterrupt as stop:
+        return stop
+    context = error.__cause__ or error.__context__
+    return context if isinstance(context, KeyboardInterrupt) else None
+
+
 @contextlib.contextmanager
 def watch():
     """Within the block, SIGINT and SIGTERM raise ``KeyboardInterrupt`` (SIGTERM as

@@ -219,3 +219,44 @@ def test_the_report_keeps_a_vehicle_whose_wheel_lifts_off(tall_vehicle, tmp_path
     text = (tmp_path / "report" / "stability_report.md").read_text()
     assert "TALL" in text or "8RWTV'" in text or text.count("8RWTV") >= 2
     assert "Traceback" not in capsys.readouterr().err
+
+
+def _system_error_from_an_interrupt():
+    """What NumPy raises when Ctrl-C lands inside ``DM.__array__`` (Python called from C)."""
+    try:
+        try:
+            raise KeyboardInterrupt()
+        except KeyboardInterrupt:
+            raise SystemError("<function DM.__array__> returned a result with an exception set")
+    except SystemError as error:
+        return error
+
+
+def test_an_interrupt_disguised_as_another_error_is_recognised():
+    from handling import interrupts
+    assert isinstance(interrupts.disguised(_system_error_from_an_interrupt()), KeyboardInterrupt)
+    assert isinstance(interrupts.disguised(RuntimeError("Error in Function::call: KeyboardInterrupt")),
+                      KeyboardInterrupt)
+    assert interrupts.disguised(SystemError("a bug")) is None
+
+
+def test_an_interrupt_on_the_robust_path_keeps_the_finished_points_whatever_error_it_arrives_as(monkeypatch):
+    """Ctrl-C inside a NumPy conversion on the robust path arrives as a SystemError: the trims
+    finished before it are kept (the caller writes them), the rest are 'interrupted'."""
+    from handling.trim import Trimmer
+    from handling.trim.robust import RobustSolver
+    trimmer = Trimmer("aswv")
+    spec = trimmer.specification({"radius": [100.0, 15.0, 15.0], "speed": [7.0, 7.0, 8.0]})  # two need the robust path
+    real, calls = RobustSolver.solve, []
+
+    def solve(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise _system_error_from_an_interrupt()
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(RobustSolver, "solve", solve)
+    with pytest.raises(KeyboardInterrupt) as stop:
+        trimmer.run(spec)
+    partial = stop.value.partial
+    assert partial.success[0] and list(partial.reasons[1:]) == ["no_steady_state", "interrupted"]

@@ -67,7 +67,13 @@ def main(argv: list[str] | None = None) -> int:
     command = f"handling {args.command}"
     try:
         with interrupts.watch():
-            status = int(args.func(args))
+            try:
+                status = int(args.func(args))
+            except Exception as error:  # an interrupt a C extension reported as another error
+                stop = interrupts.disguised(error)
+                if stop is None:
+                    raise
+                raise stop from error
         sys.stdout.flush()
         return status
     except KeyboardInterrupt as stop:

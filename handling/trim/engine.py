@@ -33,6 +33,7 @@ import sys
 import casadi as ca
 import numpy as np
 
+from .. import interrupts
 from ..model import LinearCriteria, ModelOptions, VehicleModel, shared_model
 from ..model.evaluate import BLOCK, evaluate_points
 from ..model.registry import loaded_compiled
@@ -314,7 +315,10 @@ class TrimEngine:
                 elif outcome.closest is not None:
                     closest[int(k)] = self._closest(outcome.closest)
                 remaining.pop(0)
-        except KeyboardInterrupt as stop:  # keep what is finished: the caller may write it
+        except (KeyboardInterrupt, SystemError) as caught:  # keep what is finished: the caller may write it
+            stop = caught if isinstance(caught, KeyboardInterrupt) else interrupts.disguised(caught)
+            if stop is None:
+                raise
             for k in remaining:
                 codes[k], messages[k] = "interrupted", REASONS["interrupted"]
             if assess:  # roots found but not yet certified are not kept
@@ -322,7 +326,7 @@ class TrimEngine:
                     codes[k], messages[k], solved_by[k] = "interrupted", REASONS["interrupted"], ""
                     w[:, k], residual[k], y[:, k] = np.nan, np.nan, np.nan
             stop.partial = result()
-            raise
+            raise stop from (None if stop is caught else caught)
         if assessed.any():
             candidates = np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed)
             if candidates.size:
