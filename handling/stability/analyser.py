@@ -203,7 +203,7 @@ class StabilityAnalyser(SteadyStateSweeps):
     def _implicit(self, result: TrimResult, spec: dict[str, Any], full: bool = False):
         specification = Specification.of(self.vehicle, spec)
         keys, values = specification.keys, specification.values[:, 0]
-        w = np.concatenate([result.x[:3], result.u])
+        w = result.w
         q = np.concatenate([values, self.p])
         g_w, g_q, h, h_w, h_q, _ = (np.array(v) for v in trim_derivatives(self.model, keys, self.compiled)(w, q))
         dw_dq = -np.linalg.solve(g_w, g_q)

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from ..trim.acceptance import friction_utilisation, utilisation_text
 from ..trim.branch_ends import end_ahead
 from ..trim.branch_equations import LIMITED_BY, limited_by
@@ -29,13 +27,11 @@ LEVELS = 3
 @dataclass(frozen=True)
 class BranchEnd:
     """The end of a sweep's branch: ``speed`` (λ there), ``limit`` (a key of
-    :data:`~handling.trim.branch_equations.LIMITED_BY`), the trim unknowns ``z`` and the model
-    outputs ``y`` there, and the contacts' friction ``utilisation``."""
+    :data:`~handling.trim.branch_equations.LIMITED_BY`) and the contacts' friction ``utilisation``
+    there."""
 
     speed: float
     limit: str
-    z: np.ndarray
-    y: np.ndarray
     utilisation: dict
 
     def describe(self) -> str:
@@ -76,4 +72,4 @@ def branch_end(analyser, mode: str, fixed: float, last: tuple, before: tuple | N
     if not end.near:
         return "closer"
     utilisation = friction_utilisation(analyser.vehicle, model.contact_names, model.output_dict(end.y))
-    return BranchEnd(end.lam, limited_by(end.kind, utilisation), end.z, end.y, utilisation)
+    return BranchEnd(end.lam, limited_by(end.kind, utilisation), utilisation)

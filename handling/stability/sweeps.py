@@ -85,7 +85,7 @@ class SteadyStateSweeps:
         trims = [result for _, result in good]
         spec = Specification.of(self.vehicle, make_spec(np.array([speed for speed, _ in good])))
         keys = spec.keys
-        w = np.asfortranarray([np.concatenate([r.x[:3], r.u]) for r in trims]).T
+        w = np.asfortranarray([r.w for r in trims]).T
         q = np.vstack([spec.values, np.repeat(self.p[:, None], n, axis=1)])
         function = trim_derivatives(self.model, keys, self.compiled)
         g_w, g_q, h, h_w, h_q, a = (_stack(v, n) for v in evaluate_points(
@@ -183,24 +183,20 @@ class SteadyStateSweeps:
         the finer steps reach ``failed`` after all, or None where the end is neither a fold nor a
         margin between the speeds (the march then bisects, :meth:`_march`).
         """
-        def unknowns(trim):
-            return np.concatenate([trim.x[:3], trim.u])
-
         low, trim = good[-1]
-        before = (good[-2][0], unknowns(good[-2][1])) if len(good) > 1 else None
+        before = (good[-2][0], good[-2][1].w) if len(good) > 1 else None
         high = failed
         for level in range(LEVELS):
             speeds = [low, *np.linspace(low, high, FINE + 1)[1:].tolist()]
             spec = self.trimmer.specification(make_spec(np.asarray(speeds)))
-            start = unknowns(trim)
-            chain = self._rounds(spec, speeds, np.repeat(start[:, None], len(speeds), axis=1), [(low, trim)])
+            chain = self._rounds(spec, speeds, np.repeat(trim.w[:, None], len(speeds), axis=1), [(low, trim)])
             if len(chain) == len(speeds):
                 return ("reached", chain[-1][1]) if level == 0 else None
             if len(chain) > 1:
-                before = (chain[-2][0], unknowns(chain[-2][1]))
+                before = (chain[-2][0], chain[-2][1].w)
                 low, trim = chain[-1]
             high = speeds[len(chain)]
-            end = branch_end(self, mode, fixed, (low, unknowns(trim)), before, high)
+            end = branch_end(self, mode, fixed, (low, trim.w), before, high)
             if isinstance(end, BranchEnd):
                 return "end", end, low
             if end is None:
@@ -234,7 +230,7 @@ class SteadyStateSweeps:
             raise SpecificationError("speeds must be a non-empty list of positive values, m/s")
 
         def warm(point):
-            return np.concatenate([point[1].x[:3], point[1].u])
+            return point[1].w
 
         def bisect(low, high, continuation):
             for _ in range(refine):
@@ -255,9 +251,9 @@ class SteadyStateSweeps:
             closing = self._closing_in(good, speed, make_spec, mode, fixed) if good else None
             if closing is not None and closing[0] == "reached":  # march on in batched rounds from there
                 rest = speeds[k:]
-                start = np.concatenate([closing[1].x[:3], closing[1].u])
                 spec = self.trimmer.specification(make_spec(np.asarray(rest)))
-                good += self._rounds(spec, rest, np.repeat(start[:, None], len(rest), axis=1), [(speed, closing[1])])
+                good += self._rounds(spec, rest, np.repeat(closing[1].w[:, None], len(rest), axis=1),
+                                     [(speed, closing[1])])
                 k = len(good)
                 continue
             if closing is not None:

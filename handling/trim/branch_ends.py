@@ -84,8 +84,15 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
         None where neither a fold nor a margin ends the branch between ``last`` and ``limit``.
     """
     functions = branch_functions(model, mode, options)
+
+    def on_branch(lam, w):  # Y = (z, λ) of the trim unknowns w at λ
+        return np.concatenate([robust_start(model, np.asarray(w, dtype=float), p), [lam]])
+
+    def margins_at(Y):
+        return np.array(functions(Y, fixed, p)[2]).ravel()
+
     lam_last, w_last = last[0], np.asarray(last[1], dtype=float)
-    Y = np.concatenate([robust_start(model, w_last, p), [lam_last]])
+    Y = on_branch(lam_last, w_last)
     n = Y.size - 1
     _, J, h_last = (np.array(value) for value in functions(Y, fixed, p))
     h_last = h_last.ravel()
@@ -102,14 +109,14 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
             phi = tangent[:n] / np.linalg.norm(tangent[:n])
             fold = _solve(fold_system(model, mode), np.concatenate([Y, phi]), np.concatenate([[fixed], p, phi]))
             if fold is not None:
-                h_fold = np.array(functions(fold[:n + 1], fixed, p)[2]).ravel()
+                h_fold = margins_at(fold[:n + 1])
                 if np.all(h_fold >= KEPT):
                     found.append((fold[:n + 1], None))
                 else:
                     outside.append((fold[n], h_fold))
     else:
-        Y_beyond = np.concatenate([robust_start(model, np.asarray(beyond, dtype=float), p), [limit]])
-        outside.append((limit, np.array(functions(Y_beyond, fixed, p)[2]).ravel()))
+        outside.append((limit, margins_at(on_branch(limit, beyond))))
+
     def share(lam):  # the way from the last steady state to the limit (λ may grow or fall)
         return (lam - lam_last) / (limit - lam_last)
 
@@ -121,8 +128,7 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
             if np.isfinite(part[k]):
                 crossings.append((part[k] * share(lam_out), k))
         if before is not None and share(before[0]) < 0:
-            Y_before = np.concatenate([robust_start(model, np.asarray(before[1], dtype=float), p), [before[0]]])
-            h_before = np.array(functions(Y_before, fixed, p)[2]).ravel()
+            h_before = margins_at(on_branch(*before))
             # each margin linear in the share of the way: h_last at 0, h_before at share(before) < 0
             slope = (h_last - h_before) / (0.0 - share(before[0]))
             reach = np.where(slope < 0, -h_last / slope, np.inf)
