@@ -135,13 +135,13 @@ def _unfinished(engine, spec) -> TrimBatch:
     def empty(rows):
         return np.full((rows, n), np.nan)
 
-    return TrimBatch(vehicle=engine.vehicle.name, spec=spec, w=empty(3 + len(model.input_names)),
+    return TrimBatch(vehicle=engine.vehicle.name, spec=spec, w=empty(model.trim_layout.base),
                      residual=np.full(n, np.nan), y=empty(len(model.output_names)),
                      reasons=np.full(n, "interrupted", dtype=object), messages=[REASONS["interrupted"]] * n,
                      iterations=np.zeros(n, dtype=int), steps=np.zeros(n, dtype=int),
                      solved_by=np.full(n, "", dtype=object), connected=np.full(n, None, dtype=object),
                      input_names=list(model.input_names), output_names=list(model.output_names),
-                     contact_names=list(model.contact_names))
+                     contact_names=list(model.contact_names), state_names=list(model.state_names))
 
 
 def _keep_on_interrupt(args, batch, kind, model, what: str) -> None:

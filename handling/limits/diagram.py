@@ -138,7 +138,7 @@ def steady_state_diagram(vehicle, speed: float, *, direction: str = "left", trim
 def _describe(engine, Y):
     """Steering input, curvature, speed and the least damped eigenvalue's real part at Y."""
     model, p = engine.model, engine.p
-    lin = linearise(model, model.trim_layout.x(Y), model.trim_layout.inputs(Y), p)
+    lin = linearise(model, model.trim_layout.model_state(model, Y, p), model.trim_layout.inputs(Y), p)
     speed = math.hypot(Y[0], Y[1])
     return (float(model.steering.steering_input(*model.trim_layout.inputs(Y))), Y[2] / speed, speed,
             max(e.real for e in lin.eigenvalues), min(abs(e) for e in lin.eigenvalues))

@@ -199,7 +199,7 @@ def equilibria(vehicle, radius: float, speed: float, *, starts: int = STEERING_S
     for z in found:
         is_connected = any(np.max(np.abs((z - other) / scale)) < SAME_ROOT for other in connected)
         layout = model.trim_layout
-        lin = linearise(model, layout.x(z), layout.inputs(z), p)
+        lin = linearise(model, layout.model_state(model, z, p), layout.inputs(z), p)
         y = model.output_dict(_outputs(model, z, p))
         state, inputs = layout.named(z)
         out.append(Equilibrium(

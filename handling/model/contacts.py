@@ -69,10 +69,15 @@ class ContactKinematics:
     slip_angle: Value
 
     def substituted(self, symbols, values) -> "ContactKinematics":
-        """The record with ``symbols`` replaced by ``values`` in its speed and slips (the open
-        differentials' solved speed differences)."""
-        peripheral, s_x, s_y = ca.substitute([self.peripheral, self.s_x, self.s_y], [symbols], [values])
-        return replace(self, peripheral=peripheral, s_x=s_x, s_y=s_y)
+        """The record with ``symbols`` replaced by ``values`` wherever they enter (the open
+        differentials' solved speed differences: the speed and the slips, and what a part of the
+        model makes depend on them)."""
+        keys = [f.name for f in fields(self) if isinstance(getattr(self, f.name), ca.SX)
+                and ca.depends_on(getattr(self, f.name), symbols)]
+        if not keys:
+            return self
+        changed = ca.substitute([getattr(self, key) for key in keys], [symbols], [values])
+        return replace(self, **dict(zip(keys, changed)))
 
 
 @dataclass(frozen=True)

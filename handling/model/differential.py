@@ -5,6 +5,14 @@ from __future__ import annotations
 import casadi as ca
 
 from .contacts import FORCE_FIELDS, ContactForces
+from .declarations import Variable
+
+
+def unknowns(axles: int) -> tuple:
+    """The open differentials' own trim unknowns (and outputs): each axle's half speed
+    difference d_i, declared with its unit."""
+    return tuple(Variable(f"differential_{i + 1}", "m/s", f"half speed difference of axle {i + 1}'s open "
+                          "differential, (V_R - V_L)/2") for i in range(axles))
 
 
 class OpenDifferentials:

@@ -26,20 +26,18 @@ import numpy as np
 from ..errors import SpecificationError
 from ..vehicle import load_vehicle
 from . import physics
-from . import contacts, hull
+from . import hull
 from .contacts import OUTPUTS as CONTACT_OUTPUTS
 from .contacts import ContactLoads, contact_kinematics, output_values
-from .declarations import Variable, names, units
+from .declarations import names, units
 from .hull import STATE_NAMES
 from .differential import OpenDifferentials
-from .layout import TrimForm, TrimLayout
+from .differential import unknowns as DIFFERENTIAL_UNKNOWNS
+from .layout import STEADY_STATE, TrimForm, TrimLayout
 from .memo import FunctionMemo
+from .parts import PartContext, declared_states
 from .options import OPEN_LOAD_ITERATIONS, ModelOptions
 from .parameters import parameter_vector
-
-#: Units of the named outputs (per-contact ones by their prefix): declared by the parts that own
-#: them (the contacts, the hull, the drivelines); docs/design.md §4.
-OUTPUT_UNITS = {**units(contacts.OUTPUTS), **units(hull.OUTPUTS)}
 
 #: How many Functions built on one graph (trim solvers, Jacobians, integrators, ...) a model keeps.
 FUNCTION_CACHE_SIZE = 256
@@ -134,16 +132,32 @@ class VehicleModel:
             raise SpecificationError(f"options must be a ModelOptions, got {type(self.options).__name__}")
         self.structure = vehicle.structure
         self.steering = vehicle.steering_kind
-        self.parameter_names, self.p = parameter_vector(vehicle)
         n = vehicle.axle_count
         self.axle_count = n
-        self.state_names = list(STATE_NAMES)
-        self.input_names = list(vehicle.input_names)
         self.contact_names = [f"{i + 1}{side}" for i in range(n) for side in ("L", "R")]
+        #: the parts with states of their own (``options.parts``), each with its declared states
+        self.parts = declared_states(self.options.parts, self.contact_names)
+        for part, _ in self.parts:
+            part.check(vehicle)
+        self.parameter_names, self.p = self._parameter_vector(vehicle)
+        part_states = [variable for _, states in self.parts for variable in states]
+        #: the model state: the hull's six, then every part's (:mod:`handling.model.parts`)
+        self.state_names = [*STATE_NAMES, *names(part_states)]
+        self.state_units = {**units(hull.STATES), **units(part_states)}
+        #: the states a linearisation keeps: (u, v, r) and every part's (X, Y, ψ are pure integrators)
+        self.linear_state_names = [*STEADY_STATE, *names(part_states)]
+        self.input_names = list(vehicle.input_names)
         self._functions = FunctionMemo(FUNCTION_CACHE_SIZE)
         self._build()
         #: where each trim unknown is (the state, the inputs, the open differentials' d): its one owner
-        self.trim_layout = TrimLayout(self.input_names, names(self.trim_form.unknowns))
+        self.trim_layout = TrimLayout(self.input_names, names(self.trim_form.unknowns), self.state_names)
+
+    def _parameter_vector(self, vehicle) -> tuple[list[str], np.ndarray]:
+        """The names and values of ``p``: the vehicle's, then every part's own."""
+        vehicle_names, values = parameter_vector(vehicle)
+        own = [entry for part, _ in self.parts for entry in part.parameters()]
+        return ([*vehicle_names, *(variable.name for variable, _ in own)],
+                np.concatenate([values, np.array([value for _, value in own], dtype=float)]))
 
     # ------------------------------------------------------------------ public helpers
     def parameters(self, vehicle=None) -> np.ndarray:
@@ -157,7 +171,7 @@ class VehicleModel:
                 f"vehicle {vehicle.name!r} has another structure (axles, steering, steered axles, force law, "
                 f"driveline) "
                 f"than the model of {self.vehicle.name!r}; build a VehicleModel for it")
-        return parameter_vector(vehicle)[1]
+        return self._parameter_vector(vehicle)[1]
 
     def output_index(self, name: str) -> int:
         """Position of a named output in ``y``."""
@@ -204,19 +218,19 @@ class VehicleModel:
     def _build(self):
         """Build every Function of the model (see the class docstring): the contacts' kinematics
         and loads (:mod:`handling.model.contacts`), the steady form, the driveline's form of the
-        load/acceleration loop, and the assembly of ẋ and the outputs (:class:`_Assembly`)."""
+        load/acceleration loop, and the assembly of ẋ and the outputs (:class:`_Assembly`).
+
+        With parts that have states (:mod:`handling.model.parts`) the model form is built twice:
+        on the contacts as the parts make them from their states (``f``, ``outputs``, …) and on
+        the contacts at the parts' steady values (the steady forms, ``steady_state``)."""
         graph = _Assembly(self)
-        steady, steady_given = graph.steady_functions()
-        if graph.split is not None:
-            accel, forces, contacts, d, self.trim_form = graph.open_differential_functions(steady_given)
-        else:
-            accel, forces, contacts, d = graph.locked_loop()
         x, u_in, p = graph.x, graph.u_in, graph.p
-        self.load_loop = graph.load_loop
-        xdot, names, values = graph.assemble(accel, forces, contacts, d)
+        steady, steady_given = graph.steady_functions()
+        accel, forces, contacts, d, self.load_loop = graph.model_form(graph.contacts)
+        xdot, names, values, output_units = graph.assemble(accel, forces, contacts, d)
         self.f = ca.Function("f", [x, u_in, p], [xdot], ["x", "u", "p"], ["xdot"])
         self.output_names = names
-        self.output_units = {name: self._unit(name) for name in names}
+        self.output_units = output_units
         self._output_index = {name: k for k, name in enumerate(names)}
         #: Rows of ``y`` holding the longitudinal slip of each contact (in ``contact_names`` order).
         self.slip_rows = np.array([self._output_index[f"sx_{c}"] for c in self.contact_names], dtype=int)
@@ -228,10 +242,27 @@ class VehicleModel:
         #: the normal loads before the clamp at zero (negative past lift-off): a smooth lift-off margin
         self.linear_loads = ca.Function("linear_loads", [x, u_in, p],
                                         [ca.vertcat(*[fc.linear_load for fc in forces])], ["x", "u", "p"], ["load"])
-        if graph.split is None:  # the trim's form of a drive without unknowns of its own: d empty
-            self.trim_form = graph.plain_trim_form(steady, self.outputs, self.linear_loads)
-        # the steady form (x, u, p): with open differentials f itself, which solves their d inside
-        self.f_steady = steady if steady is not None else self.f
+        if graph.has_parts:  # the model form once more, at the parts' steady values
+            accel, forces, contacts, d, _ = graph.model_form(graph.steady_contacts)
+            _, _, values, _ = graph.assemble(accel, forces, contacts, d, steady=True)
+            steady_outputs = ca.Function("steady_outputs", [x, u_in, p], [ca.vertcat(*values)], ["x", "u", "p"],
+                                         ["y"])
+            steady_loads = ca.Function("steady_linear_loads", [x, u_in, p],
+                                       [ca.vertcat(*[fc.linear_load for fc in forces])], ["x", "u", "p"], ["load"])
+            state = ca.vertcat(x[:len(STATE_NAMES)], graph.steady_values(d))
+        else:
+            steady_outputs, steady_loads, state = self.outputs, self.linear_loads, x
+        #: ``(x, u, p) -> x``: the model state of the steady state whose hull states x holds, every
+        #: part's states at their steady values (x itself without parts: :mod:`handling.model.parts`)
+        self.steady_state = ca.Function("steady_state", [x, u_in, p], [state], ["x", "u", "p"], ["state"])
+        if graph.split is not None:
+            self.trim_form = graph.open_trim_form(steady_given)
+            # the steady form (x, u, p): the model form itself, which solves the differentials' d inside
+            self.f_steady = self.f if not graph.has_parts else ca.Function(
+                "f_steady", [x, u_in, p], [graph.assemble(accel, forces, contacts, d)[0]], ["x", "u", "p"], ["xdot"])
+        else:  # the trim's form of a drive without unknowns of its own: d empty
+            self.trim_form = graph.plain_trim_form(steady, steady_outputs, steady_loads)
+            self.f_steady = steady
         # the contacts under the static loads (no load transfer): straight-line traction tests
         static = graph.loads.forces(ca.DM.zeros(2), contacts)
         self.traction_forces = ca.Function(
@@ -239,14 +270,6 @@ class VehicleModel:
             [ca.vertcat(*[getattr(fc, key) if getattr(fc, key) is not None else 0.0 for fc in static])
              for key in ("f_x", "load", "resistance", "sinkage")],
             ["x", "u", "p"], ["shear", "load", "resistance", "sinkage"])
-
-    def _unit(self, name: str) -> str:
-        label, _, tail = name.rpartition("_")
-        if tail in self.contact_names:
-            return OUTPUT_UNITS[label]
-        if label == "differential":
-            return units(self.trim_form.unknowns)[name]  # declared by the driveline
-        return self.steering.unit if name == "steering_input" else OUTPUT_UNITS[name]
 
 
 def newton_loop(loop, steps: int):
@@ -267,7 +290,11 @@ class _Assembly:
         vehicle, opts, n = model.vehicle, model.options, model.axle_count
         self.vehicle, self.options, self.n, self.steering = vehicle, opts, n, model.steering
         self.contact_names = model.contact_names
-        self.x = ca.SX.sym("x", len(STATE_NAMES))
+        self.parts = model.parts
+        hull_state = ca.SX.sym("x", len(STATE_NAMES))
+        self.part_states = [ca.SX.sym(f"x_{type(part).__name__}", len(states)) for part, states in self.parts]
+        self.has_parts = bool(self.parts)
+        self.x = ca.vertcat(hull_state, *self.part_states) if self.has_parts else hull_state
         self.u_in = ca.SX.sym("u", 2)
         self.p = ca.SX.sym("p", len(model.parameter_names))
         self.a = ca.SX.sym("a", 2)
@@ -282,13 +309,43 @@ class _Assembly:
         angles, peripheral, self.wheel_speed = self.steering.contact_inputs(
             self.u_in[0], self.u_in[1], self.positions, vehicle.axles.steered, par["track_width"], par.get("ackermann"),
             self.split)
-        self.contacts = contact_kinematics(self.positions, par["track_width"], angles, peripheral, u, v, r,
-                                           opts.slip, eps)
+        #: the contacts' kinematics before any part changed them
+        self.kinematics = contact_kinematics(self.positions, par["track_width"], angles, peripheral, u, v, r,
+                                             opts.slip, eps)
+        self.context = PartContext(par, (u, v, r), self.u_in, eps, opts.slip, tuple(self.contact_names))
+        #: the parts' states in a steady state (expressions of the kinematics), one column
+        self.steady = ca.vertcat(*[ca.vertcat(*part.steady_states(self.kinematics, self.context))
+                                   for part, _ in self.parts]) if self.has_parts else None
+        steady_states = self._split_by_part(self.steady) if self.has_parts else []
+        #: the contacts as the force laws see them: from the parts' states (the model form), and
+        #: at the parts' steady values (the steady forms); one list without parts
+        self.contacts = self._through_parts(self.part_states)
+        self.steady_contacts = self._through_parts(steady_states) if self.has_parts else self.contacts
         self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
                                              par["drag_coefficient"])
         grade_force = -par["mass"] * par["gravity"] * ca.sin(par["grade"])
         self.loads = ContactLoads(vehicle, self.contacts, par, (u, v, r), opts, self.drag, grade_force,
                                   self.speed_smooth)
+
+    def _through_parts(self, states) -> list:
+        """The contacts as every part in turn makes them for its ``states``."""
+        contacts = self.kinematics
+        for (part, _), value in zip(self.parts, states):
+            contacts = list(part.contacts(contacts, value, self.context))
+        return contacts
+
+    def _split_by_part(self, column) -> list:
+        """A column of every part's states cut into one column per part."""
+        pieces, start = [], 0
+        for _, states in self.parts:
+            pieces.append(column[start:start + len(states)])
+            start += len(states)
+        return pieces
+
+    def steady_values(self, d):
+        """The parts' steady states, at the open differentials' speed differences ``d`` (None:
+        no differentials)."""
+        return self.steady if d is None or self.split is None else ca.substitute(self.steady, self.split, d)
 
     def _steady_equations(self, forces):
         """(ΣF − m a)/m and M_z/I_z at the steady accelerations a = (−v r, u r)."""
@@ -300,10 +357,12 @@ class _Assembly:
         """The steady form: with u̇ = v̇ = ṙ = 0 the accelerations are a = (−v r, u r), so the loads
         follow from the state without the load loop; the imbalance vanishes exactly where ẋ of f
         does. Returns ``f_steady`` ``(x, u, p)`` and None, or with open differentials None and
-        (the steady form, the equal-torque gaps) with d given ``(x, u, d, p)``."""
+        (the steady form, the equal-torque gaps) with d given ``(x, u, d, p)``. The parts' states
+        are at their steady values."""
         x, u_in, p, split, n = self.x, self.u_in, self.p, self.split, self.n
         self.steady_accel = ca.vertcat(-x[1] * x[2], x[0] * x[2])
-        forces = self.loads.forces(self.steady_accel)  # with open differentials, for the symbolic split d
+        # with open differentials, for the symbolic split d
+        forces = self.loads.forces(self.steady_accel, self.steady_contacts)
         if split is None:
             return ca.Function("f_steady", [x, u_in, p], [self._steady_equations(forces)], ["x", "u", "p"],
                                ["xdot"]), None
@@ -330,80 +389,110 @@ class _Assembly:
             start=ca.Function("split_start", [x, u_in, p], [nothing], ["x", "u", "p"], ["d0"]),
             unknowns=())
 
-    def locked_loop(self):
+    def model_form(self, contacts):
+        """The load/acceleration loop on the kinematics ``contacts`` (the parts' own, or at their
+        steady values), the driveline's way. Returns (a, forces, contacts, d, load_loop): d the
+        open differentials' speed differences solved in the graph (None without), the contacts
+        at that d, and ``load_loop(a, x, u, p) -> residual``."""
+        if self.split is not None:
+            return self._open_loop(contacts)
+        return self._locked_loop(contacts)
+
+    def _locked_loop(self, contacts):
         """The load/acceleration loop of a vehicle without open differentials: Newton steps with
         the exact Jacobian (one suffices on firm ground, where the loop is affine; more where the
-        compaction makes it non-affine). Returns (a, forces, contacts, None)."""
+        compaction makes it non-affine)."""
         x, u_in, p, a, opts = self.x, self.u_in, self.p, self.a, self.options
-        residual = self.loads.loop_residual(self.loads.forces(a), a)
-        self.load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
+        residual = self.loads.loop_residual(self.loads.forces(a, contacts), a)
+        load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
         loop = ca.Function("load_loop_newton", [a, x, u_in, p], [residual, ca.jacobian(residual, a)])
         steps = max(opts.load_iterations, OPEN_LOAD_ITERATIONS) if self.vehicle.ground.law == "bekker_janosi" \
             else opts.load_iterations  # soft ground: the compaction makes the loop non-affine
         accel = newton_loop(lambda accel: loop(accel, x, u_in, p), steps)
-        return accel, self.loads.forces(accel), self.contacts, None
+        return accel, self.loads.forces(accel, contacts), contacts, None, load_loop
 
-    def open_differential_functions(self, steady_given):
-        """The open differentials' trim form (d given; ``steady_given`` the steady form and gaps of
-        :meth:`steady_functions`) and the loop with d solved inside the graph. Returns (a, forces,
-        contacts at the solved d, d, the :class:`TrimForm`)."""
-        x, u_in, p, a, split, n, opts = self.x, self.u_in, self.p, self.a, self.split, self.n, self.options
+    def _open_loop(self, contacts):
+        """The open differentials' loop with d solved inside the graph
+        (:class:`~handling.model.differential.OpenDifferentials`)."""
+        x, u_in, p, a, split, opts = self.x, self.u_in, self.p, self.a, self.split, self.options
         loads = self.loads
-        differential = OpenDifferentials(loads.forces, loads.loop_residual, self.contacts, split, a, x, u_in, p,
-                                         self.wheel_speed, opts.speed_scale, opts.differential_iterations)
+        differential = OpenDifferentials(lambda accel: loads.forces(accel, contacts), loads.loop_residual, contacts,
+                                         split, a, x, u_in, p, self.wheel_speed, opts.speed_scale,
+                                         opts.differential_iterations)
         residual = loads.loop_residual(differential.loads_and_forces(a), a)
-        self.load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
-        # the trim's form: d given (unknowns of the trim's Newton system, with the equal-torque
-        # equations beside the equilibrium), the load loop solved for that d
-        residual_given = loads.loop_residual(loads.forces(a), a)
+        load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
+        self.differential_start = differential.start
+        # d solved inside the graph (simulations, linearisations), and the slips and wheel speeds
+        # at the solved speed differences
+        accel, d = differential.solve_loop(max(opts.load_iterations, OPEN_LOAD_ITERATIONS))
+        forces = differential.forces(accel, d)
+        return accel, forces, [con.substituted(split, d) for con in contacts], d, load_loop
+
+    def open_trim_form(self, steady_given) -> TrimForm:
+        """The open differentials' trim form: d given (unknowns of the trim's Newton system, with
+        the equal-torque equations beside the equilibrium), the load loop solved for that d, the
+        parts' states at their steady values (``steady_given``: the steady form and gaps of
+        :meth:`steady_functions`)."""
+        x, u_in, p, a, split, n, opts = self.x, self.u_in, self.p, self.a, self.split, self.n, self.options
+        loads, contacts = self.loads, self.steady_contacts
+        residual_given = loads.loop_residual(loads.forces(a, contacts), a)
         loop_given = ca.Function("load_loop_split", [a, x, u_in, split, p],
                                  [residual_given, ca.jacobian(residual_given, a)])
         steps = max(opts.load_iterations, OPEN_LOAD_ITERATIONS)
         accel_given = newton_loop(lambda accel: loop_given(accel, x, u_in, split, p), steps)
-        forces_given = loads.forces(accel_given)
-        _, _, values_given = self.assemble(accel_given, forces_given, self.contacts, split)
+        forces_given = loads.forces(accel_given, contacts)
+        _, _, values_given, _ = self.assemble(accel_given, forces_given, contacts, split, steady=True)
         given = ["x", "u", "d", "p"]
         steady, gap = steady_given
-        form = TrimForm(
+        return TrimForm(
             steady=steady, gap=gap,
             outputs=ca.Function("outputs_split", [x, u_in, split, p], [ca.vertcat(*values_given)], given, ["y"]),
             linear_loads=ca.Function("linear_loads_split", [x, u_in, split, p],
                                      [ca.vertcat(*[fc.linear_load for fc in forces_given])], given, ["load"]),
-            start=ca.Function("split_start", [x, u_in, p], [differential.start], ["x", "u", "p"], ["d0"]),
-            unknowns=tuple(Variable(f"differential_{i + 1}", "m/s", f"half speed difference of axle {i + 1}'s open "
-                                    "differential, (V_R - V_L)/2") for i in range(n)))
-        # the model's own form: d solved inside the graph (simulations, linearisations), and the
-        # slips and wheel speeds at the solved speed differences
-        accel, d = differential.solve_loop(steps)
-        forces = differential.forces(accel, d)
-        return accel, forces, [con.substituted(split, d) for con in self.contacts], d, form
+            start=ca.Function("split_start", [x, u_in, p], [self.differential_start], ["x", "u", "p"], ["d0"]),
+            unknowns=DIFFERENTIAL_UNKNOWNS(n))
 
-    def assemble(self, accel, forces: list, contacts: list, d):
-        """ẋ and the named outputs for the accelerations, contact forces and contact kinematics
-        given (and, with open differentials, the speed differences d).
+    def assemble(self, accel, forces: list, contacts: list, d, steady: bool = False):
+        """ẋ, the names, values and units of the outputs for the accelerations, contact forces and
+        contact kinematics given (and, with open differentials, the speed differences d); with
+        ``steady`` the parts' states are at their steady values (the steady forms).
 
         Notes
         -----
         ẋ = (a_x + v r, a_y − u r, M_z/I_z, u cos ψ − v sin ψ, u sin ψ + v cos ψ, r) (thesis
-        3.1–3.5); the outputs of docs/design.md §4, :data:`OUTPUT_UNITS`.
+        3.1–3.5), then every part's state derivatives; the outputs of docs/design.md §4 as the
+        contacts, the hull, the driveline and the parts declare them.
         """
         x, par = self.x, self.par
         u, v, r, psi = x[0], x[1], x[2], x[5]
         a_x, a_y = accel[0], accel[1]
         yaw_acceleration = self.loads.yaw_moment(forces) / par["yaw_inertia"]
-        xdot = ca.vertcat(a_x + v * r, a_y - u * r, yaw_acceleration,
-                          u * ca.cos(psi) - v * ca.sin(psi), u * ca.sin(psi) + v * ca.cos(psi), r)
-        names, values = [], []
+        rows = [a_x + v * r, a_y - u * r, yaw_acceleration,
+                u * ca.cos(psi) - v * ca.sin(psi), u * ca.sin(psi) + v * ca.cos(psi), r]
+        names, values, output_units = [], [], {}
         for con, fc, cname in zip(contacts, forces, self.contact_names):
             for declared, value in zip(CONTACT_OUTPUTS, output_values(con, fc)):
                 if value is not None:
                     names.append(f"{declared.name}_{cname}")
                     values.append(value)
+                    output_units[names[-1]] = declared.unit
         scalars = self._scalar_outputs(accel, forces, contacts, yaw_acceleration)
         assert [name for name, _ in scalars] == [v.name for v in hull.OUTPUTS], "the hull's outputs as declared"
+        output_units.update(units(hull.OUTPUTS), steering_input=self.steering.unit)
+        declared = []
         if d is not None:
-            scalars += [(f"differential_{i + 1}", d[i]) for i in range(self.n)]
-        return xdot, names + [name for name, _ in scalars], values + [value for _, value in scalars]
+            declared += list(zip(DIFFERENTIAL_UNKNOWNS(self.n), ca.vertsplit(d)))
+        if self.has_parts:
+            kinematics = self.kinematics if d is None or d is self.split else [
+                con.substituted(self.split, d) for con in self.kinematics]
+            held = self._split_by_part(self.steady_values(d)) if steady else self.part_states
+            for (part, states), symbols, value in zip(self.parts, self.part_states, held):
+                rows += list(part.derivatives(kinematics, symbols, self.context))
+                declared += list(zip(states, ca.vertsplit(value)))
+        scalars += [(variable.name, value) for variable, value in declared]
+        output_units.update(units(variable for variable, _ in declared))
+        return ca.vertcat(*rows), names + [name for name, _ in scalars], values + [value for _, value in scalars], \
+            output_units
 
     def _scalar_outputs(self, accel, forces, contacts, yaw_acceleration) -> list:
         """The vehicle's own outputs (speeds, accelerations, the handling inputs, the sides'

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .hull import STATE_NAMES
+
 #: the body velocities of a steady state (the position and heading are free)
 STEADY_STATE = ("u", "v", "r")
 
@@ -59,6 +61,9 @@ class TrimLayout:
     split_names : sequence of str
         The driveline's own unknowns solved by the trim (the open differentials' speed
         differences ``differential_1`` …; none without them).
+    state_names : sequence of str, optional
+        The model's states (:attr:`VehicleModel.state_names`; default the hull's six): the
+        length of :meth:`x`.
 
     Attributes
     ----------
@@ -70,8 +75,12 @@ class TrimLayout:
         The unknowns every steady state has (the state and the inputs): a trim's ``w``.
     """
 
-    def __init__(self, input_names, split_names=()):
+    def __init__(self, input_names, split_names=(), state_names=STATE_NAMES):
         self.input_names = list(input_names)
+        self.state_names = list(state_names)
+        self.state_count = len(state_names)
+        #: the states of the model's parts (after the hull's), whose steady values are outputs
+        self.part_state_names = self.state_names[len(STATE_NAMES):]
         self.split_names = list(split_names)
         self.names = [*STEADY_STATE, *self.input_names, *self.split_names]
         self.size = len(self.names)
@@ -111,19 +120,32 @@ class TrimLayout:
         return z[:self.base]
 
     def x(self, z):
-        """The model state (u, v, r, X, Y, ψ) of a steady state at the origin: (u, v, r, 0, 0, 0)
-        — a CasADi column for symbols, a NumPy array (rows of the state, columns of the points)
-        for numbers."""
+        """The model state of a steady state at the origin: (u, v, r, 0, 0, 0) and zeros for
+        the states of the model's parts, which the steady forms hold at their steady values
+        (:mod:`handling.model.parts`; the model state with those values:
+        ``VehicleModel.steady_state``) — a CasADi column for symbols, a NumPy array (rows of the
+        state, columns of the points) for numbers."""
         if isinstance(z, (ca.SX, ca.MX, ca.DM)):
-            return ca.vertcat(z[0], z[1], z[2], 0, 0, 0)
+            return ca.vertcat(z[0], z[1], z[2], *([0] * (self.state_count - len(STEADY_STATE))))
         z = np.asarray(z, dtype=float)
-        state = np.zeros((6,) + z.shape[1:])
+        state = np.zeros((self.state_count,) + z.shape[1:])
         state[:len(STEADY_STATE)] = z[self._state]
         return state
 
-    def named(self, w) -> tuple[dict, dict]:
-        """The state and the inputs of one steady state ``w`` as ``{name: float}``."""
+    def model_state(self, model, z, p):
+        """The model state of the steady state ``z`` (or ``w``) of one point: :meth:`x` with the
+        states of the model's parts at their steady values (``model.steady_state``), as NumPy."""
+        x = self.x(np.asarray(z, dtype=float).ravel())
+        return np.array(model.steady_state(x, self.inputs(np.asarray(z, dtype=float).ravel()), p)).ravel() \
+            if model.parts else x
+
+    def named(self, w, outputs: dict | None = None) -> tuple[dict, dict]:
+        """The state and the inputs of one steady state ``w`` as ``{name: float}``; with its
+        ``outputs`` (``{name: value}``) the state holds the model's parts' states too (their
+        steady values are outputs of the same names)."""
         state = dict(zip(STEADY_STATE, map(float, self.state(w))))
+        if outputs is not None:
+            state.update({name: float(outputs[name]) for name in self.part_state_names})
         return state, dict(zip(self.input_names, map(float, self.inputs(w))))
 
     # -------------------------------------------------------------- the trim's form

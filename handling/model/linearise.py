@@ -6,7 +6,8 @@ with CasADi at a state and input, giving the state-space matrices
 .. math::
     \\delta\\dot x = A\\,\\delta x + B\\,\\delta u, \\qquad \\delta y = C\\,\\delta x + D\\,\\delta u
 
-in the body-frame states x = (u, v, r), the vehicle's two inputs and every named output, with the
+in the body-frame states x = (u, v, r) (and the states of the model's parts,
+:mod:`handling.model.parts`), the vehicle's two inputs and every named output, with the
 modes of A (eigenvalues, natural frequencies, damping ratios, time constants) and whether the
 operating point is asymptotically stable. The derivatives are exact (automatic differentiation of
 the same graph the trim solves), never finite differences. The Jacobian Function is built once per
@@ -28,27 +29,37 @@ import numpy as np
 
 from ..errors import SpecificationError
 from .graph import VehicleModel
+from .hull import STATE_NAMES
 from .linear import finite_or_none
 from .registry import model_function
 
-#: The states of the handling dynamics that the linearisation keeps (see the module docstring).
+#: The hull's states of the handling dynamics that the linearisation keeps (see the module
+#: docstring); a model's parts add theirs (``VehicleModel.linear_state_names``).
 LINEAR_STATES = ("u", "v", "r")
 LINEAR_STATE_UNITS = ("m/s", "m/s", "rad/s")
+
+
+def _linear_rows(model: VehicleModel) -> list[int]:
+    """The rows of the model state that the linearisation keeps, in ``linear_state_names`` order."""
+    return [model.state_names.index(name) for name in model.linear_state_names]
+
 
 def jacobian_function(model: VehicleModel, compiled: bool = False) -> ca.Function:
     """The Function ``(x, u, p) -> (A, B, C, D, xdot, y)`` of a model (built once per model).
 
-    ``x`` is the full six-element state of the model (X, Y, ψ only enter as values; the
-    matrices are taken with respect to u, v, r). ``compiled`` returns it compiled to C
-    (:mod:`handling.model.compiled`, cached on disk).
+    ``x`` is the full state of the model (X, Y, ψ only enter as values; the matrices are taken
+    with respect to ``model.linear_state_names``: u, v, r and the parts' states). ``compiled``
+    returns it compiled to C (:mod:`handling.model.compiled`, cached on disk).
     """
     def build():
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
         p = ca.SX.sym("p", len(model.parameter_names))
-        xdot = model.f(x, u_in, p)[: len(LINEAR_STATES)]
+        rows = _linear_rows(model)
+        full = model.f(x, u_in, p)
+        xdot = ca.vertcat(*[full[k] for k in rows])
         y = model.outputs(x, u_in, p)
-        states = x[: len(LINEAR_STATES)]
+        states = ca.vertcat(*[x[k] for k in rows])
         return ca.Function(
             "handling_jacobians", [x, u_in, p],
             [ca.jacobian(xdot, states), ca.jacobian(xdot, u_in), ca.jacobian(y, states), ca.jacobian(y, u_in),
@@ -114,15 +125,15 @@ class Linearisation:
     ----------
     vehicle : str
     state_names : list of str
-        ``["u", "v", "r"]`` (m/s, m/s, rad/s).
+        ``["u", "v", "r"]`` (m/s, m/s, rad/s), then the states of the model's parts.
     input_names : list of str
         The vehicle's inputs (``steer_angle``, ``wheel_speed`` or the two side speeds), SI.
     output_names : list of str
         Every named output of the model, in the order of the rows of C and D.
     state, inputs : numpy.ndarray
-        The operating point: (u, v, r) and the two inputs.
+        The operating point: the states of ``state_names`` and the two inputs.
     A, B, C, D : numpy.ndarray
-        ∂ẋ/∂x (3×3), ∂ẋ/∂u (3×2), ∂y/∂x, ∂y/∂u, exact.
+        ∂ẋ/∂x (3×3 without parts), ∂ẋ/∂u (3×2), ∂y/∂x, ∂y/∂u, exact.
     xdot : numpy.ndarray
         ẋ at the point (zero at a trim; a linearisation away from equilibrium is still exact,
         but its modes describe the local flow, not the stability of a steady state).
@@ -237,7 +248,9 @@ def linearise(model: VehicleModel, x, u, p=None, *, compiled: bool = False) -> L
     ----------
     model : VehicleModel
     x : array_like
-        State (u, v, r) or the full (u, v, r, X, Y, ψ), SI.
+        The full model state (``model.state_names``), or a steady state's (u, v, r) or
+        (u, v, r, X, Y, ψ), whose parts' states are then taken at their steady values
+        (``model.steady_state``), SI.
     u : array_like
         The two inputs, ordered as ``model.input_names``.
     p : array_like, optional
@@ -256,24 +269,29 @@ def linearise(model: VehicleModel, x, u, p=None, *, compiled: bool = False) -> L
     (the loads follow a perturbation). Modes: eigenvalues of A (see :meth:`Mode.of`).
     """
     x = np.asarray(x, dtype=float).ravel()
-    if x.size == len(LINEAR_STATES):
-        x = np.concatenate([x, np.zeros(len(model.state_names) - x.size)])
-    if x.size != len(model.state_names):
-        raise SpecificationError(f"x must have 3 or {len(model.state_names)} elements, got {x.size}")
+    hull = len(STATE_NAMES)
+    if x.size not in {len(LINEAR_STATES), hull, len(model.state_names)}:
+        sizes = sorted({len(LINEAR_STATES), hull, len(model.state_names)})
+        raise SpecificationError(f"x must have {', '.join(map(str, sizes[:-1]))} or {sizes[-1]} elements, "
+                                 f"got {x.size}")
     u = np.asarray(u, dtype=float).ravel()
     if u.size != len(model.input_names):
         raise SpecificationError(f"u must have {len(model.input_names)} elements, got {u.size}")
     p = model.p if p is None else np.asarray(p, dtype=float).ravel()
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
         raise SpecificationError("the operating point must be finite")
+    if x.size < len(model.state_names) or x.size == len(LINEAR_STATES):  # a steady state's: parts at steady values
+        x = np.concatenate([x, np.zeros(len(model.state_names) - x.size)])
+        if model.parts:
+            x = np.array(model.steady_state(x, u, p)).ravel()
     a, b, c, d, xdot, y = (np.array(value) for value in jacobian_function(model, compiled)(x, u, p))
     eigenvalues = np.linalg.eigvals(a)
     order = np.lexsort((-np.abs(eigenvalues.imag), -eigenvalues.real))
     modes = [Mode.of(eigenvalues[k]) for k in order]
     stable = bool(decays(eigenvalues))
-    return Linearisation(vehicle=model.vehicle.name, state_names=list(LINEAR_STATES),
+    return Linearisation(vehicle=model.vehicle.name, state_names=list(model.linear_state_names),
                          input_names=list(model.input_names), output_names=list(model.output_names),
-                         state=x[: len(LINEAR_STATES)].copy(), inputs=u.copy(), A=a, B=b, C=c, D=d,
+                         state=x[_linear_rows(model)].copy(), inputs=u.copy(), A=a, B=b, C=c, D=d,
                          xdot=xdot.ravel(), outputs=y.ravel(), modes=modes, stable=stable)
 
 
@@ -306,13 +324,45 @@ def stable_states(model: VehicleModel, w: np.ndarray, p, *, compiled: bool | Non
     def build():  # A alone, dense, for the zero-copy evaluation of many points
         xs, us = ca.SX.sym("x", len(model.state_names)), ca.SX.sym("u", len(model.input_names))
         ps = ca.SX.sym("p", len(model.parameter_names))
+        at = model.steady_state(xs, us, ps)  # the parts' states at their steady values
         return ca.Function("handling_state_matrix", [xs, us, ps],
-                           [ca.densify(jacobian_function(model)(xs, us, ps)[0])], ["x", "u", "p"], ["A"])
+                           [ca.densify(jacobian_function(model)(at, us, ps)[0])], ["x", "u", "p"], ["A"])
 
     function = model_function(model, ("state_matrix",), build, compiled=compiled)
     A = evaluate_points(model, function, ("state_matrix", function.is_a("External")),
                         [x, layout.inputs(w[:, finite]), np.asarray(p, float)], 1)[0]
-    states = len(LINEAR_STATES)
-    stacks = A.reshape(states, -1, states).transpose(1, 0, 2)  # point k: columns 3k .. 3k + 2
+    states = len(model.linear_state_names)
+    stacks = A.reshape(states, -1, states).transpose(1, 0, 2)  # point k: columns 3k .. 3k + 2 (no parts)
     out[finite] = decays(np.linalg.eigvals(stacks))
     return out
+
+
+def quasi_steady_output_jacobian(model: VehicleModel, lin: Linearisation, p=None) -> np.ndarray:
+    r"""∂y/∂(u, v, r) at a linearisation's point with the parts' states following their steady
+    values (:mod:`handling.model.parts`): the steady sense of the output Jacobian, in which a
+    contact's cornering stiffness is read. Without parts, the first three columns of C.
+
+    Notes
+    -----
+    :math:`C_{qs} = C_{uvr} + C_{parts}\,\partial x_{parts}^{ss}/\partial(u, v, r)`, the last factor
+    the exact Jacobian of ``model.steady_state``.
+    """
+    hull = [lin.state_names.index(name) for name in LINEAR_STATES]
+    if not model.parts:
+        return lin.C[:, hull]
+    parts = [k for k, name in enumerate(lin.state_names) if name not in LINEAR_STATES]
+
+    def build():
+        x = ca.SX.sym("x", len(model.state_names))
+        u_in = ca.SX.sym("u", len(model.input_names))
+        ps = ca.SX.sym("p", len(model.parameter_names))
+        steady = model.steady_state(x, u_in, ps)
+        rows = [model.state_names.index(lin.state_names[k]) for k in parts]
+        return ca.Function("steady_state_jacobian", [x, u_in, ps],
+                           [ca.densify(ca.jacobian(ca.vertcat(*[steady[k] for k in rows]), x[:len(LINEAR_STATES)]))],
+                           ["x", "u", "p"], ["J"])
+
+    p = model.p if p is None else np.asarray(p, dtype=float).ravel()
+    x = np.concatenate([lin.state[hull], np.zeros(len(model.state_names) - len(LINEAR_STATES))])
+    jacobian = np.array(model_function(model, ("steady_state_jacobian",), build)(x, lin.inputs, p))
+    return lin.C[:, hull] + lin.C[:, parts] @ jacobian

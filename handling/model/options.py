@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import SpecificationError
+from .parts import check_parts
 
 SLIP_FORMS = ("sliding", "thesis")
 
@@ -58,6 +59,9 @@ class ModelOptions:
         1e-10. Raise it for longer shares.
         On soft ground the load loop is not affine in the accelerations (the compaction grows
         faster than the load), so the model takes at least :data:`OPEN_LOAD_ITERATIONS` steps there.
+    parts : tuple of ModelPart
+        Parts with states of their own added to the model, in order (:mod:`handling.model.parts`);
+        none by default.
     """
 
     slip: str = "sliding"
@@ -66,6 +70,7 @@ class ModelOptions:
     load_iterations: int = 1
     differential_iterations: int = 8
     terrain_points: int = 8
+    parts: tuple = ()
 
     def __post_init__(self):
         if self.slip not in SLIP_FORMS:
@@ -78,3 +83,4 @@ class ModelOptions:
             raise SpecificationError("differential_iterations must be an integer >= 1")
         if not (isinstance(self.terrain_points, int) and 1 <= self.terrain_points <= 64):
             raise SpecificationError("terrain_points must be an integer from 1 to 64")
+        check_parts(self.parts)

@@ -51,6 +51,10 @@ TIME_MARGIN = 5.0
 #: the stretch at a path's end whose mean curvature the preview continues with beyond the end, m
 END_STRETCH = 5.0
 
+#: the driver's states after the model's: how far along the path, the steering system's output
+#: (the steering input it applies) and the speed error's integral
+DRIVER_STATES = ("path_progress", "steering_input", "speed_integral")
+
 
 def _spline(name, s, values) -> ca.Function:
     """The cubic interpolating (not-a-knot) B-spline of ``values`` on ``s``, as a Function of s.
@@ -104,15 +108,18 @@ def _closed_loop(sim, course: Course, driver, speed: float, built: float):
     heading_of = _spline("path_heading", s_built, path.heading[keep])
     curvature_of = _spline("path_k", s_built, path.curvature[keep])
     speed_of = _spline("path_speed", s_built, path.speed[keep]) if path.speed is not None else None
-    xa = ca.MX.sym("xa", 9)
+    names = model.state_names
+    n = len(names)
+    xa = ca.MX.sym("xa", n + len(DRIVER_STATES))
     p = ca.MX.sym("p", len(sim.p))
-    x, s, a, integral = xa[:6], xa[6], xa[7], xa[8]
-    u, v, psi = x[0], x[1], x[5]
+    x, s, a, integral = xa[:n], xa[n], xa[n + 1], xa[n + 2]
+    u, v, psi = x[names.index("u")], x[names.index("v")], x[names.index("psi")]
+    X, Y = x[names.index("X")], x[names.index("Y")]
     V = ca.sqrt(u * u + v * v + 1e-12)
     forward = ca.if_else(u >= 0, V, -V)  # the speed along the vehicle's heading: reverse is negative
     inside = ca.fmin(ca.fmax(s, 0.0), end)
     heading_p = heading_of(inside)
-    error = -(x[3] - x_of(inside)) * ca.sin(heading_p) + (x[4] - y_of(inside)) * ca.cos(heading_p)
+    error = -(X - x_of(inside)) * ca.sin(heading_p) + (Y - y_of(inside)) * ca.cos(heading_p)
     reach = ca.fmax(V * driver.preview_time, driver.minimum_preview)
     aim = ca.fmin(inside + reach, end)
     # beyond its end the path continues at its final curvature (a circle stays a circle, a straight
@@ -120,7 +127,7 @@ def _closed_loop(sim, course: Course, driver, speed: float, built: float):
     # the pure-pursuit curvature 2 y_a/d² grow without bound
     x_aim, y_aim = _beyond(x_of(aim), y_of(aim), heading_of(aim), _end_curvature(path) if end == path.length
                            else 0.0, ca.fmax(inside + reach - end, 0.0))
-    dx, dy = x_aim - x[3], y_aim - x[4]
+    dx, dy = x_aim - X, y_aim - Y
     lateral = -dx * ca.sin(psi) + dy * ca.cos(psi)
     aimed = 2 * lateral / ca.fmax(dx * dx + dy * dy, 1e-6)
     gain = linear.equivalent_wheelbase * ca.fmax(1 + linear.stability_factor * V * V, 0.2)
@@ -138,7 +145,7 @@ def _closed_loop(sim, course: Course, driver, speed: float, built: float):
     integrating = ca.if_else(ca.logic_and(wanted <= 0, speed_error < 0), 0.0, speed_error)
     inputs = ca.vertcat(*kind.inputs(a, mean))
     xdot = model.f(x, inputs, p)
-    xdot_X, xdot_Y = xdot[3], xdot[4]
+    xdot_X, xdot_Y = xdot[names.index("X")], xdot[names.index("Y")]
     s_dot = (xdot_X * ca.cos(heading_p) + xdot_Y * ca.sin(heading_p)) / ca.fmax(
         1 - curvature_of(inside) * error, 0.2)
     ode = ca.vertcat(xdot, s_dot, steer_rate, integrating)
@@ -212,8 +219,11 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
     fastest = max(speed, float(np.max(path.speed))) if path.speed is not None else speed
     dae, extras, straight = _closed_loop(sim, course, driver, speed, reach_of(fastest, duration, driver))
     kind = sim.vehicle.steering_kind
-    x0 = np.array([straight.state["u"], straight.state["v"], straight.state["r"], path.x[0], path.y[0],
-                   path.heading[0], 0.0, float(kind.steering_input(*straight.u)), 0.0])
+    names = sim.model.state_names
+    n = len(names)
+    start = straight.x
+    start[[names.index("X"), names.index("Y"), names.index("psi")]] = path.x[0], path.y[0], path.heading[0]
+    x0 = np.concatenate([start, [0.0, float(kind.steering_input(*straight.u)), 0.0]])
     times = np.arange(0.0, duration + 0.5 / rate, 1.0 / rate)
     states = [x0]
     message, success = "", True
@@ -239,34 +249,35 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
             break
         states.extend(piece)
         k = stop
-        if piece[-1, 6] >= path.length - 1e-9:
+        if piece[-1, n] >= path.length - 1e-9:
             break
     states = np.array(states)
-    ends = np.flatnonzero(states[:, 6] >= path.length - 1e-9)
+    ends = np.flatnonzero(states[:, n] >= path.length - 1e-9)
     if ends.size:
         states = states[: ends[0] + 1]
-    n = len(states)
-    t = times[:n]
-    applied, error, command, reference = (np.array(v) for v in extras.map(n)(states.T, np.tile(sim.p[:, None], n)))
-    y = np.array(sim.model.outputs.map(n)(states[:, :6].T, applied, np.tile(sim.p[:, None], n)))
+    count = len(states)
+    t = times[:count]
+    parameters = np.tile(sim.p[:, None], count)
+    applied, error, command, reference = (np.array(v) for v in extras.map(count)(states.T, parameters))
+    y = np.array(sim.model.outputs.map(count)(states[:, :n].T, applied, parameters))
     outputs = {name: y[i] for i, name in enumerate(sim.model.output_names)}
     # the steering input is the steering system's output a: the same number as the model's output
     # wherever the mean speed input is positive, and still defined when a skid steerer brakes both
     # sides to a standstill (σ = ΔV/V̄ is 0/0 there)
-    outputs.update(steering_input=states[:, 7], path_progress=states[:, 6], path_error=error.ravel(),
+    outputs.update(steering_input=states[:, n + 1], path_progress=states[:, n], path_error=error.ravel(),
                    steering_command=command.ravel(), speed_reference=reference.ravel())
     reached = bool(ends.size)
     if success and not reached and not to_end:
         message = (f"drove {t[-1]:.2f} s of {course.name} at {speed:g} m/s with the {driver.name} driver (s = "
-                   f"{states[-1, 6]:.1f} m)")
+                   f"{states[-1, n]:.1f} m)")
     elif success and not reached:
         success, message = False, (f"the end of the path was not reached in {duration:g} s (s = "
-                                   f"{states[-1, 6]:.1f} of {path.length:.1f} m)")
+                                   f"{states[-1, n]:.1f} of {path.length:.1f} m)")
     elif success:
         message = f"drove {course.name} at {speed:g} m/s with the {driver.name} driver in {t[-1]:.2f} s"
     result = SimulationResult(
         success, message, sim.vehicle.name, f"{course.name}, {driver.name} driver, {speed:g} m/s", t,
-        {name: states[:, i] for i, name in enumerate(("u", "v", "r", "X", "Y", "psi"))},
+        {name: states[:, i] for i, name in enumerate(names)},
         {name: applied[i] for i, name in enumerate(sim.model.input_names)}, outputs,
         stop_time=None if success else float(t[-1]), contact_names=list(sim.model.contact_names),
         steering=sim.vehicle.steering)

@@ -209,21 +209,25 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
     limit = kind.steering_limit(sim.trim_options.max_steer_angle)
     rate = driver.steering_rate_limit(kind)
     points = _points(hull.overall_length, hull.overall_width)
-    start_states = np.c_[[np.interp(times, guess_t, guess_states[k]) for k in ("u", "v", "r", "X", "Y", "psi")]].T
+    names = sim.model.state_names
+    size, pose = len(names), [names.index(name) for name in ("X", "Y", "psi")]
+    start_states = np.c_[[np.interp(times, guess_t, guess_states[k]) for k in names]].T
     start_steering = np.interp(times, guess_t, guess_steering)
-    x0 = np.array([straight.state["u"], straight.state["v"], straight.state["r"], course.path.x[0],
-                   course.path.y[0], course.path.heading[0]])
+    x0 = straight.x
+    x0[pose] = course.path.x[0], course.path.y[0], course.path.heading[0]
     tau = ca.collocation_points(DEGREE, "radau")
     C, D, _ = ca.collocation_coeff(tau)
     status = "not solved"
     states, steering = start_states, start_steering
-    assignment = _assignment(course, states[:, 3:6], points)
+    assignment = _assignment(course, states[:, pose], points)
     interval = _interval_function(sim, kind, tau, C, D)
-    scale = np.array([speed, 1.0, 0.2, 10.0, 1.0, 0.1])
+    # each state's typical size (the states of the model's parts: 1)
+    typical = {"u": speed, "v": 1.0, "r": 0.2, "X": 10.0, "Y": 1.0, "psi": 0.1}
+    scale = np.array([typical.get(name, 1.0) for name in names])
     for _ in range(ASSIGNMENTS):
         opti = ca.Opti()
         # decision variables of order one: each state row scaled by its typical size
-        Zs, Zc = opti.variable(6, n + 1), opti.variable(6 * DEGREE, n)
+        Zs, Zc = opti.variable(size, n + 1), opti.variable(size * DEGREE, n)
         Za, Zw = opti.variable(1, n + 1), opti.variable(1, n)
         Xs, Xc = ca.diag(ca.DM(scale)) @ Zs, ca.diag(ca.DM(np.tile(scale, DEGREE))) @ Zc
         A, W = limit * Za, rate * Zw
@@ -241,8 +245,8 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
             nodes = [k for k, _, _ in assignment]
             px = ca.DM([points[j][0] for _, j, _ in assignment]).T
             py = ca.DM([points[j][1] for _, j, _ in assignment]).T
-            heading = Xs[5, nodes]
-            y = Xs[4, nodes] + ca.sin(heading) * px + ca.cos(heading) * py
+            heading = Xs[pose[2], nodes]
+            y = Xs[pose[1], nodes] + ca.sin(heading) * px + ca.cos(heading) * py
             opti.subject_to(opti.bounded(ca.DM([lane.right + CLEARANCE for _, _, lane in assignment]).T, y,
                                          ca.DM([lane.left - CLEARANCE for _, _, lane in assignment]).T))
         opti.set_initial(Zs, (states / scale).T)
@@ -258,7 +262,7 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
             break
         states = np.array(solution.value(Xs)).T
         steering = np.array(solution.value(A)).ravel()
-        again = _assignment(course, states[:, 3:6], points)
+        again = _assignment(course, states[:, pose], points)
         if again == assignment:
             break
         assignment = again
@@ -274,10 +278,11 @@ def _interval_function(sim, kind, tau, C, D) -> ca.Function:
     """One collocation interval, ``(x_k, X_c, a_k, w_k, mean, p, dt) -> (residual, x_{k+1})``: the
     Radau equations dt f(X_c,j, inputs(a_k + w_k dt τ_j, mean)) = Σ_r C_rj X_r and the end state."""
     def build():
-        xk, Xc = ca.SX.sym("xk", 6), ca.SX.sym("Xc", 6 * DEGREE)
+        size = len(sim.model.state_names)
+        xk, Xc = ca.SX.sym("xk", size), ca.SX.sym("Xc", size * DEGREE)
         a, w, mean, dt = ca.SX.sym("a"), ca.SX.sym("w"), ca.SX.sym("mean"), ca.SX.sym("dt")
         p = ca.SX.sym("p", len(sim.p))
-        columns = [Xc[6 * j:6 * (j + 1)] for j in range(DEGREE)]
+        columns = [Xc[size * j:size * (j + 1)] for j in range(DEGREE)]
         residual, end = [], D[0] * xk
         for j in range(DEGREE):
             inputs = ca.vertcat(*kind.inputs(a + w * dt * tau[j], mean))

@@ -297,7 +297,7 @@ class Simulator:
             refused (:func:`check_steering`; a custom signal without ``bounds`` is not checked).
         duration : float
             Simulated time, s (from t = 0).
-        initial_state : sequence of 6 floats or TrimResult, optional
+        initial_state : sequence of floats (one per model state, ``state_names``) or TrimResult, optional
             (u, v, r, X, Y, ψ) at t = 0; default: at rest at the origin.
         rate : float
             Output sample rate, Hz (ignored if ``times`` is given).
@@ -583,7 +583,7 @@ def simulate(vehicle, inputs: Mapping[str, Any], duration: float, initial_state=
         The model's input names, or ``steering_input`` and ``mean_speed_input``.
     duration : float
         s.
-    initial_state : sequence of 6 floats or TrimResult, optional
+    initial_state : sequence of floats (one per model state, ``state_names``) or TrimResult, optional
         Default: at rest.
     model_options : ModelOptions, optional
     compiled : bool

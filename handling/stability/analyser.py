@@ -27,6 +27,7 @@ from ..numbers import flag, non_negative
 from ..model import (LINEAR_QUANTITIES, NEUTRAL_TOLERANCE, LinearCriteria, ModelOptions, VehicleModel, classify,
                      classify_many, linearise, shared_model)
 from ..model.evaluate import evaluate_points
+from ..model.linearise import LINEAR_STATES, quasi_steady_output_jacobian
 from ..trim import Specification, TrimOptions, Trimmer, TrimResult
 from ..trim.engine import compile_for
 from ..vehicle import load_vehicle
@@ -98,13 +99,14 @@ class StabilityAnalyser(SteadyStateSweeps):
         p = self.p if p is None else np.asarray(p, dtype=float)
         lin = linearise(model, x, u, p, compiled=self.compiled)
         cornering, longitudinal, _, levers = (np.array(v).ravel() for v in self._stiffness(
-            np.concatenate([lin.state, np.zeros(3)]), lin.inputs, p))
+            model.trim_layout.x(lin.state), lin.inputs, p))
         y = dict(zip(model.output_names, lin.outputs.tolist()))
-        v_column = lin.state_names.index("v")
+        by_state = quasi_steady_output_jacobian(model, lin, p)  # the parts' states follow their steady values
+        v_column = LINEAR_STATES.index("v")
         contacts, effective = [], []
         for k, name in enumerate(model.contact_names):
-            d_force = lin.C[model.output_index(f"Fy_{name}"), v_column]
-            d_angle = lin.C[model.output_index(f"alpha_{name}"), v_column]
+            d_force = by_state[model.output_index(f"Fy_{name}"), v_column]
+            d_angle = by_state[model.output_index(f"alpha_{name}"), v_column]
             effective.append((d_force, d_angle))
             contacts.append(ContactStiffness(
                 name=name, normal_force=y[f"Fz_{name}"], slip=y[f"sx_{name}"], lateral_slip=y[f"sy_{name}"],
@@ -174,8 +176,7 @@ class StabilityAnalyser(SteadyStateSweeps):
         if states.shape[1] not in (3, len(self.model.state_names)) or inputs.shape != (n, len(self.model.input_names)):
             raise SpecificationError(f"criteria need (N, 3) states and (N, {len(self.model.input_names)}) inputs, "
                                      f"got {states.shape} and {inputs.shape}")
-        x = np.zeros((len(self.model.state_names), n), order="F")
-        x[:3] = states[:, :3].T
+        x = np.asfortranarray(self.model.trim_layout.x(states.T))  # (u, v, r) the first of either
         p = self.p if p is None else np.asarray(p, dtype=float)
         point = criteria_function(self.model, compile_for(n, compiled))
         (values,) = evaluate_points(self.model, point, ("linear_criteria",), [x, np.asfortranarray(inputs.T), p],

@@ -65,6 +65,7 @@ def stiffness_expressions(model: VehicleModel, x, u_in, p):
     point laws; for the laws that act along a track, x_i + (∂m_z/∂v)/(∂F_y/∂v), the centroid of
     the stiffness of its share (:func:`_track_stiffness`).
     """
+    x = model.steady_state(x, u_in, p)  # a steady state: the model's parts at their steady values
     y = model.outputs(x, u_in, p)
     par = {name: p[k] for k, name in enumerate(model.parameter_names)}
     eps = model.options.speed_scale
@@ -176,8 +177,8 @@ def trim_derivatives(model: VehicleModel, keys: tuple[str, str], compiled: bool 
         w = ca.SX.sym("w", layout.base)
         q = ca.SX.sym("q", len(keys) + len(model.parameter_names))
         p = q[len(keys):]
-        x = layout.x(w)
         u_in = layout.inputs(w)
+        x = model.steady_state(layout.x(w), u_in, p)  # the model's parts at their steady values
         g = residual(w, q)
         y = model.outputs(x, u_in, p)
         cornering, _, par, levers = stiffness_expressions(model, x, u_in, p)

@@ -396,11 +396,12 @@ class TrimEngine:
     def _closest(self, closest) -> TrimResult:
         w, y, point = closest
         model = self.model
-        state, inputs = model.trim_layout.named(w)
+        outputs = dict(zip(model.output_names, y.tolist()))
+        state, inputs = model.trim_layout.named(w, outputs)
         return TrimResult(True, "the nearest steady state on the continuation path (a different operating point)",
-                          self.vehicle.name, point, state=state, inputs=inputs,
-                          outputs=dict(zip(model.output_names, y.tolist())), residual=0.0, solved_by="robust",
-                          contact_names=list(model.contact_names))
+                          self.vehicle.name, point, state=state, inputs=inputs, outputs=outputs, residual=0.0,
+                          solved_by="robust", contact_names=list(model.contact_names),
+                          state_names=list(model.state_names))
 
     def solve(self, guess=None, continuation: bool = True, **point) -> TrimResult:
         """Trim one point given as ``quantity=value`` (see :func:`handling.trim.trim`).

@@ -101,7 +101,7 @@ class RunPoints:
                          reasons=self.codes, messages=text.tolist(), iterations=self.iterations, steps=self.steps,
                          solved_by=self.solved_by, connected=self.connected, input_names=list(model.input_names),
                          output_names=list(model.output_names), contact_names=list(model.contact_names),
-                         closest=self.closest)
+                         closest=self.closest, state_names=list(model.state_names))
 
     def stopped(self, caught: BaseException, unfinished: list, uncertified: np.ndarray | None) -> KeyboardInterrupt:
         """The interrupt ``caught`` (however it arrived; anything else is raised again), carrying

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import TrimError
+from ..model.hull import STATE_NAMES
 from ..model.layout import TrimLayout
 from .spec import Specification
 
@@ -43,7 +44,8 @@ class TrimResult:
     spec : dict
         The specified quantities as given (``{name: value}``, SI; a radius as a radius).
     state : dict or None
-        ``{"u", "v", "r"}`` of the steady state (None on failure).
+        ``{"u", "v", "r"}`` of the steady state and the steady values of the model's parts'
+        states (:mod:`handling.model.parts`; None on failure).
     inputs : dict or None
         The inputs by name (``steer_angle``/``wheel_speed`` or ``track_speed_left``/...).
     outputs : dict or None
@@ -66,6 +68,8 @@ class TrimResult:
     closest : TrimResult or None
         On failure after continuation, the verified steady state nearest the request along the
         continuation path (a real steady state of a *different* operating point).
+    contact_names, state_names : list of str
+        The model's contacts and states.
     """
 
     success: bool
@@ -83,6 +87,7 @@ class TrimResult:
     connected: bool | None = None
     closest: "TrimResult | None" = field(default=None, repr=False)
     contact_names: list[str] = field(default_factory=list, repr=False)
+    state_names: list[str] = field(default_factory=lambda: list(STATE_NAMES), repr=False)
 
     # ------------------------------------------------------------ convenient views
     def _out(self, name: str) -> float:
@@ -92,9 +97,10 @@ class TrimResult:
 
     @property
     def x(self) -> np.ndarray:
-        """State vector (u, v, r, X, Y, ψ) with X = Y = ψ = 0, for starting a simulation."""
+        """The model state (``state_names``: u, v, r, X, Y, ψ and the states of the model's
+        parts) with X = Y = ψ = 0, for starting a simulation."""
         self._out("speed")
-        return np.array([self.state["u"], self.state["v"], self.state["r"], 0.0, 0.0, 0.0])
+        return np.array([self.state.get(name, 0.0) for name in self.state_names])
 
     @property
     def u(self) -> np.ndarray:
@@ -216,6 +222,8 @@ class TrimBatch:
     input_names, output_names, contact_names : list of str
     closest : dict
         Point index -> the nearest verified steady state on its continuation path (failed points).
+    state_names : list of str
+        The model's states (:attr:`TrimResult.x`).
     """
 
     vehicle: str
@@ -233,6 +241,7 @@ class TrimBatch:
     output_names: list[str]
     contact_names: list[str]
     closest: dict[int, TrimResult] = field(default_factory=dict, repr=False)
+    state_names: list[str] = field(default_factory=lambda: list(STATE_NAMES))
 
     def __len__(self) -> int:
         return self.w.shape[1]
@@ -255,7 +264,8 @@ class TrimBatch:
                    steps=np.concatenate([b.steps for b in batches]),
                    solved_by=np.concatenate([b.solved_by for b in batches]),
                    connected=np.concatenate([b.connected for b in batches]), input_names=first.input_names,
-                   output_names=first.output_names, contact_names=first.contact_names, closest=closest)
+                   output_names=first.output_names, contact_names=first.contact_names, closest=closest,
+                   state_names=first.state_names)
 
     @property
     def success(self) -> np.ndarray:
@@ -311,11 +321,11 @@ class TrimBatch:
                             iterations=int(self.iterations[k]), continuation_steps=int(self.steps[k]),
                             solved_by=str(self.solved_by[k]), closest=self.closest.get(k),
                             connected=None if self.connected[k] is None else bool(self.connected[k]),
-                            contact_names=list(self.contact_names))
+                            contact_names=list(self.contact_names), state_names=list(self.state_names))
         if success:
             w = self.w[:, k]
-            result.state, result.inputs = TrimLayout(self.input_names).named(w)
             result.outputs = dict(zip(self.output_names, self.y[:, k].tolist()))
+            result.state, result.inputs = TrimLayout(self.input_names, (), self.state_names).named(w, result.outputs)
             result.residual = float(self.residual[k])
         return result
 

@@ -127,7 +127,8 @@ class RobustSolver:
 
     def _outputs(self, w) -> np.ndarray:
         layout = self.model.trim_layout
-        return np.array(self.model.outputs(layout.x(w), layout.inputs(w), self.p)).ravel()
+        return np.array(self.model.outputs(layout.model_state(self.model, w, self.p), layout.inputs(w),
+                                           self.p)).ravel()
 
     def _check(self, keys, values, w, residual, direction) -> tuple[str, np.ndarray | None]:
         """The acceptance code of a converged root and its outputs."""

@@ -1,0 +1,129 @@
+"""Parts of the model that bring states of their own: the declaration every such part makes.
+
+The hull (:mod:`handling.model.hull`), the contacts (:mod:`handling.model.contacts`), the
+drivelines (:mod:`handling.model.differential`) and the steering kinds
+(:mod:`handling.vehicle.steering`) are the model's fixed parts. A :class:`ModelPart` is one more,
+switched on by a model option (``ModelOptions(parts=(part, ...))``): it declares in its own module
+its states, its parameters and what it does to the contacts, and the assembly
+(:mod:`handling.model.graph`) makes the rest —
+
+* the model state is the hull's six states followed by every part's states, in the order of
+  ``ModelOptions.parts`` (:attr:`VehicleModel.state_names <handling.model.VehicleModel>`); the
+  state derivative ``f`` gets the part's :meth:`~ModelPart.derivatives`;
+* every part state is also an output of the same name (so a trim reports its steady value);
+* the parameter vector ``p`` ends with the part's :meth:`~ModelPart.parameters` (named, so
+  sensitivities and variants reach them);
+* the force laws see the contacts as the part makes them (:meth:`~ModelPart.contacts`);
+* the steady forms — what every trim, stiffness and linear criterion is computed on — hold the
+  part's states at their :meth:`~ModelPart.steady_states`, so a trim solves the same unknowns as
+  without the part; ``VehicleModel.steady_state`` ``(x, u, p) -> x`` gives the model state of a
+  steady state (the part's states at their steady values) for the doors that start a transient or
+  a linearisation there;
+* the linearisation keeps the part's states beside (u, v, r)
+  (:attr:`VehicleModel.linear_state_names <handling.model.VehicleModel>`).
+
+Nobody else knows the length or the order of the state vector. docs/design.md §13.4 walks
+through a part from its module to a test.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import SpecificationError
+from .declarations import Variable
+
+
+@dataclass(frozen=True)
+class PartContext:
+    """What the assembly hands a part: the graph's symbols a relation may need.
+
+    Attributes
+    ----------
+    parameters : dict
+        The parameter symbols by name (the vehicle's and every part's).
+    state : tuple
+        The hull's (u, v, r) symbols.
+    inputs : Any
+        The vehicle's two inputs (symbol).
+    speed_scale : float
+        ε of the smoothed magnitudes, m/s (:class:`~handling.model.options.ModelOptions`).
+    slip : str
+        The slip definition, ``"sliding"`` or ``"thesis"`` (``ModelOptions.slip``).
+    contact_names : tuple of str
+        ``1L``, ``1R``, … in the order of the contacts.
+    """
+
+    parameters: dict
+    state: tuple
+    inputs: Any
+    speed_scale: float
+    slip: str
+    contact_names: tuple
+
+
+@dataclass(frozen=True)
+class ModelPart:
+    """A part of the model with states of its own (subclass it as a frozen dataclass whose fields
+    are the part's settings; see the module docstring for what the assembly does with it).
+
+    A subclass declares :meth:`states` and writes :meth:`derivatives` and :meth:`steady_states`;
+    :meth:`contacts`, :meth:`parameters` and :meth:`check` have defaults (no change, none, any
+    vehicle).
+    """
+
+    def check(self, vehicle) -> None:
+        """Raise :class:`~handling.errors.SpecificationError` for a vehicle the part cannot be part of."""
+
+    def states(self, contact_names: tuple) -> tuple:
+        """The part's states, :class:`~handling.model.declarations.Variable` s, in order."""
+        raise NotImplementedError
+
+    def parameters(self) -> tuple:
+        """``((Variable, value), ...)``: the part's own entries of ``p`` (SI)."""
+        return ()
+
+    def contacts(self, contacts: list, states, context: PartContext) -> list:
+        """The contacts' :class:`~handling.model.contacts.ContactKinematics` as the force laws see
+        them, given the part's ``states`` (a column of symbols, in the declared order)."""
+        return contacts
+
+    def derivatives(self, contacts: list, states, context: PartContext) -> list:
+        """The time derivatives of the part's states (one expression per state, in order), with
+        ``contacts`` the contacts' kinematics before any part changed them."""
+        raise NotImplementedError
+
+    def steady_states(self, contacts: list, context: PartContext) -> list:
+        """The part's states in a steady state (where :meth:`derivatives` vanish), as expressions
+        of the kinematics ``contacts`` (before any part changed them)."""
+        raise NotImplementedError
+
+
+def check_parts(parts) -> tuple:
+    """``parts`` as a tuple of :class:`ModelPart` instances (the option's validation)."""
+    if not isinstance(parts, tuple):
+        raise SpecificationError(f"parts must be a tuple of model parts, got {type(parts).__name__}")
+    for part in parts:
+        if not isinstance(part, ModelPart):
+            raise SpecificationError(f"{part!r} is not a model part (a subclass of handling.model.parts.ModelPart)")
+    return parts
+
+
+def declared_states(parts, contact_names) -> list[tuple[ModelPart, tuple]]:
+    """Each part with its declared states; refuses a state declared twice."""
+    declared, seen = [], set()
+    for part in parts:
+        states = tuple(part.states(tuple(contact_names)))
+        for variable in states:
+            if not isinstance(variable, Variable):
+                raise SpecificationError(f"{type(part).__name__}.states must give Variables, got {variable!r}")
+            if variable.name in seen:
+                raise SpecificationError(f"the state {variable.name!r} is declared twice; give the parts' states "
+                                         "distinct names")
+            seen.add(variable.name)
+        declared.append((part, states))
+    return declared
+
+
+__all__ = ["ModelPart", "PartContext", "check_parts", "declared_states"]
