@@ -383,6 +383,50 @@ def test_the_trim_index_check_can_fail(tmp_path):
         "handling.trim.residual:1", "handling.trim.residual:2"]
 
 
+#: the names the package gives a model state vector (one point, points as columns or rows, a
+#: closed loop's augmented state)
+STATE_VECTORS = {"x", "xs", "xk", "x0", "xa", "states", "state", "Xs", "Xc"}
+
+#: the model's assembly: the only modules that know where a state is
+STATE_OWNERS = {"handling.model.graph", "handling.model.layout", "handling.model.hull"}
+
+
+def state_literals(modules) -> list[str]:
+    """Every literal index or slice bound of 3 or more into a model state vector, and every state
+    symbol of a literal size, outside the assembly (the hull's pose and the parts' states are
+    asked for by name: ``model.state_names.index("X")``; sizes are ``len(model.state_names)``)."""
+    found = []
+    for module, path in modules.items():
+        if module in STATE_OWNERS:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and node.value.id in STATE_VECTORS:
+                parts = node.slice.elts if isinstance(node.slice, ast.Tuple) else [node.slice]
+                bounds = [b for part in parts for b in ((part.lower, part.upper) if isinstance(part, ast.Slice) else
+                                                        (part,))]
+                if any(isinstance(b, ast.Constant) and isinstance(b.value, int) and b.value >= 3 for b in bounds):
+                    found.append(f"{module}:{node.lineno} {ast.unparse(node)} (ask model.state_names by name)")
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "sym"
+                    and len(node.args) == 2 and isinstance(node.args[0], ast.Constant)
+                    and str(node.args[0].value).startswith("x") and isinstance(node.args[1], ast.Constant)):
+                found.append(f"{module}:{node.lineno} {ast.unparse(node)} (the size is len(model.state_names))")
+    return found
+
+
+def test_no_module_but_the_assembly_knows_where_a_state_is():
+    """The closed loop's xa[:6], xa[6] and the optimal driver's six-row collocation were the hull's
+    six states written out; a part's states (docs/design.md §13.4) would have broken them."""
+    assert not state_literals(MODULES), "\n".join(state_literals(MODULES))
+
+
+def test_the_state_literal_check_can_fail(tmp_path):
+    modules = small_package(tmp_path, {"handling/simulate/loop.py": "a = xa[:6]\nb = x[5]\nc = x[0]\n"
+                                       "d = ca.SX.sym('xk', 6)\ne = states[:, 7]\n"})
+    assert [line.split(" ")[0] for line in state_literals(modules)] == [
+        "handling.simulate.loop:1", "handling.simulate.loop:2", "handling.simulate.loop:4",
+        "handling.simulate.loop:5"]
+
+
 def test_the_package_docstring_and_the_readme_state_the_layers_in_this_order():
     """Four versions of the layer order disagreed (the package docstring, this file's docstring,
     LAYERS and the README); LAYERS is the statement and the others must repeat it."""
