@@ -47,7 +47,7 @@ def test_trims_just_inside_the_tightest_radius_succeed_and_just_outside_fail(env
 def test_what_limits_the_shipped_vehicles(envelopes):
     """The ASWV's locked drive: at 1 and 3 m/s the branch folds (its front wheels saturated) just
     before the inner front wheel reaches the slip limit on the returning sheet; at 10 m/s the
-    wheel spins first (thesis Table 3's turn at 10 m/s ends there: docs/design.md §8.14). The skid
+    wheel spins first (thesis Table 3's turn at 10 m/s ends there: docs/decisions.md D14). The skid
     steerers saturate the ground."""
     aswv = envelopes["aswv"].points
     assert [p.limited_by for p in aswv] == ["friction", "friction", "wheel_spin"]

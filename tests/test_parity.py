@@ -113,8 +113,8 @@ def test_single_batch_sweep_and_cli_agree(doors, name, label, capsys):
 #: The points without a steady state, and why, per vehicle (radius × speed grid), for left and
 #: right turns alike. Beyond V²/R = 0.752 g = 7.38 m/s² (the flexible pad's 0.94 μ) no vehicle can
 #: turn — the certain bound, found before solving; just below it, at 40 m and 17 m/s (7.2 m/s²),
-#: the load transfer saturates the outer contacts first. The ASWV's locked drive (docs/design.md
-#: §8) cannot follow the tight turns at speed: its tightest radius at 7 m/s is about 20 m.
+#: the load transfer saturates the outer contacts first. The ASWV's locked drive (docs/decisions.md
+#: D7) cannot follow the tight turns at speed: its tightest radius at 7 m/s is about 20 m.
 FRICTION = {(r, v): "friction_limit" for r in RADII for v in SPEEDS if math.isfinite(r) and v * v / abs(r) > 0.752 * 9.81}
 SATURATED = {(r, 17.0): "no_steady_state" for r in (-40.0, 40.0)}
 LOCKED_DRIVE = {(sign * r, v): "no_steady_state" for sign in (-1, 1) for r, v in ((15.0, 7.0), (15.0, 10.0), (25.0, 10.0),

@@ -1,5 +1,5 @@
 """Thread safety: every public entry point called from several threads at once gives what it gives
-alone, and the interpreter survives (docs/design.md §8.16).
+alone, and the interpreter survives (docs/decisions.md D16).
 
 The ASWV's robust path (CasADi's ``newton`` rootfinder, whose linear solver keeps memory of its own)
 killed the interpreter when two threads called one instance; the memo of the model graph gives each

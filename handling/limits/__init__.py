@@ -5,7 +5,8 @@ steady state at one point with its stability and branch (:mod:`handling.limits.e
 
 from .continuation import Branch, BranchEnd, Fold
 from .diagram import SteadyStateDiagram, steady_state_diagram
-from .envelope import LIMITED_BY, LimitPoint, LimitsResult, limits
+from ..trim.branch_equations import LIMITED_BY
+from .envelope import LimitPoint, LimitsResult, limits
 from .equilibria import BranchCheck, EquilibriaResult, Equilibrium, check_trim, equilibria
 
 __all__ = ["Branch", "BranchCheck", "BranchEnd", "EquilibriaResult", "Equilibrium", "Fold", "LIMITED_BY",

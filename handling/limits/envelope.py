@@ -20,7 +20,7 @@ from ..errors import SpecificationError
 from ..numbers import finite, positive, real_array
 from ..trim import Trimmer
 from ..trim.acceptance import friction_utilisation
-from ..trim.branch_equations import LIMITED_BY, SATURATED, limited_by
+from ..trim.branch_equations import SATURATED, limit_text, limited_by
 from ..trim.options import TrimOptions
 from ..trim.residual import robust_start
 from .continuation import Branch, BranchEnd
@@ -249,7 +249,7 @@ def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: 
     steering = float(kind_of.steering_input(*layout.inputs(z)))
     text = (f"{name} {where}: R = {abs(radius):.4g} m, V = {speed:.4g} m/s, a_y = {speed * abs(yaw_rate):.3g} m/s^2, "
             f"{kind_of.equation(steering)}; limited by {limit.replace('_', ' ')} "
-            f"({LIMITED_BY[limit]})")
+            f"({limit_text(model, limit)})")
     return LimitPoint(True, text, name, speed=speed, radius=radius, lateral_acceleration=speed * yaw_rate,
                       yaw_rate=yaw_rate, steering_input=steering,
                       inputs=inputs, sideslip=float(math.atan2(state["v"], state["u"])), limited_by=limit, saturated_contacts=saturated,

@@ -143,7 +143,7 @@ def contact_kinematics(positions, track, angles, peripheral, u, v, r, slip: str,
     Notes
     -----
     Contact point velocity u − r y, v + r x (thesis 3.6–3.7), turned into the wheel frame by δ;
-    slips by the ``slip`` definition (``"sliding"``: docs/design.md §8.1, or the thesis's 3.8–3.11)
+    slips by the ``slip`` definition (``"sliding"``: docs/decisions.md D1, or the thesis's 3.8–3.11)
     and the slip angle α = atan2(v_w, |u_w|) smoothed by ε.
     """
     contacts = []
@@ -200,7 +200,7 @@ class ContactLoads:
 
         Notes
         -----
-        Heave and pitch on the springs (docs/design.md §8.2; thesis 3.25–3.33) and the lateral
+        Heave and pitch on the springs (docs/decisions.md D2; thesis 3.25–3.33) and the lateral
         transfer m a_y h / t shared by the spring rates (3.34–3.36).
         """
         par = self.par
@@ -253,5 +253,12 @@ class ContactLoads:
         return sum(con.x * fc.f_yb - con.y * fc.f_xb + fc.m_z for con, fc in zip(self.contacts, forces))
 
 
-__all__ = ["FORCE_FIELDS", "OUTPUTS", "ContactForces", "ContactKinematics", "ContactLoads", "contact_kinematics",
+def lift_off_margins(linear_loads, weight, contact_names) -> list:
+    """``[("lift_off", contact, F_z/(m g)), ...]``: every contact's normal load per unit weight
+    before the clamp at zero (linear load transfer, negative past lift-off), ≥ 0 while it is on
+    the ground (symbols or numbers)."""
+    return [("lift_off", contact, load / weight) for contact, load in zip(contact_names, linear_loads)]
+
+
+__all__ = ["FORCE_FIELDS", "OUTPUTS", "ContactForces", "ContactKinematics", "ContactLoads", "contact_kinematics", "lift_off_margins",
            "output_values"]

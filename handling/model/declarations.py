@@ -4,7 +4,9 @@ The hull (:mod:`handling.model.hull`: states and vehicle-level outputs), the con
 (:mod:`handling.model.contacts`: per-contact outputs) and the drivelines
 (:mod:`handling.model.layout`: their trim unknowns) each declare theirs as :class:`Variable`
 tuples in their own module; :class:`~handling.model.VehicleModel` takes its names, units and
-order from them.
+order from them. What bounds a steady state's validity is declared the same way, by its owner: a
+:class:`Margin` (a reason code and the contact it concerns) with its expression, ≥ 0 inside the
+model's validity, and for a code of a part's own its :class:`Reason` (the texts results show).
 """
 
 from __future__ import annotations
@@ -21,6 +23,27 @@ class Variable:
     description: str
 
 
+@dataclass(frozen=True)
+class Margin:
+    """A validity margin of a steady state: the ``reason`` code a state failing it gets, the
+    ``contact`` it concerns (None for the vehicle) and, for a part's margin, the ``output`` that
+    holds it (≥ 0 inside the model's validity)."""
+
+    reason: str
+    contact: str | None = None
+    output: str | None = None
+
+
+@dataclass(frozen=True)
+class Reason:
+    """What a reason code of a part's own means: the ``text`` of a result's message and the few
+    words (``short``) of a table's status column."""
+
+    code: str
+    text: str
+    short: str
+
+
 def names(variables) -> tuple:
     """The names of ``variables``, in order."""
     return tuple(v.name for v in variables)
@@ -31,4 +54,4 @@ def units(variables) -> dict:
     return {v.name: v.unit for v in variables}
 
 
-__all__ = ["Variable", "names", "units"]
+__all__ = ["Margin", "Reason", "Variable", "names", "units"]

@@ -35,7 +35,7 @@ from .differential import OpenDifferentials
 from .differential import unknowns as DIFFERENTIAL_UNKNOWNS
 from .layout import STEADY_STATE, TrimForm, TrimLayout
 from .memo import FunctionMemo
-from .parts import PartContext, declared_states
+from .parts import PartContext, declared_margins, declared_states
 from .options import OPEN_LOAD_ITERATIONS, ModelOptions
 from .parameters import parameter_vector
 
@@ -237,6 +237,10 @@ class VehicleModel:
         #: Rows of ``y`` holding the sinkage of each contact (soft ground; empty otherwise).
         self.sinkage_rows = np.array([self._output_index[f"sinkage_{c}"] for c in self.contact_names
                                       if f"sinkage_{c}" in self._output_index], dtype=int)
+        #: the parts' validity margins (:class:`~handling.model.declarations.Margin` s naming the
+        #: outputs that hold them) and ``{code: Reason}`` of their reason codes (:mod:`handling.model.parts`)
+        self.part_margins, self.part_reasons = declared_margins([part for part, _ in self.parts], self.contact_names,
+                                                                self._output_index)
         self.outputs = ca.Function("outputs", [x, u_in, p], [ca.vertcat(*values)], ["x", "u", "p"], ["y"])
         self.accelerations = ca.Function("accelerations", [x, u_in, p], [accel], ["x", "u", "p"], ["a"])
         #: the normal loads before the clamp at zero (negative past lift-off): a smooth lift-off margin
@@ -294,6 +298,7 @@ class _Assembly:
         hull_state = ca.SX.sym("x", len(STATE_NAMES))
         self.part_states = [ca.SX.sym(f"x_{type(part).__name__}", len(states)) for part, states in self.parts]
         self.has_parts = bool(self.parts)
+        self.part_output_units: dict = {}
         self.x = ca.vertcat(hull_state, *self.part_states) if self.has_parts else hull_state
         self.u_in = ca.SX.sym("u", 2)
         self.p = ca.SX.sym("p", len(model.parameter_names))
@@ -487,12 +492,33 @@ class _Assembly:
                 con.substituted(self.split, d) for con in self.kinematics]
             held = self._split_by_part(self.steady_values(d)) if steady else self.part_states
             for (part, states), symbols, value in zip(self.parts, self.part_states, held):
-                rows += list(part.derivatives(kinematics, symbols, self.context))
+                derivatives = list(part.derivatives(kinematics, symbols, self.context))
+                if len(derivatives) != len(states):
+                    raise SpecificationError(f"{type(part).__name__} declares {len(states)} states but gives "
+                                             f"{len(derivatives)} derivatives; give one per state")
+                rows += derivatives
                 declared += list(zip(states, ca.vertsplit(value)))
         scalars += [(variable.name, value) for variable, value in declared]
+        if self.has_parts:
+            scalars += self._part_outputs(dict(zip(names, values)) | dict(scalars), held)
         output_units.update(units(variable for variable, _ in declared))
+        output_units.update(self.part_output_units)
         return ca.vertcat(*rows), names + [name for name, _ in scalars], values + [value for _, value in scalars], \
             output_units
+
+    def _part_outputs(self, values: dict, held) -> list:
+        """``[(name, value)]`` of every part's own outputs (:meth:`ModelPart.outputs
+        <handling.model.parts.ModelPart.outputs>`), in the order of the parts."""
+        out = []
+        for (part, _), value in zip(self.parts, held):
+            for variable, expression in part.outputs(dict(values), value, self.context):
+                if variable.name in values:
+                    raise SpecificationError(f"{type(part).__name__} declares the output {variable.name!r}, which "
+                                             "the model has already; give it a name of its own")
+                values[variable.name] = expression
+                self.part_output_units[variable.name] = variable.unit
+                out.append((variable.name, expression))
+        return out
 
     def _scalar_outputs(self, accel, forces, contacts, yaw_acceleration) -> list:
         """The vehicle's own outputs (speeds, accelerations, the handling inputs, the sides'

@@ -9,6 +9,8 @@ and order from these declarations (:class:`~handling.model.VehicleModel` ``state
 
 from __future__ import annotations
 
+import casadi as ca
+
 from .declarations import Variable, names
 
 
@@ -47,7 +49,13 @@ OUTPUTS = (
     Variable("lift_off", "-", "1 where a contact's load before the clamp is negative"),
 )
 
+def direction_margin(u, v) -> list:
+    """``[("wrong_direction", None, u/V)]``: forward travel, > 0 while the hull moves forward
+    (V smoothed at 1e-9 m/s; symbols or numbers)."""
+    return [("wrong_direction", None, u / ca.fmax(ca.sqrt(u ** 2 + v ** 2), 1e-9))]
+
+
 STATE_NAMES = names(STATES)
 STATE_UNITS = tuple(v.unit for v in STATES)
 
-__all__ = ["OUTPUTS", "STATES", "STATE_NAMES", "STATE_UNITS", "STEERING_UNIT"]
+__all__ = ["OUTPUTS", "STATES", "STATE_NAMES", "STATE_UNITS", "STEERING_UNIT", "direction_margin"]

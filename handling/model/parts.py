@@ -20,7 +20,16 @@ its states, its parameters and what it does to the contacts, and the assembly
   steady state (the part's states at their steady values) for the doors that start a transient or
   a linearisation there;
 * the linearisation keeps the part's states beside (u, v, r)
-  (:attr:`VehicleModel.linear_state_names <handling.model.VehicleModel>`).
+  (:attr:`VehicleModel.linear_state_names <handling.model.VehicleModel>`);
+* the part's own :meth:`~ModelPart.outputs` follow the model's (in the steady forms, at the
+  steady states);
+* its :meth:`~ModelPart.margins` — each an output that is ≥ 0 inside the validity the part
+  bounds, with a reason code the part explains (:meth:`~ModelPart.reasons`) — join the validity
+  margins every steady state is accepted by (:mod:`handling.trim.acceptance`) and every branch
+  of steady states ends at (:mod:`handling.trim.validity`).
+
+A part without states (only outputs and margins: a limit the vehicle's hardware sets) declares
+none and leaves :meth:`~ModelPart.derivatives` and :meth:`~ModelPart.steady_states` alone.
 
 Nobody else knows the length or the order of the state vector. docs/design.md §13.4 walks
 through a part from its module to a test.
@@ -32,7 +41,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import SpecificationError
-from .declarations import Variable
+from .declarations import Margin, Reason, Variable
 
 
 @dataclass(frozen=True)
@@ -68,17 +77,17 @@ class ModelPart:
     """A part of the model with states of its own (subclass it as a frozen dataclass whose fields
     are the part's settings; see the module docstring for what the assembly does with it).
 
-    A subclass declares :meth:`states` and writes :meth:`derivatives` and :meth:`steady_states`;
-    :meth:`contacts`, :meth:`parameters` and :meth:`check` have defaults (no change, none, any
-    vehicle).
+    A subclass with states declares :meth:`states` and writes :meth:`derivatives` and
+    :meth:`steady_states`; the other hooks have defaults (no change, none, any vehicle).
     """
 
     def check(self, vehicle) -> None:
         """Raise :class:`~handling.errors.SpecificationError` for a vehicle the part cannot be part of."""
 
     def states(self, contact_names: tuple) -> tuple:
-        """The part's states, :class:`~handling.model.declarations.Variable` s, in order."""
-        raise NotImplementedError
+        """The part's states, :class:`~handling.model.declarations.Variable` s, in order (none
+        by default)."""
+        return ()
 
     def parameters(self) -> tuple:
         """``((Variable, value), ...)``: the part's own entries of ``p`` (SI)."""
@@ -92,12 +101,28 @@ class ModelPart:
     def derivatives(self, contacts: list, states, context: PartContext) -> list:
         """The time derivatives of the part's states (one expression per state, in order), with
         ``contacts`` the contacts' kinematics before any part changed them."""
-        raise NotImplementedError
+        return []
 
     def steady_states(self, contacts: list, context: PartContext) -> list:
         """The part's states in a steady state (where :meth:`derivatives` vanish), as expressions
         of the kinematics ``contacts`` (before any part changed them)."""
-        raise NotImplementedError
+        return []
+
+    def outputs(self, values: dict, states, context: PartContext) -> list:
+        """``[(Variable, expression), ...]``: the part's own outputs, from ``values`` (every
+        output the model has so far, by name: the contacts', the hull's, the parts' states) and
+        its ``states`` (in the steady forms, their steady values)."""
+        return []
+
+    def margins(self, contact_names: tuple) -> tuple:
+        """The part's validity margins, :class:`~handling.model.declarations.Margin` s naming
+        the output (one of :meth:`outputs`) that is ≥ 0 inside the validity the part bounds."""
+        return ()
+
+    def reasons(self) -> tuple:
+        """The :class:`~handling.model.declarations.Reason` of every reason code the part's
+        margins give."""
+        return ()
 
 
 def check_parts(parts) -> tuple:
@@ -108,6 +133,36 @@ def check_parts(parts) -> tuple:
         if not isinstance(part, ModelPart):
             raise SpecificationError(f"{part!r} is not a model part (a subclass of handling.model.parts.ModelPart)")
     return parts
+
+
+def declared_margins(parts, contact_names, output_names) -> tuple[tuple, dict]:
+    """Every part's margins, in the order of ``parts``, and ``{code: Reason}`` of their reason
+    codes; refuses a margin on an output the model does not have, a code its part does not
+    explain and a code two parts explain differently."""
+    margins, reasons = [], {}
+    for part in parts:
+        explained = {}
+        for reason in part.reasons():
+            if not isinstance(reason, Reason):
+                raise SpecificationError(f"{type(part).__name__}.reasons must give Reasons, got {reason!r}")
+            if reasons.get(reason.code, reason) != reason:
+                raise SpecificationError(f"the reason code {reason.code!r} is explained by two parts differently; "
+                                         "give each part's reasons their own codes")
+            explained[reason.code] = reason
+        for margin in part.margins(tuple(contact_names)):
+            if not isinstance(margin, Margin) or margin.output is None:
+                raise SpecificationError(f"{type(part).__name__}.margins must give Margins naming an output, "
+                                         f"got {margin!r}")
+            if margin.output not in output_names:
+                raise SpecificationError(f"{type(part).__name__}'s margin {margin.reason!r} names the output "
+                                         f"{margin.output!r}, which the model does not have; declare it in "
+                                         "the part's outputs")
+            if margin.reason not in explained:
+                raise SpecificationError(f"{type(part).__name__}'s margin code {margin.reason!r} has no Reason; "
+                                         "declare it in the part's reasons")
+            margins.append(margin)
+        reasons.update(explained)
+    return tuple(margins), reasons
 
 
 def declared_states(parts, contact_names) -> list[tuple[ModelPart, tuple]]:
@@ -126,4 +181,4 @@ def declared_states(parts, contact_names) -> list[tuple[ModelPart, tuple]]:
     return declared
 
 
-__all__ = ["ModelPart", "PartContext", "check_parts", "declared_states"]
+__all__ = ["ModelPart", "PartContext", "check_parts", "declared_margins", "declared_states"]

@@ -112,6 +112,19 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
     return results
 
 
+def sinkage_limit(contact_kind: str, par: dict):
+    """The deepest valid sinkage on soft ground, m: a wheel's radius D/2, or for a track the
+    hull's ground clearance c (deeper, the hub or the belly ploughs the soil: docs/design.md §10).
+    ``par`` holds the parameters by name (symbols or numbers)."""
+    return 0.5 * par["wheel_diameter"] if contact_kind == "tyre" else par["ground_clearance"]
+
+
+def sinkage_margins(sinkages, limit, contact_names) -> list:
+    """``[("too_deep", contact, (limit − z)/limit), ...]`` of every contact's sinkage z, ≥ 0
+    while it is no deeper than :func:`sinkage_limit`."""
+    return [("too_deep", contact, (limit - sinkage) / limit) for contact, sinkage in zip(contact_names, sinkages)]
+
+
 def segment_forces(law_name: str, axle: int, load, sliding, lateral_speed, yaw_rate, peripheral, x_axle, par: dict,
                    positions: list, points: int, speed_scale: float, slip_scale: float):
     """The shear forces (body frame) and the yaw moment about the road wheel of one road wheel's

@@ -28,7 +28,7 @@ NOISE_POSITION = 1e-9
 
 def json_safe(value):
     """``value`` (dicts, lists, tuples, numbers, NumPy scalars and arrays) with every number that
-    JSON cannot hold — ``inf``, ``-inf``, NaN — as ``None`` (``null``; docs/design.md §8.15), NumPy
+    JSON cannot hold — ``inf``, ``-inf``, NaN — as ``None`` (``null``; docs/decisions.md D15), NumPy
     numbers as Python ones, and everything else as it is."""
     if isinstance(value, dict):
         return {key: json_safe(item) for key, item in value.items()}
@@ -46,7 +46,7 @@ def json_safe(value):
 
 
 def tidy_values(values: dict) -> dict:
-    """Rounding-level noise in a state made exact (docs/design.md §8.15), in place and returned.
+    """Rounding-level noise in a state made exact (docs/decisions.md D15), in place and returned.
 
     ``values`` maps names to NumPy arrays (or numbers): ``r`` or ``yaw_rate``, ``speed`` and,
     where present, ``u``, ``v``, ``curvature``, ``radius``, ``sideslip``,

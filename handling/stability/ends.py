@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from ..trim.acceptance import friction_utilisation, utilisation_text
 from ..trim.branch_ends import end_ahead
-from ..trim.branch_equations import LIMITED_BY, limited_by
+from ..trim.branch_equations import limit_text, limited_by
 
 #: speeds per level of the march's closing in on its end, between the last speed with a steady
 #: state and the first without
@@ -33,10 +33,12 @@ class BranchEnd:
     speed: float
     limit: str
     utilisation: dict
+    #: what ``limit`` means (:func:`~handling.trim.branch_equations.limit_text`)
+    meaning: str
 
     def describe(self) -> str:
         """Why the branch ends, in the user's terms."""
-        return (f"limited by {self.limit.replace('_', ' ')}: {LIMITED_BY[self.limit]}. Solved directly on the branch "
+        return (f"limited by {self.limit.replace('_', ' ')}: {self.meaning}. Solved directly on the branch "
                 f"equations; the contacts use {utilisation_text(self.utilisation)} of their friction there "
                 "(highest first)")
 
@@ -72,4 +74,5 @@ def branch_end(analyser, mode: str, fixed: float, last: tuple, before: tuple | N
     if not end.near:
         return "closer"
     utilisation = friction_utilisation(analyser.vehicle, model.contact_names, model.output_dict(end.y))
-    return BranchEnd(end.lam, limited_by(end.kind, utilisation), utilisation)
+    limit = limited_by(end.kind, utilisation)
+    return BranchEnd(end.lam, limit, utilisation, limit_text(model, limit))

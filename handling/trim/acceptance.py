@@ -20,7 +20,9 @@ A point is a verified steady state when
    ``TrimOptions.max_steer_angle`` (60°) and no wheel spinning or locked beyond
    ``TrimOptions.max_wheel_slip`` (|s_x| ≤ 0.5) — the locked drive's power-slide equilibria are
    not turns the steer angle holds;
-6. on soft ground no wheel sinks deeper than its radius (Bekker's rigid-wheel theory holds for
+6. every limit a model part sets holds (its margins, :mod:`handling.model.parts`, with its own
+   reason codes: :func:`reason_text`);
+7. on soft ground no wheel sinks deeper than its radius (Bekker's rigid-wheel theory holds for
    sinkages well below the radius; deeper, the hub and the belly plough the soil and the
    vehicle is immobilised — not modelled), and no track deeper than the hull's ground clearance
    (the belly would rest on the soil: belly drag, not modelled).
@@ -45,7 +47,7 @@ import math
 
 import numpy as np
 
-from ..model import VehicleModel
+from ..model import VehicleModel, soft_ground
 from ..model.force_laws import LAWS, law_parameters
 from ..vehicle import Vehicle
 from .options import TrimOptions
@@ -139,6 +141,9 @@ def verify(model: VehicleModel, options: TrimOptions, spec: Specification, w: np
         limit = sinkage_limit(model)
         with np.errstate(invalid="ignore"):
             deep = np.max(y[rows], axis=0) > limit
+    for margin in reversed(model.part_margins):  # the parts' own limits, checked after the model's
+        with np.errstate(invalid="ignore"):
+            codes[y[model.output_index(margin.output)] < 0] = margin.reason
     for code, failed in (("too_deep", deep), ("wheel_spin", spin), ("steer_limit", steer),
                          ("wrong_direction", wrong), ("at_rest", rest), ("lift_off", lift_off > 0.5),
                          ("not_converged", ~converged)):
@@ -147,10 +152,19 @@ def verify(model: VehicleModel, options: TrimOptions, spec: Specification, w: np
 
 
 def sinkage_limit(model: VehicleModel) -> float:
-    """The deepest valid sinkage on soft ground, m: a wheel's radius, or a track's hull's ground clearance."""
-    name = "wheel_diameter" if model.vehicle.contact == "tyre" else "ground_clearance"
-    value = float(model.p[model.parameter_names.index(name)])
-    return 0.5 * value if name == "wheel_diameter" else value
+    """The deepest valid sinkage on soft ground, m (:func:`handling.model.soft_ground.sinkage_limit`
+    at the model's parameters)."""
+    return float(soft_ground.sinkage_limit(model.vehicle.contact, dict(zip(model.parameter_names, model.p))))
+
+
+def reason_text(model: VehicleModel, code: str) -> str:
+    """What the reason ``code`` means: :data:`REASONS`, or the model part's own that declares it."""
+    return REASONS[code] if code in REASONS else model.part_reasons[code].text
+
+
+def short_reason(model: VehicleModel, code: str) -> str:
+    """A few words for ``code`` in a table's status column: :data:`SHORT_REASONS`, or the part's own."""
+    return SHORT_REASONS[code] if code in SHORT_REASONS else model.part_reasons[code].short
 
 
 def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndarray, list[str | None]]:

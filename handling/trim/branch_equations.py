@@ -67,6 +67,12 @@ def limited_by(kind: str, utilisation: dict) -> str:
     return "none" if kind == "bound" else kind
 
 
+def limit_text(model: VehicleModel, code: str) -> str:
+    """What the :func:`limited_by` ``code`` means: :data:`LIMITED_BY`, or the text of the model
+    part's own reason (:mod:`handling.model.parts`)."""
+    return LIMITED_BY[code] if code in LIMITED_BY else model.part_reasons[code].text
+
+
 def unknown_count(model: VehicleModel) -> int:
     """Trim unknowns z: (u, v, r, input_1, input_2) and, with open differentials, a speed difference per axle."""
     return model.trim_layout.size

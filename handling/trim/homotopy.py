@@ -33,7 +33,7 @@ import casadi as ca
 from ..model import VehicleModel, model_function
 from .options import TrimOptions
 from .residual import nan_aware_max_norm, robust_residual
-from .validity import margin_values, steady_outputs
+from .validity import DIRECTION, margin_values, margins, steady_outputs
 
 #: most a step's root may lie from its predictor (scaled max norm: speeds by V, the yaw rate by V/L,
 #: a steer angle by 1 rad, a speed input by V)
@@ -151,8 +151,9 @@ def _parts(model: VehicleModel, options: TrimOptions, keys: tuple[str, str], ite
         p = ca.SX.sym("p", len(model.parameter_names))
         never = {"never_inline": True}
         step_residual = ca.Function("trim_step_residual", [z, q], [nan_aware_max_norm(residual(z, q))], never)
-        least_margin = ca.Function("trim_step_margin", [z, p],
-                                   [ca.mmin(ca.vertcat(*margin_values(model, options, z, p)[:-1]))], never)
+        inside = [h for margin, h in zip(margins(model, options), margin_values(model, options, z, p))
+                  if margin.reason != DIRECTION]
+        least_margin = ca.Function("trim_step_margin", [z, p], [ca.mmin(ca.vertcat(*inside))], never)
         outputs = ca.Function("trim_step_outputs", [z, p], [steady_outputs(model, z, p)], never)
         return newton, loose, step_residual, least_margin, outputs
 

@@ -22,7 +22,7 @@ from .. import interrupts
 from ..model import LinearCriteria, VehicleModel
 from ..vehicle import Vehicle
 from ..units import to_shown
-from .acceptance import REASONS, friction_utilisation, sinkage_limit, speed_asked, utilisation_text, verify
+from .acceptance import REASONS, friction_utilisation, reason_text, sinkage_limit, speed_asked, utilisation_text, verify
 from .branch_ends import end_ahead
 from .guess import initial_guess
 from .options import TrimOptions
@@ -162,7 +162,7 @@ class RobustSolver:
         if code == "ok":
             return Outcome("ok", _success_message(w), w, residual, y, iterations, 1)
         if not continuation:
-            return Outcome(code, _direct_failure(code, residual, w, self.model.trim_layout), iterations=iterations, steps=1)
+            return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=iterations, steps=1)
         origin = straight_origin(self.vehicle, keys, target)
         path_keys, path_target = keys, target
         if origin is None:  # two turning quantities: follow (curvature, speed) to the guess's turn
@@ -176,7 +176,7 @@ class RobustSolver:
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
             return Outcome("ok", _success_message(w), w, residual, y, outcome.iterations + more, outcome.steps + 1)
-        return Outcome(code, _direct_failure(code, residual, w, self.model.trim_layout), iterations=outcome.iterations + more,
+        return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=outcome.iterations + more,
                        steps=outcome.steps + 1)
 
     def _continue(self, keys, origin, target, direction, iterations, spec) -> Outcome:
@@ -195,7 +195,7 @@ class RobustSolver:
         if code not in ("ok", "at_rest"):  # the path may start at rest (a turn on the spot)
             why = (f"the solver did not converge there, residual {residual:.3g}: the grade or the ground may allow no "
                    "straight driving at all, or the vehicle's parameters are inconsistent"
-                   if code == "not_converged" else f"the state found there fails: {REASONS[code]}")
+                   if code == "not_converged" else f"the state found there fails: {reason_text(self.model, code)}")
             implied = None if keys == spec.keys else (
                 "the speed the turn asked for implies" if speed_asked(spec) is not None
                 else "the speed of the first guess for this turn")
@@ -239,7 +239,7 @@ class RobustSolver:
                     here = origin + lam_end * (target - origin)
                     w_end = self.model.trim_layout.steady(end.z)
                     ended = None if end.margin is None else (end.kind, w_end, end.y, here)
-                    return Outcome(end.kind if end.kind in ("lift_off", "too_deep") else "no_steady_state",
+                    return Outcome(end.kind if self._ends_the_way(end.kind) else "no_steady_state",
                                    self._failure_message(spec, end.y, lam_end, ended,
                                                          None if end.margin is None else end.margin.contact),
                                    iterations=iterations, steps=steps,
@@ -250,10 +250,16 @@ class RobustSolver:
                 y_here = self._outputs(w_last)
                 closest = (w_last, y_here, dict(zip(keys, here.tolist())))
                 message = self._failure_message(spec, y_here, lam, rejected)
-                return Outcome(rejected[0] if rejected and rejected[0] in ("lift_off", "too_deep") else "no_steady_state",
+                return Outcome(rejected[0] if rejected and self._ends_the_way(rejected[0]) else "no_steady_state",
                                message,
                                iterations=iterations, steps=steps, closest=closest)
         return Outcome("ok", _success_message(w_last), w_last, residual_last, y_last, iterations, steps)
+
+    def _ends_the_way(self, code: str) -> bool:
+        """Whether a way that stops at the margin ``code`` fails with that code (a wheel lifts off,
+        sinks too deep, or a model part's own limit is reached: the vehicle cannot do what was
+        asked) rather than with ``no_steady_state`` (the input cannot hold it)."""
+        return code in ("lift_off", "too_deep") or code in self.model.part_reasons
 
     def _end_ahead(self, keys, origin, target, w_last, lam_last: float, trial: float, beyond=None):
         """Where the path ends between λ = ``lam_last`` (its root ``w_last``) and ``trial``, solved
@@ -297,6 +303,8 @@ class RobustSolver:
                       else "Bekker's rigid-wheel theory does not hold there")
             return (f"no valid steady state: {where}; on the next step of the way {self._too_deep(rejected[2])} "
                     f"(the vehicle is immobilised; {theory})")
+        if rejected is not None and rejected[0] in self.model.part_reasons:
+            return f"no valid steady state: {where}; beyond it {reason_text(self.model, rejected[0])}"
         saturated = utilisation_text(friction_utilisation(self.vehicle, self.model.contact_names, out))
         extra = ""
         if rejected is not None and rejected[0] in ("steer_limit", "wheel_spin"):
@@ -324,7 +332,8 @@ def _success_message(w) -> str:
     return text + (" (driving backwards, as the negative speed input asks)" if w[0] < 0 else "")
 
 
-def _direct_failure(code: str, residual: float, w, layout) -> str:
+def _direct_failure(code: str, residual: float, w, model) -> str:
+    layout = model.trim_layout
     if code == "not_converged":
         return f"no steady state found from the guess (continuation off; solver residual {residual:.3g})"
     if code == "steer_limit":
@@ -332,4 +341,4 @@ def _direct_failure(code: str, residual: float, w, layout) -> str:
                 "beyond the validity limit")
     if code == "wheel_spin":
         return "no valid steady state: the only one found spins a wheel (a power slide of the drive)"
-    return f"no valid steady state: {REASONS[code]}"
+    return f"no valid steady state: {reason_text(model, code)}"

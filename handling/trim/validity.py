@@ -1,42 +1,39 @@
 """The validity margins of a steady state, as one symbolic Function on the trim graph.
 
 Each margin is ≥ 0 inside the model's validity (the rules of :mod:`handling.trim.acceptance` as
-smooth functions of the trim unknowns): the normal loads per unit weight (unclamped, so smooth
-through lift-off), the steer limit and the wheel slips of Ackermann vehicles, the sinkage of
-wheels and tracks on soft ground, and forward travel u/V. Continuation (:mod:`handling.limits`), design
-(:mod:`handling.design`) and the homotopy of every trim (:mod:`handling.trim.homotopy`) all use
-these.
+smooth functions of the trim unknowns), and each is declared by the part that sets it: the
+contacts' normal loads per unit weight (:func:`handling.model.contacts.lift_off_margins`,
+unclamped, so smooth through lift-off), the steering kind's steer limit and wheel slips
+(:meth:`SteeringKind.margins <handling.vehicle.steering.SteeringKind.margins>`), the sinkage of
+wheels and tracks on soft ground (:func:`handling.model.soft_ground.sinkage_margins`), every
+model part's own (:meth:`ModelPart.margins <handling.model.parts.ModelPart.margins>`) and the
+hull's forward travel u/V (:func:`handling.model.hull.direction_margin`), last. Continuation
+(:mod:`handling.limits`), design (:mod:`handling.design`) and the homotopy of every trim
+(:mod:`handling.trim.homotopy`) all use these.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import casadi as ca
 
 from ..model import VehicleModel
+from ..model.contacts import lift_off_margins
+from ..model.declarations import Margin
+from ..model.hull import direction_margin
+from ..model.soft_ground import sinkage_limit, sinkage_margins
 from .options import TrimOptions
 
-
-@dataclass(frozen=True)
-class Margin:
-    """One validity margin of a steady state: ``reason`` (a trim reason code) and the contact."""
-
-    reason: str
-    contact: str | None = None
+#: the reason code of the hull's forward-travel margin, the one a trim's homotopy leaves to the end
+DIRECTION = "wrong_direction"
 
 
-def margins(model: VehicleModel, options: TrimOptions) -> list[Margin]:
+def margins(model: VehicleModel, options: TrimOptions) -> tuple[Margin, ...]:
     """The validity margins of ``model``'s steady states, in the order of :func:`margin_values`."""
-    out = [Margin("lift_off", c) for c in model.contact_names]
-    if model.steering.steers_wheels:
-        out += [Margin("steer_limit"), Margin("steer_limit")]
-    if model.steering.limits_wheel_slip:
-        out += [Margin("wheel_spin", c) for c in model.contact_names for _ in (0, 1)]
-    if model.sinkage_rows.size:
-        out += [Margin("too_deep", c) for c in model.contact_names]
-    out.append(Margin("wrong_direction"))
-    return out
+    def build():
+        z, p = ca.SX.sym("z", model.trim_layout.size), ca.SX.sym("p", len(model.parameter_names))
+        return tuple(_declared(model, options, z, p)[0])
+
+    return model.function(("validity_margins", options.max_steer_angle, options.max_wheel_slip), build)
 
 
 def steady_outputs(model: VehicleModel, z, p):
@@ -50,25 +47,27 @@ def margin_values(model: VehicleModel, options: TrimOptions, z, p, y=None) -> li
     Notes
     -----
     Normal load F_z/(m g) of every contact (linear load transfer, unclamped); for Ackermann
-    vehicles δ_max ∓ δ and s_max ∓ s_x of every contact (docs/design.md §8.6 and §8.14); on soft
+    vehicles δ_max ∓ δ and s_max ∓ s_x of every contact (docs/decisions.md D6 and D14); on soft
     ground (R − z)/R of every wheel's sinkage z, (c − z)/c of every track's, c the hull's ground
-    clearance (§10); u/V.
+    clearance (§10); the parts' margins (outputs of theirs); u/V.
     """
+    return _declared(model, options, z, p, y)[1]
+
+
+def _declared(model: VehicleModel, options: TrimOptions, z, p, y=None) -> tuple[list, list]:
+    """The margins every owner declares at z, and their values, in order."""
     y = steady_outputs(model, z, p) if y is None else y
     par = {name: p[i] for i, name in enumerate(model.parameter_names)}
-    weight = par["mass"] * par["gravity"]
-    layout = model.trim_layout
+    layout, names = model.trim_layout, model.contact_names
     loads = layout.linear_loads(model, z, p)
-    h = [loads[k] / weight for k in range(len(model.contact_names))]
-    if model.steering.steers_wheels:
-        steer = model.steering.steering_input(layout.input(z, 0), layout.input(z, 1))
-        h += [options.max_steer_angle - steer, options.max_steer_angle + steer]
-    if model.steering.limits_wheel_slip:
-        for contact in model.contact_names:
-            slip = y[model.output_index(f"sx_{contact}")]
-            h += [options.max_wheel_slip - slip, options.max_wheel_slip + slip]
+    declared = lift_off_margins([loads[k] for k in range(len(names))], par["mass"] * par["gravity"], names)
+    slips = {contact: y[model.output_index(f"sx_{contact}")] for contact in names}
+    declared += model.steering.margins(layout.input(z, 0), layout.input(z, 1), slips, options.max_steer_angle,
+                                       options.max_wheel_slip)
     if model.sinkage_rows.size:
-        limit = 0.5 * par["wheel_diameter"] if model.vehicle.contact == "tyre" else par["ground_clearance"]
-        h += [(limit - y[model.output_index(f"sinkage_{c}")]) / limit for c in model.contact_names]
-    h.append(z[0] / ca.fmax(ca.sqrt(z[0] ** 2 + z[1] ** 2), 1e-9))
-    return h
+        declared += sinkage_margins([y[row] for row in model.sinkage_rows],
+                                    sinkage_limit(model.vehicle.contact, par), names)
+    pairs = [(Margin(reason, contact), value) for reason, contact, value in declared]
+    pairs += [(margin, y[model.output_index(margin.output)]) for margin in model.part_margins]
+    pairs += [(Margin(reason, contact), value) for reason, contact, value in direction_margin(z[0], z[1])]
+    return [margin for margin, _ in pairs], [value for _, value in pairs]

@@ -168,6 +168,18 @@ class SteeringKind:
         than ``max_steer_angle``; skid steering has no such limit). Works on arrays."""
         raise NotImplementedError
 
+    def margins(self, first, second, slips: dict, max_steer_angle: float, max_wheel_slip: float) -> list:
+        """``[(reason, contact, margin), ...]``: the validity margins the steering kind sets on a
+        steady state with inputs ``first``, ``second`` and longitudinal slips ``slips``
+        (``{contact: s_x}``), each ≥ 0 inside validity (symbols or numbers).
+
+        Notes
+        -----
+        Ackermann: δ_max ∓ δ (``steer_limit``) and s_max ∓ s_x of every contact (``wheel_spin``;
+        docs/decisions.md D6 and D14). Skid steering: none (its side speeds are imposed).
+        """
+        return []
+
     def imposes_side_speeds(self, driveline: str | None) -> bool:
         """True where both sides' peripheral speeds are imposed by the inputs (skid steering,
         and a locked Ackermann drive): their slips then add yaw damping (docs/design.md §6)."""
@@ -278,13 +290,20 @@ class _Ackermann(SteeringKind):
     def beyond_limit(self, first, second, max_steer_angle):
         return abs(first) > max_steer_angle
 
+    def margins(self, first, second, slips, max_steer_angle, max_wheel_slip):
+        steer = self.steering_input(first, second)
+        out = [("steer_limit", None, max_steer_angle - steer), ("steer_limit", None, max_steer_angle + steer)]
+        for contact, slip in slips.items():
+            out += [("wheel_spin", contact, max_wheel_slip - slip), ("wheel_spin", contact, max_wheel_slip + slip)]
+        return out
+
     def imposes_side_speeds(self, driveline):
         return driveline != "open"
 
     def contact_inputs(self, first, second, positions, steered, track_width, ackermann=None, split=None):
         # δ of the first steered axle; the others about one turn centre on the unsteered axles'
         # mean position, tan δ_i = (l_i / l_1) tan δ; each split into left and right by the
-        # Ackermann share (docs/design.md §8.5); every wheel at V_w, or V_w ∓ d_i when open
+        # Ackermann share (docs/decisions.md D5); every wheel at V_w, or V_w ∓ d_i when open
         steer, wheel_speed = first, second
         n = len(positions)
         reference = sum(positions[i] for i in range(n) if i + 1 not in steered) / (n - len(steered))
