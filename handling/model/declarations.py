@@ -2,7 +2,7 @@
 
 The hull (:mod:`handling.model.hull`: states and vehicle-level outputs), the contacts
 (:mod:`handling.model.contacts`: per-contact outputs) and the drivelines
-(:mod:`handling.model.layout`: their trim unknowns) each declare theirs as :class:`Variable`
+(:mod:`handling.model.drivelines`: their trim unknowns) each declare theirs as :class:`Variable`
 tuples in their own module; :class:`~handling.model.VehicleModel` takes its names, units and
 order from them. What bounds a steady state's validity is declared the same way, by its owner: a
 :class:`Margin` (a reason code and the contact it concerns) with its expression, ≥ 0 inside the

@@ -1,4 +1,5 @@
-"""Open differentials: the equal-torque condition of every driven axle, solved inside the graph."""
+"""Open differentials: the equal-torque condition of every driven axle, solved inside the graph
+(:class:`OpenDifferentials`), and the driveline they make (:class:`OpenDifferentialDrive`)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,9 @@ import casadi as ca
 
 from .contacts import FORCE_FIELDS, ContactForces
 from .declarations import Variable
+from .drivelines import Driveline, newton_loop
+from .layout import TrimForm
+from .options import OPEN_LOAD_ITERATIONS
 
 
 def unknowns(axles: int) -> tuple:
@@ -116,3 +120,87 @@ class OpenDifferentials:
             accel = accel - ca.solve(jacobian, value)
             d = self.solve_split(accel, d)
         return accel, d
+
+
+class OpenDifferentialDrive(Driveline):
+    """An open differential on every axle of an Ackermann-steered vehicle (``driveline =
+    "open"``): V_L,i = V_w − d_i, V_R,i = V_w + d_i, with each axle's half speed difference d_i
+    an unknown of its own — solved inside the graph for the model form (:class:`OpenDifferentials`),
+    and beside the equilibrium by the trim, whose extra equations are the equal drive torques
+    F_x,L,i = F_x,R,i at the steady loads.
+    """
+
+    def __init__(self, graph):
+        super().__init__(graph)
+        self.unknowns = unknowns(graph.n)
+        self._split = ca.SX.sym("d", graph.n)
+        self.start = None  # the kinematic split d0, set by loop()
+
+    @property
+    def split(self):
+        return self._split
+
+    def at(self, contacts: list, d) -> list:
+        return contacts if d is self._split else [con.substituted(self._split, d) for con in contacts]
+
+    def steady_values(self, steady, d):
+        return ca.substitute(steady, self._split, d)
+
+    def declared(self, d) -> list:
+        return list(zip(self.unknowns, ca.vertsplit(d)))
+
+    def loop(self, contacts):
+        graph = self.graph
+        x, u_in, p, a, opts, loads = graph.x, graph.u_in, graph.p, graph.a, graph.options, graph.loads
+        differential = OpenDifferentials(lambda accel: loads.forces(accel, contacts), loads.loop_residual, contacts,
+                                         self._split, a, x, u_in, p, graph.wheel_speed, opts.speed_scale,
+                                         opts.differential_iterations)
+        residual = loads.loop_residual(differential.loads_and_forces(a), a)
+        load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
+        self.start = differential.start
+        # d solved inside the graph (simulations, linearisations), and the slips and wheel speeds
+        # at the solved speed differences
+        accel, d = differential.solve_loop(max(opts.load_iterations, OPEN_LOAD_ITERATIONS))
+        forces = differential.forces(accel, d)
+        return accel, forces, [con.substituted(self._split, d) for con in contacts], d, load_loop
+
+    def steady_forms(self):
+        """The steady form and the equal-torque gaps with d given ``(x, u, d, p)``."""
+        graph = self.graph
+        x, u_in, p, split = graph.x, graph.u_in, graph.p, self._split
+        forces = graph.loads.forces(graph.steady_accel, graph.steady_contacts)
+        steady = ca.Function("f_steady_split", [x, u_in, split, p], [graph.steady_equations(forces)],
+                             ["x", "u", "d", "p"], ["xdot"])
+        gap = ca.Function("split_gap_steady", [x, u_in, split, p],
+                          [ca.vertcat(*[forces[2 * i].f_x - forces[2 * i + 1].f_x for i in range(graph.n)])],
+                          ["x", "u", "d", "p"], ["gap"])
+        return steady, gap
+
+    def trim_form(self, model_f, steady, outputs, linear_loads, steady_model) -> tuple:
+        """d given (unknowns of the trim's Newton system, with the equal-torque equations beside
+        the equilibrium), the load loop solved for that d, the parts' states at their steady
+        values; the steady form ``(x, u, p)`` is the model form itself, which solves d inside."""
+        graph = self.graph
+        x, u_in, p, a, split, opts = graph.x, graph.u_in, graph.p, graph.a, self._split, graph.options
+        loads, contacts = graph.loads, graph.steady_contacts
+        residual_given = loads.loop_residual(loads.forces(a, contacts), a)
+        loop_given = ca.Function("load_loop_split", [a, x, u_in, split, p],
+                                 [residual_given, ca.jacobian(residual_given, a)])
+        steps = max(opts.load_iterations, OPEN_LOAD_ITERATIONS)
+        accel_given = newton_loop(lambda accel: loop_given(accel, x, u_in, split, p), steps)
+        forces_given = loads.forces(accel_given, contacts)
+        _, _, values_given, _ = graph.assemble(accel_given, forces_given, contacts, split, steady=True)
+        given = ["x", "u", "d", "p"]
+        steady_given, gap = steady
+        form = TrimForm(
+            steady=steady_given, gap=gap,
+            outputs=ca.Function("outputs_split", [x, u_in, split, p], [ca.vertcat(*values_given)], given, ["y"]),
+            linear_loads=ca.Function("linear_loads_split", [x, u_in, split, p],
+                                     [ca.vertcat(*[fc.linear_load for fc in forces_given])], given, ["load"]),
+            start=ca.Function("split_start", [x, u_in, p], [self.start], ["x", "u", "p"], ["d0"]),
+            unknowns=self.unknowns)
+        if steady_model is None:
+            return form, model_f
+        f_steady = ca.Function("f_steady", [x, u_in, p], [graph.assemble(*steady_model)[0]], ["x", "u", "p"],
+                               ["xdot"])
+        return form, f_steady

@@ -25,23 +25,30 @@ import numpy as np
 
 from ..errors import SpecificationError
 from ..vehicle import load_vehicle
+from ..vehicle.parameters import DRIVELINES as VEHICLE_DRIVELINES
 from . import physics
 from . import hull
 from .contacts import OUTPUTS as CONTACT_OUTPUTS
 from .contacts import ContactLoads, contact_kinematics, output_values
 from .declarations import names, units
 from .hull import STATE_NAMES
-from .differential import OpenDifferentials
-from .differential import unknowns as DIFFERENTIAL_UNKNOWNS
-from .layout import STEADY_STATE, TrimForm, TrimLayout
+from .differential import OpenDifferentialDrive
+from .drivelines import LockedDrive
+from .layout import STEADY_STATE, TrimLayout
 from .memo import FunctionMemo
 from .parts import PartContext, declared_margins, declared_states
-from .options import OPEN_LOAD_ITERATIONS, ModelOptions
+from .options import ModelOptions
 from .parameters import parameter_vector
 
 #: How many Functions built on one graph (trim solvers, Jacobians, integrators, ...) a model keeps.
 FUNCTION_CACHE_SIZE = 256
 
+#: the drivelines by the name a vehicle file gives (:mod:`handling.model.drivelines`); a skid
+#: steerer's sides are inputs, so it has the locked drive
+DRIVELINES = {"locked": LockedDrive, "open": OpenDifferentialDrive}
+if set(DRIVELINES) != set(VEHICLE_DRIVELINES):  # pragma: no cover - a driveline added to one table only
+    raise ImportError(f"the model's drivelines {sorted(DRIVELINES)} differ from those a vehicle file may name "
+                      f"{sorted(VEHICLE_DRIVELINES)} (handling.vehicle.parameters.DRIVELINES)")
 
 
 class VehicleModel:
@@ -225,8 +232,8 @@ class VehicleModel:
         the contacts at the parts' steady values (the steady forms, ``steady_state``)."""
         graph = _Assembly(self)
         x, u_in, p = graph.x, graph.u_in, graph.p
-        steady, steady_given = graph.steady_functions()
-        accel, forces, contacts, d, self.load_loop = graph.model_form(graph.contacts)
+        steady = graph.steady_functions()
+        accel, forces, contacts, d, self.load_loop = graph.drive.loop(graph.contacts)
         xdot, names, values, output_units = graph.assemble(accel, forces, contacts, d)
         self.f = ca.Function("f", [x, u_in, p], [xdot], ["x", "u", "p"], ["xdot"])
         self.output_names = names
@@ -246,8 +253,10 @@ class VehicleModel:
         #: the normal loads before the clamp at zero (negative past lift-off): a smooth lift-off margin
         self.linear_loads = ca.Function("linear_loads", [x, u_in, p],
                                         [ca.vertcat(*[fc.linear_load for fc in forces])], ["x", "u", "p"], ["load"])
+        steady_model = None
         if graph.has_parts:  # the model form once more, at the parts' steady values
-            accel, forces, contacts, d, _ = graph.model_form(graph.steady_contacts)
+            accel, forces, contacts, d, _ = graph.drive.loop(graph.steady_contacts)
+            steady_model = (accel, forces, contacts, d)
             _, _, values, _ = graph.assemble(accel, forces, contacts, d, steady=True)
             steady_outputs = ca.Function("steady_outputs", [x, u_in, p], [ca.vertcat(*values)], ["x", "u", "p"],
                                          ["y"])
@@ -259,14 +268,8 @@ class VehicleModel:
         #: ``(x, u, p) -> x``: the model state of the steady state whose hull states x holds, every
         #: part's states at their steady values (x itself without parts: :mod:`handling.model.parts`)
         self.steady_state = ca.Function("steady_state", [x, u_in, p], [state], ["x", "u", "p"], ["state"])
-        if graph.split is not None:
-            self.trim_form = graph.open_trim_form(steady_given)
-            # the steady form (x, u, p): the model form itself, which solves the differentials' d inside
-            self.f_steady = self.f if not graph.has_parts else ca.Function(
-                "f_steady", [x, u_in, p], [graph.assemble(accel, forces, contacts, d)[0]], ["x", "u", "p"], ["xdot"])
-        else:  # the trim's form of a drive without unknowns of its own: d empty
-            self.trim_form = graph.plain_trim_form(steady, steady_outputs, steady_loads)
-            self.f_steady = steady
+        self.trim_form, self.f_steady = graph.drive.trim_form(self.f, steady, steady_outputs, steady_loads,
+                                                              steady_model)
         # the contacts under the static loads (no load transfer): straight-line traction tests
         static = graph.loads.forces(ca.DM.zeros(2), contacts)
         self.traction_forces = ca.Function(
@@ -274,16 +277,6 @@ class VehicleModel:
             [ca.vertcat(*[getattr(fc, key) if getattr(fc, key) is not None else 0.0 for fc in static])
              for key in ("f_x", "load", "resistance", "sinkage")],
             ["x", "u", "p"], ["shear", "load", "resistance", "sinkage"])
-
-
-def newton_loop(loop, steps: int):
-    """The accelerations after ``steps`` Newton steps on the load loop from a = 0 (``loop(a)``
-    gives the residual and its Jacobian)."""
-    accel = ca.DM.zeros(2)
-    for _ in range(steps):
-        value, jac = loop(accel)
-        accel = accel - ca.solve(jac, value)
-    return accel
 
 
 class _Assembly:
@@ -309,11 +302,11 @@ class _Assembly:
         self.positions = [par[f"position_{i + 1}"] for i in range(n)]
         self.speed = ca.sqrt(u * u + v * v)
         self.speed_smooth = physics.smooth_abs(self.speed, eps)
-        # open differentials: V_L,i = V_w - d_i, V_R,i = V_w + d_i, d solved in the graph
-        self.split = ca.SX.sym("d", n) if vehicle.driveline == "open" else None
+        #: the driveline: its own unknowns, equations and load loop (:mod:`handling.model.drivelines`)
+        self.drive = DRIVELINES[vehicle.driveline or "locked"](self)
         angles, peripheral, self.wheel_speed = self.steering.contact_inputs(
             self.u_in[0], self.u_in[1], self.positions, vehicle.axles.steered, par["track_width"], par.get("ackermann"),
-            self.split)
+            self.drive.split)
         #: the contacts' kinematics before any part changed them
         self.kinematics = contact_kinematics(self.positions, par["track_width"], angles, peripheral, u, v, r,
                                              opts.slip, eps)
@@ -348,11 +341,10 @@ class _Assembly:
         return pieces
 
     def steady_values(self, d):
-        """The parts' steady states, at the open differentials' speed differences ``d`` (None:
-        no differentials)."""
-        return self.steady if d is None or self.split is None else ca.substitute(self.steady, self.split, d)
+        """The parts' steady states, at the driveline's unknowns ``d``."""
+        return self.drive.steady_values(self.steady, d)
 
-    def _steady_equations(self, forces):
+    def steady_equations(self, forces):
         """(ΣF − m a)/m and M_z/I_z at the steady accelerations a = (−v r, u r)."""
         mass, inertia = self.par["mass"], self.par["yaw_inertia"]
         imbalance = self.loads.loop_residual(forces, self.steady_accel)
@@ -361,101 +353,12 @@ class _Assembly:
     def steady_functions(self):
         """The steady form: with u̇ = v̇ = ṙ = 0 the accelerations are a = (−v r, u r), so the loads
         follow from the state without the load loop; the imbalance vanishes exactly where ẋ of f
-        does. Returns ``f_steady`` ``(x, u, p)`` and None, or with open differentials None and
-        (the steady form, the equal-torque gaps) with d given ``(x, u, d, p)``. The parts' states
-        are at their steady values."""
-        x, u_in, p, split, n = self.x, self.u_in, self.p, self.split, self.n
+        does. The driveline builds it (:meth:`Driveline.steady_forms
+        <handling.model.drivelines.Driveline.steady_forms>`), with the parts' states at their
+        steady values."""
+        x = self.x
         self.steady_accel = ca.vertcat(-x[1] * x[2], x[0] * x[2])
-        # with open differentials, for the symbolic split d
-        forces = self.loads.forces(self.steady_accel, self.steady_contacts)
-        if split is None:
-            return ca.Function("f_steady", [x, u_in, p], [self._steady_equations(forces)], ["x", "u", "p"],
-                               ["xdot"]), None
-        steady = ca.Function("f_steady_split", [x, u_in, split, p], [self._steady_equations(forces)],
-                             ["x", "u", "d", "p"], ["xdot"])
-        gap = ca.Function("split_gap_steady", [x, u_in, split, p],
-                          [ca.vertcat(*[forces[2 * i].f_x - forces[2 * i + 1].f_x for i in range(n)])],
-                          ["x", "u", "d", "p"], ["gap"])
-        return None, (steady, gap)
-
-    def plain_trim_form(self, steady, outputs, linear_loads) -> TrimForm:
-        """The :class:`TrimForm` of a drive with no unknowns of its own: the model's Functions
-        with an empty d."""
-        x, u_in, p = self.x, self.u_in, self.p
-        d = ca.SX.sym("d", 0)
-        given = ["x", "u", "d", "p"]
-        nothing = ca.SX(0, 1)
-        return TrimForm(
-            steady=ca.Function("f_steady_split", [x, u_in, d, p], [steady(x, u_in, p)], given, ["xdot"]),
-            gap=ca.Function("split_gap_steady", [x, u_in, d, p], [nothing], given, ["gap"]),
-            outputs=ca.Function("outputs_split", [x, u_in, d, p], [outputs(x, u_in, p)], given, ["y"]),
-            linear_loads=ca.Function("linear_loads_split", [x, u_in, d, p], [linear_loads(x, u_in, p)], given,
-                                     ["load"]),
-            start=ca.Function("split_start", [x, u_in, p], [nothing], ["x", "u", "p"], ["d0"]),
-            unknowns=())
-
-    def model_form(self, contacts):
-        """The load/acceleration loop on the kinematics ``contacts`` (the parts' own, or at their
-        steady values), the driveline's way. Returns (a, forces, contacts, d, load_loop): d the
-        open differentials' speed differences solved in the graph (None without), the contacts
-        at that d, and ``load_loop(a, x, u, p) -> residual``."""
-        if self.split is not None:
-            return self._open_loop(contacts)
-        return self._locked_loop(contacts)
-
-    def _locked_loop(self, contacts):
-        """The load/acceleration loop of a vehicle without open differentials: Newton steps with
-        the exact Jacobian (one suffices on firm ground, where the loop is affine; more where the
-        compaction makes it non-affine)."""
-        x, u_in, p, a, opts = self.x, self.u_in, self.p, self.a, self.options
-        residual = self.loads.loop_residual(self.loads.forces(a, contacts), a)
-        load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
-        loop = ca.Function("load_loop_newton", [a, x, u_in, p], [residual, ca.jacobian(residual, a)])
-        steps = max(opts.load_iterations, OPEN_LOAD_ITERATIONS) if self.vehicle.ground.law == "bekker_janosi" \
-            else opts.load_iterations  # soft ground: the compaction makes the loop non-affine
-        accel = newton_loop(lambda accel: loop(accel, x, u_in, p), steps)
-        return accel, self.loads.forces(accel, contacts), contacts, None, load_loop
-
-    def _open_loop(self, contacts):
-        """The open differentials' loop with d solved inside the graph
-        (:class:`~handling.model.differential.OpenDifferentials`)."""
-        x, u_in, p, a, split, opts = self.x, self.u_in, self.p, self.a, self.split, self.options
-        loads = self.loads
-        differential = OpenDifferentials(lambda accel: loads.forces(accel, contacts), loads.loop_residual, contacts,
-                                         split, a, x, u_in, p, self.wheel_speed, opts.speed_scale,
-                                         opts.differential_iterations)
-        residual = loads.loop_residual(differential.loads_and_forces(a), a)
-        load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])
-        self.differential_start = differential.start
-        # d solved inside the graph (simulations, linearisations), and the slips and wheel speeds
-        # at the solved speed differences
-        accel, d = differential.solve_loop(max(opts.load_iterations, OPEN_LOAD_ITERATIONS))
-        forces = differential.forces(accel, d)
-        return accel, forces, [con.substituted(split, d) for con in contacts], d, load_loop
-
-    def open_trim_form(self, steady_given) -> TrimForm:
-        """The open differentials' trim form: d given (unknowns of the trim's Newton system, with
-        the equal-torque equations beside the equilibrium), the load loop solved for that d, the
-        parts' states at their steady values (``steady_given``: the steady form and gaps of
-        :meth:`steady_functions`)."""
-        x, u_in, p, a, split, n, opts = self.x, self.u_in, self.p, self.a, self.split, self.n, self.options
-        loads, contacts = self.loads, self.steady_contacts
-        residual_given = loads.loop_residual(loads.forces(a, contacts), a)
-        loop_given = ca.Function("load_loop_split", [a, x, u_in, split, p],
-                                 [residual_given, ca.jacobian(residual_given, a)])
-        steps = max(opts.load_iterations, OPEN_LOAD_ITERATIONS)
-        accel_given = newton_loop(lambda accel: loop_given(accel, x, u_in, split, p), steps)
-        forces_given = loads.forces(accel_given, contacts)
-        _, _, values_given, _ = self.assemble(accel_given, forces_given, contacts, split, steady=True)
-        given = ["x", "u", "d", "p"]
-        steady, gap = steady_given
-        return TrimForm(
-            steady=steady, gap=gap,
-            outputs=ca.Function("outputs_split", [x, u_in, split, p], [ca.vertcat(*values_given)], given, ["y"]),
-            linear_loads=ca.Function("linear_loads_split", [x, u_in, split, p],
-                                     [ca.vertcat(*[fc.linear_load for fc in forces_given])], given, ["load"]),
-            start=ca.Function("split_start", [x, u_in, p], [self.differential_start], ["x", "u", "p"], ["d0"]),
-            unknowns=DIFFERENTIAL_UNKNOWNS(n))
+        return self.drive.steady_forms()
 
     def assemble(self, accel, forces: list, contacts: list, d, steady: bool = False):
         """ẋ, the names, values and units of the outputs for the accelerations, contact forces and
@@ -484,12 +387,9 @@ class _Assembly:
         scalars = self._scalar_outputs(accel, forces, contacts, yaw_acceleration)
         assert [name for name, _ in scalars] == [v.name for v in hull.OUTPUTS], "the hull's outputs as declared"
         output_units.update(units(hull.OUTPUTS), steering_input=self.steering.unit)
-        declared = []
-        if d is not None:
-            declared += list(zip(DIFFERENTIAL_UNKNOWNS(self.n), ca.vertsplit(d)))
+        declared = self.drive.declared(d)
         if self.has_parts:
-            kinematics = self.kinematics if d is None or d is self.split else [
-                con.substituted(self.split, d) for con in self.kinematics]
+            kinematics = self.drive.at(self.kinematics, d)
             held = self._split_by_part(self.steady_values(d)) if steady else self.part_states
             for (part, states), symbols, value in zip(self.parts, self.part_states, held):
                 derivatives = list(part.derivatives(kinematics, symbols, self.context))

@@ -1,7 +1,7 @@
 """Parts of the model that bring states of their own: the declaration every such part makes.
 
 The hull (:mod:`handling.model.hull`), the contacts (:mod:`handling.model.contacts`), the
-drivelines (:mod:`handling.model.differential`) and the steering kinds
+drivelines (:mod:`handling.model.drivelines`) and the steering kinds
 (:mod:`handling.vehicle.steering`) are the model's fixed parts. A :class:`ModelPart` is one more,
 switched on by a model option (``ModelOptions(parts=(part, ...))``): it declares in its own module
 its states, its parameters and what it does to the contacts, and the assembly
