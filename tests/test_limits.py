@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 
-from handling import load_vehicle
 from handling.cli import main
 from handling.limits import Branch, limits
 from handling.trim.branch_equations import branch_functions, unknown_count
 from handling.trim import Trimmer
 from handling.trim.options import TrimOptions
+from thesis_vehicles import thesis
 from handling.trim.residual import robust_start
 
 VEHICLES = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
@@ -25,17 +25,17 @@ SPEEDS = [1.0, 3.0, 10.0]
 
 @pytest.fixture(scope="module")
 def envelopes():
-    return {name: limits(name, speeds=SPEEDS) for name in VEHICLES}
+    return {name: limits(thesis(name), speeds=SPEEDS) for name in VEHICLES}
 
 
 def tall(name="8rwtv", cg_height=1.6):
-    vehicle = load_vehicle(name)
+    vehicle = thesis(name)
     return dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, cg_height=cg_height))
 
 
 @pytest.mark.parametrize("name", VEHICLES)
 def test_trims_just_inside_the_tightest_radius_succeed_and_just_outside_fail(envelopes, name):
-    trimmer = Trimmer(name)
+    trimmer = Trimmer(thesis(name))
     for point in envelopes[name].points:
         assert point.success, point.message
         inside = trimmer.solve(radius=1.005 * point.radius, speed=point.speed)
@@ -83,14 +83,14 @@ def margins_at(vehicle, point):
 
 def test_a_wheel_spin_limit_is_the_slip_at_its_validity_limit(envelopes):
     point = envelopes["aswv"].points[-1]
-    h, margins = margins_at("aswv", point)
+    h, margins = margins_at(thesis("aswv"), point)
     spin = [value for value, margin in zip(h, margins) if margin.reason == "wheel_spin"]
     assert point.exact and min(spin) == pytest.approx(0.0, abs=1e-9)  # |s_x| = 0.5 at one wheel
     assert np.all(h >= -1e-12)
 
 
 def test_the_fold_is_a_root_of_the_trim_equations_with_a_singular_jacobian():
-    trimmer = Trimmer("8rwtv")
+    trimmer = Trimmer(thesis("8rwtv"))
     speed = 10.0
     straight = trimmer.solve(radius=math.inf, speed=speed).check()
     w = np.array([*straight.state.values(), *[straight.inputs[n] for n in trimmer.model.input_names]])
@@ -106,7 +106,7 @@ def test_the_fold_is_a_root_of_the_trim_equations_with_a_singular_jacobian():
     assert singular[-2] / singular[0] > 1e-6  # a simple fold
     farthest = max(Y[-1] for Y in end.path)  # the steps around it: the fold lies beyond every one
     assert farthest <= fold.Y[-1] < farthest * (1 + 1e-3)
-    point = limits("8rwtv", speeds=[speed]).points[0]
+    point = limits(thesis("8rwtv"), speeds=[speed]).points[0]
     assert point.radius == pytest.approx(1 / fold.Y[-1], rel=1e-12)
 
 
@@ -132,17 +132,17 @@ def test_a_fold_in_the_same_step_as_a_margin_is_the_limit_where_it_turns_tighter
     step can pass both, and the tighter fold is the limit (trims just inside it succeed, just
     outside fail; the steer-limit point is at a wider radius)."""
     options = TrimOptions(max_wheel_slip=0.95)
-    point = limits("aswv", speeds=[1.0], options=options).points[0]
+    point = limits(thesis("aswv"), speeds=[1.0], options=options).points[0]
     assert point.limited_by == "friction" and point.folds == 1
     assert point.steering_input < options.max_steer_angle
-    trimmer = Trimmer("aswv", options=options)
+    trimmer = Trimmer(thesis("aswv"), options=options)
     assert trimmer.solve(radius=point.radius * (1 + 1e-4), speed=1.0).success
     assert not trimmer.solve(radius=point.radius * (1 - 1e-4), speed=1.0).success
 
 
 def test_mirror_turns_have_the_same_limits():
     for name in ("aswv", "8rwtv"):
-        left, right = (limits(name, speeds=[7.0], direction=d).points[0] for d in ("left", "right"))
+        left, right = (limits(thesis(name), speeds=[7.0], direction=d).points[0] for d in ("left", "right"))
         assert right.radius == pytest.approx(-left.radius, rel=1e-9)
         assert right.steering_input == pytest.approx(-left.steering_input, rel=1e-9)
         assert right.limited_by == left.limited_by
@@ -150,8 +150,8 @@ def test_mirror_turns_have_the_same_limits():
 
 def test_the_highest_speed_on_a_radius_is_where_the_trims_stop():
     for name in ("aswv", "10rwtv"):
-        trimmer = Trimmer(name)
-        for radius, point in zip([30.0, 100.0], limits(name, radii=[30.0, 100.0]).points):
+        trimmer = Trimmer(thesis(name))
+        for radius, point in zip([30.0, 100.0], limits(thesis(name), radii=[30.0, 100.0]).points):
             assert point.success and point.radius == radius
             assert trimmer.solve(radius=point.radius, speed=0.995 * point.speed).success
             assert not trimmer.solve(radius=point.radius, speed=1.005 * point.speed).success
@@ -160,33 +160,33 @@ def test_the_highest_speed_on_a_radius_is_where_the_trims_stop():
 def test_a_saturated_branch_ends_at_its_asymptote():
     """At 1 m/s a tracked vehicle tightens its turn while the outer track speeds up without bound;
     the limit is the asymptote, the state reported within 0.1 % of it."""
-    point = limits("8rwtv", speeds=[1.0]).points[0]
+    point = limits(thesis("8rwtv"), speeds=[1.0]).points[0]
     assert point.limited_by == "friction" and point.success
     assert max(abs(v) for v in point.inputs.values()) > 100 * point.speed  # the outer track spins
-    trimmer = Trimmer("8rwtv")
+    trimmer = Trimmer(thesis("8rwtv"))
     assert not trimmer.solve(radius=0.99 * point.radius, speed=1.0).success
     assert trimmer.solve(radius=1.01 * point.radius, speed=1.0).success
 
 
 def test_limits_on_the_command_line(tmp_path, capsys):
-    assert main(["limits", "--vehicle", "aswv,8rwtv", "--speed", "3,10", "--json"]) == 0
+    assert main(["limits", "--no-powertrain", "--vehicle", "aswv,8rwtv", "--speed", "3,10", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     rows = data["limits"]
     assert [r["vehicle"] for r in rows] == ["ASWV", "ASWV", "8RWTV", "8RWTV"]
     for key in ("speed", "tightest_radius", "max_lateral_acceleration", "max_yaw_rate", "steering_input",
                 "limited_by", "saturated_contacts"):
         assert all(key in r for r in rows)
-    api = limits("8rwtv", speeds=[10.0]).points[0]
+    api = limits(thesis("8rwtv"), speeds=[10.0]).points[0]
     assert rows[3]["tightest_radius"] == api.radius and rows[3]["limited_by"] == api.limited_by
     csv_path, plot = tmp_path / "limits.csv", tmp_path / "envelope.png"
-    assert main(["limits", "--vehicle", "6rwtv", "--radius", "15,100", "--csv", str(csv_path), "--plot",
+    assert main(["limits", "--no-powertrain", "--vehicle", "6rwtv", "--radius", "15,100", "--csv", str(csv_path), "--plot",
                  str(plot)]) == 0
     with open(csv_path, newline="") as handle:
         table = list(csv.DictReader(handle))
     assert [float(r["radius_m"]) for r in table] == [15.0, 100.0] and all(r["success"] == "true" for r in table)
     assert plot.stat().st_size > 20_000
     capsys.readouterr()
-    assert main(["limits", "--vehicle", "8rwtv", "--speed", "5"]) == 0
+    assert main(["limits", "--no-powertrain", "--vehicle", "8rwtv", "--speed", "5"]) == 0
     assert "tightest R [m]" in capsys.readouterr().out
 
 
@@ -207,7 +207,7 @@ def test_bad_limits_arguments_give_one_line_and_status_2(capsys, argv, fragment)
 
 def test_the_branch_functions_have_exact_jacobians():
     """dG/dY of the branch against central differences of G (the library itself uses CasADi's)."""
-    trimmer = Trimmer("aswv")
+    trimmer = Trimmer(thesis("aswv"))
     functions = branch_functions(trimmer.model, "curvature", trimmer.options)
     result = trimmer.solve(radius=30.0, speed=7.0).check()
     w = np.array([*result.state.values(), *[result.inputs[n] for n in trimmer.model.input_names]])
@@ -228,7 +228,7 @@ def test_a_speed_without_a_steady_state_is_a_failed_row_in_valid_json(capsys):
     def no_constants(value):
         raise ValueError(f"non-finite number {value} in the JSON")
 
-    assert main(["limits", "--vehicle", "8rwtv", "--speed", "1e9,5", "--json"]) == 1
+    assert main(["limits", "--no-powertrain", "--vehicle", "8rwtv", "--speed", "1e9,5", "--json"]) == 1
     rows = json.loads(capsys.readouterr().out, parse_constant=no_constants)["limits"]
     assert [r["speed"] for r in rows] == [1e9, 5.0]
     assert not rows[0]["success"] and rows[0]["tightest_radius"] is None and "straight driving" in rows[0]["message"]
@@ -241,10 +241,10 @@ def test_a_trim_beyond_the_limit_fails_where_the_continuation_of_the_limits_ends
     """The robust path of a trim that cannot be held solves the end of its continuation directly (the
     fold, or the margin that reaches zero): its nearest steady state is the limit that
     pseudo-arclength continuation finds at that speed, to 1e-9, with the same reason."""
-    trimmer = Trimmer("aswv")
+    trimmer = Trimmer(thesis("aswv"))
     batch = trimmer.run(trimmer.specification({"radius": radius, "speed": speed}))
     assert batch.reasons[0] == "no_steady_state" and words in batch.messages[0]
-    limit = limits("aswv", speeds=[speed]).points[0]
+    limit = limits(thesis("aswv"), speeds=[speed]).points[0]
     assert limit.limited_by == limited_by
     assert batch.closest[0].outputs["radius"] == pytest.approx(limit.radius, rel=1e-9)
     assert batch.closest[0].outputs["speed"] == pytest.approx(speed, rel=1e-12)
@@ -259,8 +259,8 @@ def test_trims_a_hair_inside_the_tightest_radius_succeed_at_every_speed(name):
     1-2 % inside (their homotopies could not follow the outer track spinning up towards the fold),
     and at 1 m/s the root found beside the saturation asymptote was refused (issue 28). Just
     outside, nothing."""
-    trimmer = Trimmer(name)
-    for point in limits(name, speeds=[1.0, 4.0, 5.0, 5.75]).points:
+    trimmer = Trimmer(thesis(name))
+    for point in limits(thesis(name), speeds=[1.0, 4.0, 5.0, 5.75]).points:
         assert point.success, point.message
         inside = trimmer.solve(radius=(1 + 1e-4) * point.radius, speed=point.speed)
         assert inside.success and inside.connected is True, (point.message, inside.message)
@@ -272,7 +272,7 @@ def test_the_branch_and_its_end_accept_points_by_the_callers_tolerance():
     (1e-9, whatever the caller's TrimOptions said). With the default, the branch from straight
     driving reaches its fold; with a tolerance no Newton step can meet, its very first corrected
     point is refused and it is not followed at all."""
-    trimmer = Trimmer("8rwtv")
+    trimmer = Trimmer(thesis("8rwtv"))
     speed = 10.0
     straight = trimmer.solve(radius=math.inf, speed=speed).check()
     w = np.array([*straight.state.values(), *[straight.inputs[n] for n in trimmer.model.input_names]])

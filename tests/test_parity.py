@@ -20,6 +20,7 @@ from handling import load_vehicle, sweep
 from handling.batch import batch_trim
 from handling.cli import main
 from handling.trim import Trimmer
+from thesis_vehicles import thesis, violated
 
 VEHICLES = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
 RADII = [-200.0, -40.0, -25.0, -15.0, 15.0, 25.0, 40.0, 200.0, 1000.0, math.inf]
@@ -110,8 +111,8 @@ def test_single_batch_sweep_and_cli_agree(doors, name, label, capsys):
         assert _close(row["yaw_rate"], one.yaw_rate) and _close(record["yaw_rate"], one.yaw_rate), where
 
 
-#: The points without a steady state, and why, per vehicle (radius × speed grid), for left and
-#: right turns alike. Beyond V²/R = 0.752 g = 7.38 m/s² (the flexible pad's 0.94 μ) no vehicle can
+#: The points without a steady state of the thesis's model (no powertrain), and why, per vehicle
+#: (radius × speed grid), for left and right turns alike. Beyond V²/R = 0.752 g = 7.38 m/s² (the flexible pad's 0.94 μ) no vehicle can
 #: turn — the certain bound, found before solving; just below it, at 40 m and 17 m/s (7.2 m/s²),
 #: the load transfer saturates the outer contacts first. The ASWV's locked drive (docs/decisions.md
 #: D7) cannot follow the tight turns at speed: its tightest radius at 7 m/s is about 20 m.
@@ -125,9 +126,24 @@ EXPECTED_TURN_FAILURES = {"aswv": {**FRICTION, **SATURATED, **LOCKED_DRIVE},
 
 @pytest.mark.parametrize("name", VEHICLES)
 def test_the_turns_without_a_steady_state_are_the_expected_ones(doors, name):
+    """The thesis's model fails where the ground and its validity say; the shipped vehicle, with
+    its powertrain and steering lock, fails there too, and besides exactly where the thesis's
+    steady state asks more of the powertrain than it gives (written out in
+    tests/thesis_vehicles.py), with that reason; everywhere else it is the same steady state."""
     points, single, *_ = doors[(name, "turns")]
-    failed = {p: r.reason for p, r in zip(points, single) if not r.success}
-    assert failed == EXPECTED_TURN_FAILURES[name]
+    bare = Trimmer(thesis(name))
+    plain = [bare.solve(radius=r, speed=v) for r, v in points]
+    assert {p: r.reason for p, r in zip(points, plain) if not r.success} == EXPECTED_TURN_FAILURES[name]
+    vehicle = load_vehicle(name)
+    for point, without, with_powertrain in zip(points, plain, single):
+        if not without.success:
+            assert not with_powertrain.success, point
+            continue
+        codes = violated(vehicle, without.outputs)
+        if codes:
+            assert with_powertrain.reason in codes, (point, codes, with_powertrain.reason)
+        else:
+            assert with_powertrain.success and _close(with_powertrain.steering_input, without.steering_input), point
 
 
 @pytest.mark.parametrize("name", VEHICLES)
@@ -139,21 +155,27 @@ def test_backwards_standstill_and_implied_reverse_have_one_reason(doors, name):
         elif mean < 0:  # a negative speed input asks for driving backwards: accepted, and labelled
             assert result.success and result.backwards and "driving backwards" in result.message
             assert result.state["u"] < 0
-        else:
-            assert result.success and not result.backwards
+        else:  # forwards: a steady state, unless the powertrain cannot hold the thesis's one
+            if not result.success:
+                without = Trimmer(thesis(name)).solve(steering_input=steering, mean_speed_input=mean)
+                assert without.success and result.reason in violated(load_vehicle(name), without.outputs)
+                continue
+            assert not result.backwards
     points, single, *_ = doors[(name, "yaw")]
     for (yaw_rate, lateral), result in zip(points, single):
         if yaw_rate * lateral < 0:  # u = a_y / r < 0: only a vehicle driving backwards holds it
             assert result.reason == "reverse" and f"u = a_y/r = {lateral / yaw_rate:.3g}" in result.message
+        elif not result.success:  # the thesis's steady state asks more than the powertrain gives
+            without = Trimmer(thesis(name)).solve(yaw_rate=yaw_rate, lateral_acceleration=lateral)
+            assert without.success and result.reason in violated(load_vehicle(name), without.outputs)
         else:
-            assert result.success and result.state["u"] == pytest.approx(lateral / yaw_rate, rel=1e-12)
+            assert result.state["u"] == pytest.approx(lateral / yaw_rate, rel=1e-12)
 
 
 def test_a_wheel_that_lifts_off_during_continuation_is_one_failed_point_through_every_door(tmp_path, capsys):
     """The README's sweep raises the CG to 1.3 m: the 8RWTV then lifts its inner front wheel on the
     way to 15 m at 10.5 m/s. That point fails with its reason; the points up to 10 m/s are kept."""
-    tall = dataclasses.replace(load_vehicle("8rwtv"), name="TALL",
-                               hull=dataclasses.replace(load_vehicle("8rwtv").hull, cg_height=1.3))
+    tall = dataclasses.replace(thesis("8rwtv"), name="TALL", hull=dataclasses.replace(thesis("8rwtv").hull, cg_height=1.3))
     speeds = [3.0, 7.0, 10.0, 10.5]
     single = [Trimmer(tall).solve(radius=15.0, speed=v) for v in speeds]
     assert [r.reason for r in single] == ["ok", "ok", "ok", "lift_off"]
@@ -162,7 +184,7 @@ def test_a_wheel_that_lifts_off_during_continuation_is_one_failed_point_through_
     assert list(batch.reasons) == ["ok", "ok", "ok", "lift_off"] and batch.messages[-1] == single[-1].message
     path = tmp_path / "tall.toml"  # the shipped file with the CG raised
     shipped = (resources.files("handling.vehicle") / "shipped" / "8rwtv.toml").read_text()
-    path.write_text(shipped.replace("cg_height = 1.1 ", "cg_height = 1.3 "))
+    path.write_text(shipped.replace("cg_height = 1.1 ", "cg_height = 1.3 ").split("[powertrain]")[0])  # the thesis's
     assert main(["trim", "--vehicle", str(path), "--radius", "15", "--speed", "3,7,10,10.5", "--json"]) == 1
     captured = capsys.readouterr()
     assert [r["reason"] for r in json.loads(captured.out)] == ["ok", "ok", "ok", "lift_off"]

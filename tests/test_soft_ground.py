@@ -363,7 +363,7 @@ def test_a_transient_on_soft_ground_settles_in_the_trim_of_the_same_graph(tmp_pa
 
 
 def test_the_report_takes_a_terrain_and_names_its_ground(capsys):
-    """``report --terrain`` goes through the same vehicle_on_ground as every command (a bad terrain is
+    """``report --terrain`` goes through the same vehicle_from_args as every command (a bad terrain is
     refused before any computation); the report's header names each vehicle's ground (the firm-ground
     report of tests/test_stability.py shows the law, Ground.label the terrain)."""
     assert main(["report", "--vehicle", "8rwtv", "--terrain", "nosuch", "--out", "unused", "--quick"]) == 2

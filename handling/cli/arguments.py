@@ -174,16 +174,23 @@ def check_output_paths(args: argparse.Namespace) -> None:
                             f"{os.path.join(folder or os.sep, example)}")
 
 
-def add_terrain_option(parser: argparse.ArgumentParser) -> None:
-    """``--terrain NAME|FILE``: drive on a soft terrain (``handling terrains`` lists them)."""
+def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
+    """``--terrain NAME|FILE``: drive on a soft terrain (``handling terrains`` lists them);
+    ``--no-powertrain``: the vehicle without its powertrain and steering lock."""
     parser.add_argument("--terrain", metavar="NAME|FILE", default=None,
                         help="drive on a soft terrain instead of the vehicle's ground: a shipped terrain "
                              "(see 'handling terrains') or a terrain TOML file (Bekker-Janosi soil law)")
+    parser.add_argument("--no-powertrain", action="store_true",
+                        help="leave out the vehicle's [powertrain] and steering lock (the thesis's model: only the "
+                             "ground and the model's validity limit a steady state)")
 
 
-def vehicle_on_ground(vehicle, terrain):
-    """The vehicle loaded, on ``terrain`` when one is given (``--terrain``)."""
+def vehicle_from_args(args, vehicle=None):
+    """The vehicle of ``--vehicle`` (or ``vehicle``) loaded, on ``--terrain`` when one is given,
+    without its powertrain with ``--no-powertrain``."""
     from ..vehicle import load_vehicle, with_terrain
 
-    vehicle = load_vehicle(vehicle)
-    return vehicle if terrain is None else with_terrain(vehicle, terrain)
+    vehicle = load_vehicle(args.vehicle if vehicle is None else vehicle)
+    if args.no_powertrain:
+        vehicle = vehicle.without_powertrain()
+    return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)

@@ -6,7 +6,7 @@ import json
 
 from ..report.text import json_safe, table
 from ..units import to_shown
-from .arguments import add_terrain_option, finite_number, positive_number, vehicle_on_ground
+from .arguments import add_vehicle_options, finite_number, positive_number, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -17,7 +17,7 @@ def register(sub) -> None:
                     "straight driving (traced by continuation at the speed); each with its steering input, "
                     "sideslip, eigenvalues, stability and whether it lies on that branch.")
     parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.add_argument("--radius", type=finite_number, required=True, help="turn radius R, m (+ left, - right)")
     parser.add_argument("--speed", type=positive_number, required=True, help="vehicle speed V, m/s")
     parser.add_argument("--json", action="store_true", help="print the steady states as JSON (SI)")
@@ -27,7 +27,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..limits import equilibria
 
-    vehicle = vehicle_on_ground(args.vehicle, args.terrain)
+    vehicle = vehicle_from_args(args)
     result = equilibria(vehicle, args.radius, args.speed)
     if args.json:
         print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))

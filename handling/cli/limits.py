@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..units import to_shown
-from .arguments import add_terrain_option, number_list, vehicle_on_ground
+from .arguments import add_vehicle_options, number_list, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -23,7 +23,7 @@ def register(sub) -> None:
                     "the steering input, the saturated contacts and what limits the turn.")
     parser.add_argument("--vehicle", required=True,
                         help="shipped vehicle name(s), comma-separated (see 'handling vehicles'), or TOML path(s)")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     axis = parser.add_mutually_exclusive_group(required=True)
     axis.add_argument("--speed", type=number_list, help="speeds, m/s (> 0): a list or start:stop:step")
     axis.add_argument("--radius", type=number_list, help="radii, m (> 0): the highest steady speed on each")
@@ -63,7 +63,7 @@ def run(args) -> int:
         raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
     speeds = _check(args.speed, "speed") if args.speed is not None else None
     radii = _check(args.radius, "radius") if args.radius is not None else None
-    vehicles = [vehicle_on_ground(name, args.terrain) for name in names]
+    vehicles = [vehicle_from_args(args, name) for name in names]
     results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction) for vehicle in vehicles]
     mode = results[0].mode
     if args.json:

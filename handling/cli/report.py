@@ -8,7 +8,7 @@ import math
 from ..errors import SpecificationError
 from ..stability import NEUTRAL_TOLERANCE
 from ..vehicle import shipped_vehicles
-from .arguments import add_terrain_option, vehicle_on_ground
+from .arguments import add_vehicle_options, vehicle_from_args
 
 
 def _vehicle_list(text: str) -> list[str]:
@@ -32,7 +32,7 @@ def register(sub) -> None:
                         help=f"neutral band of the static margin -S/(C L) (default {NEUTRAL_TOLERANCE:g})")
     parser.add_argument("--no-variant", action="store_true",
                         help="leave out the ASWV with shape exponents 12/10.7/9.4 (thesis Fig. 50)")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -41,7 +41,7 @@ def run(args) -> int:
 
     if not math.isfinite(args.tolerance) or args.tolerance < 0:
         raise SpecificationError(f"--tolerance must be a finite number >= 0, got {args.tolerance:g}")
-    vehicles = [vehicle_on_ground(name, args.terrain) for name in (args.vehicle or shipped_vehicles())]
+    vehicles = [vehicle_from_args(args, name) for name in (args.vehicle or shipped_vehicles())]
     written: list = []
     try:
         report = write_report(vehicles, args.out, quick=args.quick, tolerance=args.tolerance,

@@ -15,7 +15,7 @@ from ..vehicle import ACKERMANN, SKID, steering_kind
 from ..report.figures import check_figure_path
 from ..report.text import UNDEFINED, json_safe, number, tidy_values
 from ..units import to_shown
-from .arguments import add_terrain_option, finite_number, non_negative_number, positive_number, vehicle_on_ground
+from .arguments import add_vehicle_options, finite_number, non_negative_number, positive_number, vehicle_from_args
 
 #: maneuver -> options it uses (beyond --vehicle, --duration and the output options)
 _USES = {
@@ -114,7 +114,7 @@ def register(sub) -> None:
     parser.add_argument("--csv", metavar="FILE", help="write the time histories to FILE")
     parser.add_argument("--plot", metavar="FILE", help="write the response figure to FILE (PNG)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -227,7 +227,7 @@ def run(args) -> int:
     Steering inputs on the command line are degrees for the Ackermann vehicle (δ) and σ = ΔV/V̄
     for skid steerers; everything else, and the CSV, is SI.
     """
-    vehicle = vehicle_on_ground(args.vehicle, args.terrain)
+    vehicle = vehicle_from_args(args)
     if args.plot:
         check_figure_path(args.plot)
     if args.maneuver in CLOSED_LOOP:

@@ -11,7 +11,7 @@ from ..report.text import json_safe, number as shown, table, tidy_values
 from ..stability import NEUTRAL_TOLERANCE, StabilityAnalyser, StabilityResult
 from ..vehicle import steering_kind
 from ..units import to_shown
-from .arguments import add_terrain_option, number, vehicle_on_ground
+from .arguments import add_vehicle_options, number, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -31,7 +31,7 @@ def register(sub) -> None:
                              f"(dimensionless, default {NEUTRAL_TOLERANCE:g})")
     parser.add_argument("--top", type=int, default=5, help="how many most-sensitive parameters to list (default 5)")
     parser.add_argument("--json", action="store_true", help="print the full result as JSON")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -40,7 +40,7 @@ def run(args) -> int:
         raise SpecificationError(f"--tolerance must be a finite number >= 0, got {args.tolerance:g}")
     if args.top < 0:
         raise SpecificationError(f"--top must be >= 0, got {args.top}")
-    vehicle = vehicle_on_ground(args.vehicle, args.terrain)
+    vehicle = vehicle_from_args(args)
     analyser = StabilityAnalyser(vehicle, tolerance=args.tolerance)
     result = analyser.at_trim(radius=args.radius, speed=args.speed)
     if args.json:

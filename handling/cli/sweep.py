@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..sweep import INSTALL_HINT, MAX_POINTS, MAX_VARIANTS, check_scheduler, load_spec, run_sweep, show_value
-from .arguments import add_terrain_option, count
+from .arguments import add_vehicle_options, count
 
 
 def register(sub) -> None:
@@ -34,14 +34,15 @@ def register(sub) -> None:
     parser.add_argument("--max-points", type=count, default=MAX_POINTS,
                         help=f"refuse specifications with more trims, variants x points (default {MAX_POINTS:,})")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.set_defaults(func=run)
 
 
 def run(args) -> int:
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
-    spec = load_spec(args.spec, max_variants=args.max_variants, max_points=args.max_points, terrain=args.terrain)
+    spec = load_spec(args.spec, max_variants=args.max_variants, max_points=args.max_points, terrain=args.terrain,
+                     powertrain=not args.no_powertrain)
     print(spec.describe())
     if spec.variations:
         print("varied: " + "; ".join(f"{v.key} ({v.dotted}) = {', '.join(show_value(x) for x in v.values)}"

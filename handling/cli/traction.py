@@ -6,7 +6,7 @@ import json
 
 from ..model.traction import TractionResult, traction
 from ..report.text import json_safe, table
-from .arguments import add_terrain_option, number_list, positive_number, vehicle_on_ground
+from .arguments import add_vehicle_options, number_list, positive_number, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -17,7 +17,7 @@ def register(sub) -> None:
                     "forces), the motion resistance (compaction plus the running gear's internal resistance on "
                     "soft ground, rolling resistance on firm ground), the drawbar pull (their difference) and the deepest sinkage. Vehicle totals, SI.")
     parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.add_argument("--slip", type=number_list, default=number_list("0:1:0.05"),
                         help="slips i = 1 - V/V_p in [0, 1]: a list or start:stop:step (default 0:1:0.05)")
     parser.add_argument("--speed", type=positive_number, default=1.0,
@@ -40,7 +40,7 @@ def run(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot)
-    vehicle = vehicle_on_ground(args.vehicle, args.terrain)
+    vehicle = vehicle_from_args(args)
     result = traction(vehicle, args.slip, args.speed)
     if args.json:
         print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))

@@ -22,7 +22,7 @@ from ..trim import TrimBatch, TrimEngine
 from ..trim.engine import compile_for, progress_bar
 from ..units import to_si
 from ..vehicle import ACKERMANN, SKID
-from .arguments import Ordered, add_terrain_option, count, finite_number, number_list, vehicle_on_ground
+from .arguments import Ordered, add_vehicle_options, count, finite_number, number_list, vehicle_from_args
 
 #: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
 #: kilobyte of outputs in memory).
@@ -84,12 +84,12 @@ def register(sub) -> None:
                         help="with --radius and --speed: find every steady state at each point (about 0.2 s per "
                              "point), say whether the trim is stable and on the branch connected to straight "
                              "driving, and return that branch's state (see 'handling equilibria')")
-    add_terrain_option(parser)
+    add_vehicle_options(parser)
     parser.set_defaults(func=run)
 
 
 def _vehicle(args):
-    vehicle = vehicle_on_ground(args.vehicle, args.terrain)
+    vehicle = vehicle_from_args(args)
     if args.grade is not None:
         if abs(args.grade) >= 45:
             raise SpecificationError(f"--grade must be a slope in degrees with |grade| < 45, got {args.grade:g}")

@@ -5,6 +5,7 @@ where, and what to minimise — read from TOML and checked before anything is so
 
     vehicle = "8rwtv"                 # a shipped name or a vehicle file (relative to this file)
     terrain = "dry_sand"              # optional: design on a soft terrain
+    powertrain = false                # optional: the vehicle without its powertrain and steering lock
     [vary]                            # vehicle-file keys with [lower, upper] bounds
     "shape[1]" = [8.0, 14.0]          # one axle's value ...
     cg_height = [0.8, 1.6]
@@ -40,7 +41,7 @@ from ..model.linear import LINEAR_QUANTITIES
 from ..vehicle import Vehicle, load_vehicle, with_terrain
 
 #: keys of the top level, of a target and of the objective
-TOP_KEYS = ("vehicle", "terrain", "vary", "hold", "targets", "objective", "description")
+TOP_KEYS = ("vehicle", "terrain", "powertrain", "vary", "hold", "targets", "objective", "description")
 TARGET_KEYS = ("quantity", "radius", "speed", "value", "min", "max")
 OBJECTIVE_KEYS = ("minimise", "maximise", "minimize", "maximize", "radius", "speed")
 #: most operating points (targets and objective) one design may hold
@@ -216,6 +217,12 @@ def spec_from_dict(data: dict, source: str = "<dict>", base: Path | None = None)
     name = data["vehicle"]
     candidate = (base or Path.cwd()) / name
     vehicle = load_vehicle(candidate if candidate.suffix == ".toml" and candidate.exists() else name)
+    keep = data.get("powertrain", True)
+    if not isinstance(keep, bool):
+        raise _error(source, "powertrain", f"must be true or false (false: the vehicle without its powertrain and "
+                                           f"steering lock), got {keep!r}")
+    if not keep:
+        vehicle = vehicle.without_powertrain()
     if "terrain" in data:
         vehicle = with_terrain(vehicle, data["terrain"], base)
     model = design_model(vehicle)

@@ -37,6 +37,7 @@ from .drivelines import LockedDrive
 from .layout import STEADY_STATE, TrimLayout
 from .memo import FunctionMemo
 from .parts import PartContext, declared_margins, declared_states
+from .powertrain import vehicle_parts
 from .options import ModelOptions
 from .parameters import parameter_vector
 
@@ -142,8 +143,10 @@ class VehicleModel:
         n = vehicle.axle_count
         self.axle_count = n
         self.contact_names = [f"{i + 1}{side}" for i in range(n) for side in ("L", "R")]
-        #: the parts with states of their own (``options.parts``), each with its declared states
-        self.parts = declared_states(self.options.parts, self.contact_names)
+        #: the model's parts (:mod:`handling.model.parts`): those the vehicle file switches on (its
+        #: powertrain and steering lock, :func:`~handling.model.powertrain.vehicle_parts`), then
+        #: ``options.parts``, each with its declared states
+        self.parts = declared_states((*vehicle_parts(vehicle), *self.options.parts), self.contact_names)
         for part, _ in self.parts:
             part.check(vehicle)
         self.parameter_names, self.p = self._parameter_vector(vehicle)
@@ -160,9 +163,10 @@ class VehicleModel:
         self.trim_layout = TrimLayout(self.input_names, names(self.trim_form.unknowns), self.state_names)
 
     def _parameter_vector(self, vehicle) -> tuple[list[str], np.ndarray]:
-        """The names and values of ``p``: the vehicle's, then every part's own."""
+        """The names and values of ``p``: the vehicle's, then every part's own (those the vehicle
+        file switches on with this vehicle's values)."""
         vehicle_names, values = parameter_vector(vehicle)
-        own = [entry for part, _ in self.parts for entry in part.parameters()]
+        own = [entry for part in (*vehicle_parts(vehicle), *self.options.parts) for entry in part.parameters()]
         return ([*vehicle_names, *(variable.name for variable, _ in own)],
                 np.concatenate([values, np.array([value for _, value in own], dtype=float)]))
 
@@ -254,7 +258,7 @@ class VehicleModel:
         self.linear_loads = ca.Function("linear_loads", [x, u_in, p],
                                         [ca.vertcat(*[fc.linear_load for fc in forces])], ["x", "u", "p"], ["load"])
         steady_model = None
-        if graph.has_parts:  # the model form once more, at the parts' steady values
+        if graph.has_states:  # the model form once more, at the parts' steady values
             accel, forces, contacts, d, _ = graph.drive.loop(graph.steady_contacts)
             steady_model = (accel, forces, contacts, d)
             _, _, values, _ = graph.assemble(accel, forces, contacts, d, steady=True)
@@ -291,8 +295,10 @@ class _Assembly:
         hull_state = ca.SX.sym("x", len(STATE_NAMES))
         self.part_states = [ca.SX.sym(f"x_{type(part).__name__}", len(states)) for part, states in self.parts]
         self.has_parts = bool(self.parts)
+        #: some part has states (the steady forms are then built on the parts' steady values)
+        self.has_states = any(states for _, states in self.parts)
         self.part_output_units: dict = {}
-        self.x = ca.vertcat(hull_state, *self.part_states) if self.has_parts else hull_state
+        self.x = ca.vertcat(hull_state, *self.part_states) if self.has_states else hull_state
         self.u_in = ca.SX.sym("u", 2)
         self.p = ca.SX.sym("p", len(model.parameter_names))
         self.a = ca.SX.sym("a", 2)
@@ -313,12 +319,12 @@ class _Assembly:
         self.context = PartContext(par, (u, v, r), self.u_in, eps, opts.slip, tuple(self.contact_names))
         #: the parts' states in a steady state (expressions of the kinematics), one column
         self.steady = ca.vertcat(*[ca.vertcat(*part.steady_states(self.kinematics, self.context))
-                                   for part, _ in self.parts]) if self.has_parts else None
-        steady_states = self._split_by_part(self.steady) if self.has_parts else []
+                                   for part, _ in self.parts]) if self.has_states else ca.SX(0, 1)
+        steady_states = self._split_by_part(self.steady) if self.has_states else []
         #: the contacts as the force laws see them: from the parts' states (the model form), and
         #: at the parts' steady values (the steady forms); one list without parts
         self.contacts = self._through_parts(self.part_states)
-        self.steady_contacts = self._through_parts(steady_states) if self.has_parts else self.contacts
+        self.steady_contacts = self._through_parts(steady_states) if self.has_states else self.contacts
         self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
                                              par["drag_coefficient"])
         grade_force = -par["mass"] * par["gravity"] * ca.sin(par["grade"])

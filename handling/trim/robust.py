@@ -192,6 +192,10 @@ class RobustSolver:
             return Outcome("too_deep", f"no steady state: even driving straight {self._too_deep(y_origin)} "
                            f"({REASONS['too_deep']}); {wider}, a lighter vehicle or firmer ground",
                            iterations=iterations, steps=steps)
+        asked = keys == spec.keys or speed_asked(spec) is not None  # the path's speed is the turn's own
+        if code in self.model.part_reasons and asked:  # the vehicle cannot even drive straight at that speed
+            return Outcome(code, f"no steady state: even driving straight {_straight_terms(keys, origin, None)}: "
+                           f"{reason_text(self.model, code)}", iterations=iterations, steps=steps)
         if code not in ("ok", "at_rest"):  # the path may start at rest (a turn on the spot)
             why = (f"the solver did not converge there, residual {residual:.3g}: the grade or the ground may allow no "
                    "straight driving at all, or the vehicle's parameters are inconsistent"

@@ -20,19 +20,21 @@ from ..inputs import parse_toml, read_toml
 from .checks import positive, shipped_names
 from .laws import LAW_PARAMETERS
 from .parameters import MAX_AXLES, Axles, Environment, Ground, Hull, Vehicle
+from .powertrain import Powertrain
 from .terrain import TERRAIN_PARAMETERS, load_terrain
 
-_TOP_KEYS = {"name", "steering", "contact", "driveline", "description", "hull", "axles", "ground", "environment"}
+_TOP_KEYS = {"name", "steering", "contact", "driveline", "description", "hull", "axles", "ground", "environment",
+             "powertrain"}
 _SECTION_KEYS = {
     "hull": {f.name for f in dataclasses.fields(Hull)},
     "axles": {"positions", "count", "span", "suspension_stiffness", "rolling_radius", "steered", "ackermann",
-              "contact_width", "contact_length", "wheel_diameter"},
+              "contact_width", "contact_length", "wheel_diameter", "max_steer_angle"},
     "ground": {f.name for f in dataclasses.fields(Ground)},
     "environment": {f.name for f in dataclasses.fields(Environment)},
 }
 _OPTIONAL = {"hull": {"overall_length", "overall_width", "ground_clearance"},
              "axles": {"positions", "count", "span", "steered", "ackermann", "contact_width", "contact_length",
-                       "wheel_diameter"},
+                       "wheel_diameter", "max_steer_angle"},
              "ground": set(LAW_PARAMETERS) | {"terrain"}}
 #: the order in which the shipped vehicles are listed (the thesis's)
 _SHIPPED_ORDER = ("aswv", "sswv", "6rwtv", "8rwtv", "10rwtv")
@@ -115,7 +117,8 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
                       ackermann=axles_table.get("ackermann"),
                       contact_width=axles_table.get("contact_width"),
                       contact_length=axles_table.get("contact_length"),
-                      wheel_diameter=axles_table.get("wheel_diameter"))
+                      wheel_diameter=axles_table.get("wheel_diameter"),
+                      max_steer_angle=axles_table.get("max_steer_angle"))
         ground_table = dict(sections["ground"])
         if not isinstance(ground_table["law"], str):
             raise VehicleError(f"must be a string, got {ground_table['law']!r}", "ground.law")
@@ -124,11 +127,30 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
         return Vehicle(name=data["name"], steering=data["steering"], contact=data["contact"],
                        hull=Hull(**sections["hull"]), axles=axles, ground=Ground(**ground_table),
                        environment=Environment(**sections["environment"]), driveline=data.get("driveline"),
+                       powertrain=_powertrain(data.get("powertrain")),
                        description=data.get("description", ""), source=source)
     except TerrainError:
         raise  # it names its own file
     except VehicleError as error:
         raise error.with_source(source) from None
+
+
+def _powertrain(table) -> Powertrain | None:
+    """The ``[powertrain]`` table (optional) as a :class:`Powertrain`."""
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise VehicleError("must be a table [powertrain]", "powertrain")
+    allowed = {f.name for f in dataclasses.fields(Powertrain)}
+    for key in table:
+        if key not in allowed:
+            raise VehicleError(f"unknown key; allowed in [powertrain]: {', '.join(sorted(allowed))}", f"powertrain.{key}")
+    for key in ("max_power", "transmission_efficiency", "max_peripheral_speed"):
+        if key not in table:
+            raise VehicleError("missing", f"powertrain.{key}")
+    if "steering_drive" in table and not isinstance(table["steering_drive"], str):
+        raise VehicleError(f"must be a string, got {table['steering_drive']!r}", "powertrain.steering_drive")
+    return Powertrain(**table)
 
 
 def _terrain_parameters(ground: dict[str, Any], source: str) -> dict[str, Any]:
@@ -248,7 +270,9 @@ def vehicle_toml(vehicle, comment: str | None = None) -> str:
     for key in ("name", "description", "steering", "contact", "driveline"):
         if key in data:
             lines.append(f"{key} = {_toml_value(data[key], key)}")
-    for section in ("hull", "axles", "ground", "environment"):
+    for section in ("hull", "axles", "ground", "environment", "powertrain"):
+        if section not in data:
+            continue
         lines += ["", f"[{section}]"]
         lines += [f"{key} = {_toml_value(value, f'{section}.{key}')}" for key, value in data[section].items()]
     return "\n".join(lines) + "\n"

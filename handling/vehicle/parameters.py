@@ -18,6 +18,7 @@ from typing import Any
 from ..errors import VehicleError
 from .checks import PerAxle, bounded, law_positive, non_negative, number, per_axle, per_axle_value, positive
 from .laws import CONTACT_GEOMETRY, FORCE_LAWS, LAW_PARAMETERS, LAW_SCHEMAS
+from .powertrain import Powertrain
 from .steering import STEERING_KINDS, SteeringKind
 from .terrain import check_soil, shipped_terrains
 
@@ -115,6 +116,11 @@ class Axles:
         (tracked vehicles, soft-ground laws).
     wheel_diameter : float or None
         Wheel diameter D, m (wheeled vehicles, soft-ground laws).
+    max_steer_angle : float or None
+        The steering lock, rad (Ackermann steering only): the largest angle any steered wheel
+        turns to, a property of the vehicle's steering gear (heavy 6x6 vehicles lock at about
+        30-40°), distinct from the model's validity bound on the steer angle (60°,
+        ``TrimOptions.max_steer_angle``). Without it no lock is checked.
     """
 
     positions: tuple[float, ...]
@@ -125,6 +131,7 @@ class Axles:
     contact_width: float | None = None
     contact_length: float | None = None
     wheel_diameter: float | None = None
+    max_steer_angle: float | None = None
 
     def __post_init__(self):
         if not isinstance(self.positions, (list, tuple)):
@@ -179,6 +186,12 @@ class Axles:
         for name in ("contact_width", "contact_length", "wheel_diameter"):
             if getattr(self, name) is not None:
                 _set(self, name, positive(getattr(self, name), f"axles.{name}"))
+        if self.max_steer_angle is not None:
+            lock = number(self.max_steer_angle, "axles.max_steer_angle")
+            if not 0.0 < lock < math.pi / 2:
+                raise VehicleError(f"must be a steering lock in radians in (0, pi/2), got {lock:g} (heavy 6x6 "
+                                   "vehicles lock at about 0.52-0.70 rad, 30-40 degrees)", "axles.max_steer_angle")
+            _set(self, "max_steer_angle", lock)
 
     @property
     def count(self) -> int:
@@ -356,6 +369,10 @@ class Vehicle:
         Skid-steered vehicles (tracks, SSWV) have no driveline choice — each side's peripheral
         speed is an input, which is their steering — so the key must be absent for them and
         the attribute is None.
+    powertrain : Powertrain or None
+        Engine, transmission and steering drive (the file's optional ``[powertrain]`` table;
+        :class:`~handling.vehicle.powertrain.Powertrain`). Without it nothing limits the power,
+        the peripheral speeds or the steering drive of a steady state or a maneuver.
     description : str
         Free text (the file's optional ``description``); not a parameter.
     source : str
@@ -370,6 +387,7 @@ class Vehicle:
     ground: Ground
     environment: Environment
     driveline: str | None = None
+    powertrain: Powertrain | None = None
     description: str = field(default="", compare=False)
     source: str = field(default="<memory>", compare=False)
 
@@ -400,6 +418,10 @@ class Vehicle:
             self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n)))
         _set(self, "ground", dataclasses.replace(self.ground, **expanded))
         self._check_contact_geometry()
+        if self.powertrain is not None:
+            if not isinstance(self.powertrain, Powertrain):
+                raise VehicleError("must be a Powertrain", "powertrain")
+            self.powertrain.check_steering(not self.steering_kind.steers_wheels)
         if self.steering_kind.steers_wheels:  # a driveline to choose for the wheel-speed input
             driveline = "locked" if self.driveline is None else self.driveline
             if not isinstance(driveline, str) or driveline not in DRIVELINES:
@@ -434,6 +456,9 @@ class Vehicle:
             if self.axles.ackermann is not None:
                 raise VehicleError("only an Ackermann-steered vehicle has an Ackermann factor",
                                    "axles.ackermann")
+            if self.axles.max_steer_angle is not None:
+                raise VehicleError("only an Ackermann-steered vehicle has a steering lock (a skid steerer steers by "
+                                   "its sides' speeds)", "axles.max_steer_angle")
 
     def _check_contact_geometry(self) -> None:
         schema = LAW_SCHEMAS[self.ground.law]
@@ -460,6 +485,11 @@ class Vehicle:
             raise VehicleError(f"must be at least the axle span ({self.axles.span:g} m): the road wheels stand on "
                                f"the track's ground contact, got {length:g} m", "axles.contact_length")
 
+    def without_powertrain(self) -> "Vehicle":
+        """The vehicle as the thesis models it: no ``[powertrain]`` and no steering lock, so that
+        only the ground and the model's validity limit a steady state (``--no-powertrain``)."""
+        return dataclasses.replace(self, powertrain=None, axles=dataclasses.replace(self.axles, max_steer_angle=None))
+
     # ----------------------------------------------------------------- derived quantities
     @property
     def axle_count(self) -> int:
@@ -483,9 +513,13 @@ class Vehicle:
     @property
     def structure(self) -> tuple:
         """What decides the shape of the model graph: axle count, steering, contact, steered axles,
-        force law and driveline. Vehicles of one structure share one graph (and one compiled
-        library); their values enter it as the parameter vector."""
-        return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline)
+        force law, driveline, whether it has a powertrain (and its steering drive) and a steering
+        lock. Vehicles of one structure share one graph (and one compiled library); their values
+        enter it as the parameter vector."""
+        drive = None if self.powertrain is None else ("powertrain", self.powertrain.steering_drive)
+        lock = None if self.axles.max_steer_angle is None else "steering_lock"
+        return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,
+                drive, lock)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved parameters, keyed exactly as in a vehicle file (per-axle lists expanded)."""
@@ -498,7 +532,7 @@ class Vehicle:
             axles["steered"] = list(self.axles.steered)
             axles["ackermann"] = self.axles.ackermann
         axles["rolling_radius"] = self.axles.rolling_radius
-        for key in ("contact_width", "contact_length", "wheel_diameter"):
+        for key in ("contact_width", "contact_length", "wheel_diameter", "max_steer_angle"):
             if getattr(self.axles, key) is not None:
                 axles[key] = getattr(self.axles, key)
         ground: dict[str, Any] = {"law": self.ground.law}
@@ -513,12 +547,15 @@ class Vehicle:
             data["driveline"] = self.driveline
         if self.description:
             data["description"] = self.description
-        return {
+        tables = {
             **data,
             "hull": {k: v for k, v in dataclasses.asdict(self.hull).items() if v is not None},
             "axles": axles,
             "ground": ground,
             "environment": dataclasses.asdict(self.environment),
         }
+        if self.powertrain is not None:
+            tables["powertrain"] = self.powertrain.to_dict()
+        return tables
 
 

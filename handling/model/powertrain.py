@@ -1,0 +1,178 @@
+"""The powertrain as a part of the model: what a state asks of the engine and of the steering
+drive, and the limits they set (a vehicle file's ``[powertrain]``,
+:class:`handling.vehicle.powertrain.Powertrain`).
+
+Two parts without states of their own, switched on by the vehicle file
+(:func:`handling.model.graph.vehicle_parts`): :class:`PowertrainPart` (engine power, the top
+peripheral speed, the steering drive) and :class:`SteeringLock` (an Ackermann vehicle's steering
+lock). Each declares its parameters, outputs, validity margins and reason codes
+(:mod:`handling.model.parts`), so every door — the single trim, the batch, the sweeps, the
+limits, the stability analysis and the design problem — refuses a state the powertrain cannot
+hold with the reason it gives, through the one acceptance rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from ..vehicle.powertrain import Powertrain
+from .declarations import Margin, Reason, Variable
+from .parts import ModelPart
+
+ENGINE_POWER = Reason("engine_power", "the state needs more power than the engine gives (the powertrain's "
+                      "max_power, through its transmission efficiency)", "beyond engine power")
+SPROCKET_SPEED = Reason("sprocket_speed", "a track or a wheel would run faster than the drive's top peripheral "
+                        "speed (the powertrain's max_peripheral_speed)", "beyond top drive speed")
+STEERING_DRIVE = Reason("steering_drive", "the steering drive would have to carry more power than it is rated for "
+                        "(the powertrain's max_steering_power)", "beyond steering drive")
+STEER_LOCK = Reason("steer_lock", "a steered wheel would have to turn beyond the steering lock (the vehicle's "
+                    "axles.max_steer_angle)", "beyond steering lock")
+
+
+def side_powers(force_left, speed_left, force_right, speed_right) -> tuple:
+    """The power of the main drive and of the steering path of a skid steerer.
+
+    Parameters
+    ----------
+    force_left, force_right
+        Each side's total shear force ΣF_x, N.
+    speed_left, speed_right
+        Each side's peripheral speed, m/s.
+
+    Returns
+    -------
+    main, steering
+        P_main = (F_L + F_R)(V_L + V_R)/2 and P_steer = (F_R − F_L)(V_R − V_L)/2, W; their sum is
+        the sides' power F_L V_L + F_R V_R.
+
+    Notes
+    -----
+    A double-differential or hydrostatic steering transmission drives the mean speed through the
+    main path and the speed difference through the steering path (Wong, *Theory of Ground
+    Vehicles*, ch. 7, regenerative steering): the main path carries the sum of the forces at the
+    mean speed, the steering path the difference of the forces at the half speed difference.
+    """
+    main = 0.5 * (force_left + force_right) * (speed_left + speed_right)
+    steering = 0.5 * (force_right - force_left) * (speed_right - speed_left)
+    return main, steering
+
+
+def engine_power(power_left, power_right, main, steering, drive: str | None, par) -> tuple:
+    """(engine power, steering-drive power), W, of a state with the sides' powers given.
+
+    Notes
+    -----
+    With the transmission efficiency η_t and, for a regenerative steering drive, the steering
+    path's η_s:
+
+    - no steering drive (Ackermann, every wheel driven from one shaft): P_e = max(P_L + P_R, 0)/η_t;
+    - ``regenerative``: P_e = (max(P_main, 0) + |P_steer|/η_s)/η_t, the steering drive carrying
+      |P_steer| (the slower side's power goes to the faster one through it);
+    - ``braked`` (clutch and brake): P_e = (max(P_L, 0) + max(P_R, 0))/η_t, the brake of a side
+      that runs against its ground force dissipating max(−P_L, 0) + max(−P_R, 0).
+
+    A state that needs no power (downhill) asks nothing of the engine; its braking is not
+    modelled as the engine's.
+    """
+    efficiency = par["transmission_efficiency"]
+    if drive is None:
+        return ca.fmax(power_left + power_right, 0) / efficiency, None
+    if drive == "regenerative":
+        carried = ca.fabs(steering)
+        return (ca.fmax(main, 0) + carried / par["steering_efficiency"]) / efficiency, carried
+    dissipated = ca.fmax(-power_left, 0) + ca.fmax(-power_right, 0)
+    return (ca.fmax(power_left, 0) + ca.fmax(power_right, 0)) / efficiency, dissipated
+
+
+@dataclass(frozen=True)
+class PowertrainPart(ModelPart):
+    """The engine, the top peripheral speed and the steering drive of a vehicle file's
+    ``[powertrain]`` (see the module docstring)."""
+
+    powertrain: Powertrain
+
+    def parameters(self):
+        pt = self.powertrain
+        own = [(Variable("max_power", "W", "the engine's maximum net power"), pt.max_power),
+               (Variable("transmission_efficiency", "-", "engine to sprockets or wheels"), pt.transmission_efficiency),
+               (Variable("max_peripheral_speed", "m/s", "the drive's top peripheral speed"), pt.max_peripheral_speed)]
+        if pt.steering_efficiency is not None:
+            own.append((Variable("steering_efficiency", "-", "of the regenerative steering path"),
+                        pt.steering_efficiency))
+        if pt.max_steering_power is not None:
+            own.append((Variable("max_steering_power", "W", "the steering drive's rating"), pt.max_steering_power))
+        return tuple(own)
+
+    def outputs(self, values, states, context):
+        par, names = context.parameters, context.contact_names
+        left = [c for c in names if c.endswith("L")]
+        right = [c for c in names if c.endswith("R")]
+        force_left = sum(values[f"Fx_{c}"] for c in left)
+        force_right = sum(values[f"Fx_{c}"] for c in right)
+        main, steering = side_powers(force_left, values[f"Vp_{left[0]}"], force_right, values[f"Vp_{right[0]}"])
+        drive = self.powertrain.steering_drive
+        engine, steering_load = engine_power(values["power_left"], values["power_right"], main, steering, drive, par)
+        top = par["max_peripheral_speed"]
+        out = [(Variable("engine_power", "W", "the engine power the state needs"), engine),
+               (Variable("engine_power_margin", "-", "1 - engine power / max_power"), 1 - engine / par["max_power"])]
+        for side, contacts in (("left", left), ("right", right)):
+            fastest = ca.mmax(ca.fabs(ca.vertcat(*[values[f"Vp_{c}"] for c in contacts])))
+            out.append((Variable(f"peripheral_speed_margin_{side}", "-",
+                                 f"1 - the {side} side's fastest peripheral speed / max_peripheral_speed"),
+                        1 - fastest / top))
+        if steering_load is not None:
+            out += [(Variable("steering_drive_power", "W", "the power the steering drive carries (regenerative) or "
+                              "its brake dissipates (braked)"), steering_load),
+                    (Variable("steering_drive_margin", "-", "1 - steering drive power / max_steering_power"),
+                     1 - steering_load / par["max_steering_power"])]
+        return out
+
+    def margins(self, contact_names):
+        out = [Margin(ENGINE_POWER.code, output="engine_power_margin"),
+               Margin(SPROCKET_SPEED.code, output="peripheral_speed_margin_left"),
+               Margin(SPROCKET_SPEED.code, output="peripheral_speed_margin_right")]
+        if self.powertrain.steering_drive is not None:
+            out.append(Margin(STEERING_DRIVE.code, output="steering_drive_margin"))
+        return tuple(out)
+
+    def reasons(self):
+        return (ENGINE_POWER, SPROCKET_SPEED) + ((STEERING_DRIVE,) if self.powertrain.steering_drive else ())
+
+
+@dataclass(frozen=True)
+class SteeringLock(ModelPart):
+    """An Ackermann vehicle's steering lock: no steered wheel turns beyond ``max_steer_angle``
+    (rad) either way."""
+
+    max_steer_angle: float
+    steered: tuple
+
+    def parameters(self):
+        return ((Variable("steer_lock", "rad", "the steering lock"), self.max_steer_angle),)
+
+    def _contacts(self, contact_names):
+        return [c for c in contact_names if int(c[:-1]) in self.steered]
+
+    def outputs(self, values, states, context):
+        lock = context.parameters["steer_lock"]
+        return [(Variable(f"steer_lock_margin_{c}", "rad", f"steering lock - |wheel angle| at {c}"),
+                 lock - ca.fabs(values[f"delta_{c}"])) for c in self._contacts(context.contact_names)]
+
+    def margins(self, contact_names):
+        return tuple(Margin(STEER_LOCK.code, contact=c, output=f"steer_lock_margin_{c}")
+                     for c in self._contacts(contact_names))
+
+    def reasons(self):
+        return (STEER_LOCK,)
+
+
+def vehicle_parts(vehicle) -> tuple:
+    """The parts a vehicle file switches on: its powertrain and its steering lock."""
+    parts = []
+    if vehicle.powertrain is not None:
+        parts.append(PowertrainPart(vehicle.powertrain))
+    if vehicle.axles.max_steer_angle is not None:
+        parts.append(SteeringLock(vehicle.axles.max_steer_angle, vehicle.axles.steered))
+    return tuple(parts)
