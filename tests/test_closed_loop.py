@@ -22,6 +22,7 @@ from handling.simulate import courses
 from handling.simulate.closed_loop import find_max_speed, follow
 from handling.simulate.driver import load_driver
 from handling.trim import Trimmer
+from thesis_vehicles import thesis
 
 
 def test_a_straight_path_stays_straight():
@@ -60,16 +61,16 @@ def test_mirror_courses_give_mirror_runs():
 
 @pytest.mark.parametrize("name", ["aswv", "10rwtv"])
 def test_iso3888_1_is_passed_slowly_and_not_far_above_the_friction_limit(name):
-    width = load_vehicle(name).hull.overall_width
-    slow = follow(name, courses.iso3888_1(width), 4.0)
+    width = thesis(name).hull.overall_width
+    slow = follow(thesis(name), courses.iso3888_1(width), 4.0)
     assert slow.metrics["passed"] and slow.metrics["max_path_error"] < 0.3
-    fast = follow(name, courses.iso3888_1(width), 25.0)
+    fast = follow(thesis(name), courses.iso3888_1(width), 25.0)
     assert not fast.metrics["passed"] and fast.metrics["boundary_violations"]
 
 
 def test_the_highest_passing_speed_brackets_a_pass_and_a_fail():
-    course = courses.iso3888_1(load_vehicle("8rwtv").hull.overall_width)
-    found = find_max_speed("8rwtv", course)
+    course = courses.iso3888_1(thesis("8rwtv").hull.overall_width)
+    found = find_max_speed(thesis("8rwtv"), course)
     top = found["max_speed"]
     assert found["run"].metrics["passed"] and found["run"].success
     failed = [t["speed"] for t in found["tried"] if not t["passed"]]
@@ -145,8 +146,8 @@ def test_the_optimal_driver_passes_where_the_preview_driver_no_longer_does():
     it passes ISO 3888-1 above the preview driver's highest passing speed (so its own is higher)."""
     from handling.simulate.optimal import optimal_run
 
-    course = courses.iso3888_1(load_vehicle("8rwtv").hull.overall_width)
-    top = find_max_speed("8rwtv", course)["max_speed"]
+    course = courses.iso3888_1(thesis("8rwtv").hull.overall_width)
+    top = find_max_speed(thesis("8rwtv"), course)["max_speed"]
     faster = top + 1.0
     assert not follow("8rwtv", course, faster).metrics["passed"]
     # as a user asks it: from the preview driver's highest passing run, one rung up (a single

@@ -11,6 +11,7 @@ from handling import load_vehicle, notices
 from handling.batch import BatchTrimmer
 from handling.model import compiled
 from handling.trim import Trimmer
+from thesis_vehicles import thesis
 
 
 def fresh():
@@ -50,8 +51,8 @@ def test_by_default_large_runs_compile_and_small_ones_use_the_library_once_it_ex
 
 def test_compiled_and_virtual_machine_agree(cache):
     radii, speeds = np.geomspace(15.0, 1000.0, 7), np.linspace(1.0, 10.0, 6)
-    fast = BatchTrimmer("8rwtv", ("radius", "speed"), compiled=True)
-    slow = BatchTrimmer("8rwtv", ("radius", "speed"), compiled=False)
+    fast = BatchTrimmer(thesis("8rwtv"), ("radius", "speed"), compiled=True)
+    slow = BatchTrimmer(thesis("8rwtv"), ("radius", "speed"), compiled=False)
     a, b = fast.solve(radius=radii, speed=speeds), slow.solve(radius=radii, speed=speeds)
     assert is_compiled(fast) and not is_compiled(slow)
     assert a.success.all() and b.success.all()
@@ -60,11 +61,11 @@ def test_compiled_and_virtual_machine_agree(cache):
 
 
 def test_batch_equals_single_trims_and_keeps_every_point():
-    batch = BatchTrimmer("6rwtv", ("radius", "speed"), compiled=False)
+    batch = BatchTrimmer(thesis("6rwtv"), ("radius", "speed"), compiled=False)
     radii, speeds = [15.0, 100.0, -100.0], [3.0, 10.0, 10.6]
     result = batch.solve(radius=radii, speed=speeds)
     assert len(result) == 9
-    trimmer = Trimmer("6rwtv", compiled=False)
+    trimmer = Trimmer(thesis("6rwtv"), compiled=False)
     for k, (radius, speed) in enumerate(result.points):
         single = trimmer.solve(radius=radius, speed=speed)
         assert single.success == bool(result.success[k]) and single.reason == result.reasons[k]
@@ -142,7 +143,7 @@ def test_compiled_right_hand_side_gives_the_same_transient(cache):
 
 
 def test_large_graphs_are_built_at_lower_optimisation_with_the_same_results(cache, monkeypatch):
-    fast = BatchTrimmer("10rwtv", ("radius", "speed"), compiled=True)
+    fast = BatchTrimmer(thesis("10rwtv"), ("radius", "speed"), compiled=True)
     points = dict(radius=[15.0, 100.0, 1000.0], speed=[3.0, 10.0])
     a = fast.solve(**points)
     # the batched trim (the homotopy of the points it does not certify in one step is compiled too)
@@ -151,7 +152,7 @@ def test_large_graphs_are_built_at_lower_optimisation_with_the_same_results(cach
     assert record["flags"][0] == "-O3"  # the 10RWTV's C is well below the size threshold
     fresh()
     monkeypatch.setattr(compiled, "OPTIMISATION", (("-O3", 0), ("-O1", 1)))
-    cheap = BatchTrimmer("10rwtv", ("radius", "speed"), compiled=True)
+    cheap = BatchTrimmer(thesis("10rwtv"), ("radius", "speed"), compiled=True)
     b = cheap.solve(**points)
     records = [json.loads(path.read_text()) for path in cache.glob("*.json")]
     records = [r for r in records if r["function"].startswith("trim_point")]

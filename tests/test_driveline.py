@@ -18,6 +18,7 @@ from handling.model import ModelOptions
 from handling.simulate import Constant, Simulator, Step
 from handling.trim import Trimmer
 from handling.vehicle import vehicle_from_dict
+from thesis_vehicles import thesis
 
 
 def shipped_dict(name):
@@ -25,7 +26,7 @@ def shipped_dict(name):
 
 
 def open_aswv():
-    return dataclasses.replace(load_vehicle("aswv"), driveline="open")
+    return dataclasses.replace(thesis("aswv"), driveline="open")
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +37,7 @@ def open_model():
 @pytest.fixture(scope="module")
 def trimmers(open_model, models):
     return {"open": Trimmer(open_model.vehicle, model=open_model),
-            "locked": Trimmer(models["aswv"].vehicle, model=models["aswv"])}
+            "locked": Trimmer(thesis("aswv"))}
 
 
 # ------------------------------------------------------------------------ the vehicle-file key
@@ -83,10 +84,10 @@ def test_bad_driveline_names_the_key(description, name, value):
 
 def test_replace_validates_the_driveline_again():
     with pytest.raises(VehicleError) as info:
-        dataclasses.replace(load_vehicle("aswv"), driveline="viscous")
+        dataclasses.replace(thesis("aswv"), driveline="viscous")
     assert info.value.key == "driveline"
     with pytest.raises(VehicleError) as info:
-        dataclasses.replace(load_vehicle("10rwtv"), driveline="open")
+        dataclasses.replace(thesis("10rwtv"), driveline="open")
     assert info.value.key == "driveline" and "skid" in str(info.value)
 
 

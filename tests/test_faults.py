@@ -22,6 +22,7 @@ from handling import notices, sweep
 from handling.batch import batch_trim
 from handling.cli import main
 from handling.model import compiled
+from thesis_vehicles import thesis
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -244,7 +245,7 @@ def tall_vehicle(tmp_path_factory):
 
     path = tmp_path_factory.mktemp("tall") / "tall.toml"
     shipped = (resources.files("handling.vehicle") / "shipped" / "8rwtv.toml").read_text()
-    path.write_text(shipped.replace("cg_height = 1.1 ", "cg_height = 1.3 "))
+    path.write_text(shipped.replace("cg_height = 1.1 ", "cg_height = 1.3 ").split("[powertrain]")[0])  # the thesis's
     return path
 
 
@@ -316,7 +317,7 @@ def test_an_interrupt_on_the_robust_path_keeps_the_finished_points_whatever_erro
     finished before it are kept (the caller writes them), the rest are 'interrupted'."""
     from handling.trim import Trimmer
     from handling.trim.robust import RobustSolver
-    trimmer = Trimmer("aswv")
+    trimmer = Trimmer(thesis("aswv"))
     spec = trimmer.specification({"radius": [100.0, 15.0, 15.0], "speed": [7.0, 7.0, 8.0]})  # two need the robust path
     real, calls = RobustSolver.solve, []
 

@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 from handling.trim import Trimmer
 from handling.trim.spec import allowed_quantities, canonical_name
+from thesis_vehicles import thesis
 
 VEHICLES = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
 #: (radius m, speed m/s): tight and wide, slow and fast, a right turn
@@ -62,7 +63,7 @@ def pairs(vehicle) -> list:
 def test_every_pair_recovers_the_states_solved_through_radius_and_speed(name):
     """Each pair asks for all the points at once (one batch: the batched, homotopy, robust and
     traced passes of the engine, as a grid or a sweep chunk runs them)."""
-    trimmer = Trimmer(name)
+    trimmer = Trimmer(thesis(name))
     ackermann = trimmer.vehicle.steering_kind.name == "ackermann"
     references = [trimmer.solve(radius=radius, speed=speed) for radius, speed in POINTS]
     assert all(r.success and r.connected is True for r in references), [r.message for r in references]
@@ -93,7 +94,7 @@ def test_a_speed_and_a_speed_input_find_the_turn_they_belong_to():
     """The issue's reproducer: the ASWV at 7 m/s with the mean wheel speed of its turn on 100 m was
     'no steady state, none even for straight driving'; the turn is found (on the left, the pair
     does not say which way)."""
-    trimmer = Trimmer("aswv")
+    trimmer = Trimmer(thesis("aswv"))
     turn = trimmer.solve(radius=100.0, speed=7.0)
     result = trimmer.solve(speed=7.0, wheel_speed=turn.inputs["wheel_speed"])
     assert result.success and result.connected is True, result.message
@@ -102,7 +103,7 @@ def test_a_speed_and_a_speed_input_find_the_turn_they_belong_to():
 
 def test_a_radius_and_a_skid_steering_input_find_the_slow_turn():
     """The issue's reproducer: the 8RWTV on 100 m with sigma 0.0449 was 'at_rest'."""
-    trimmer = Trimmer("8rwtv")
+    trimmer = Trimmer(thesis("8rwtv"))
     result = trimmer.solve(radius=100.0, sigma=0.04488562724873658)
     assert result.success, result.message
     assert result.outputs["radius"] == pytest.approx(100.0, rel=1e-9)
@@ -116,7 +117,7 @@ def test_one_sides_speed_and_a_turning_quantity_find_slow_wide_turns(name):
     wheel speed) said 'none even for straight driving at wheel_speed_right = 0.767 m/s' — the first
     guess put that side speed at 5 m/s of vehicle speed, where Newton's method did not converge.
     Straight driving at one side's speed is two equal side speeds; slow wide turns are recovered."""
-    trimmer = Trimmer(name)
+    trimmer = Trimmer(thesis(name))
     left, right = trimmer.vehicle.input_names
     for side_speed in (0.5, 0.767, 1.2):
         straight = trimmer.solve(lateral_acceleration=0.0, **{right: side_speed})
@@ -139,7 +140,7 @@ _TRIMMERS: dict = {}
 
 def _trimmer(name):
     if name not in _TRIMMERS:
-        _TRIMMERS[name] = Trimmer(name)
+        _TRIMMERS[name] = Trimmer(thesis(name))
     return _TRIMMERS[name]
 
 

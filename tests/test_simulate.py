@@ -19,6 +19,7 @@ from handling.simulate import (Constant, Ramp, Signal, SimulationOptions, Simula
                                constant_radius, inner_track_slowdown, point_turn, read_input_table,
                                speed_and_steering_ramp, step_response_metrics, step_steer)
 from handling.vehicle import per_axle
+from thesis_vehicles import thesis
 
 SKID = ["sswv", "6rwtv", "8rwtv", "10rwtv"]
 ALL = ["aswv"] + SKID
@@ -41,7 +42,7 @@ def _max_state_difference(a, b, signs=None):
     ("aswv", dict(radius=100.0, speed=7.0)),
     ("sswv", dict(radius=-15.0, speed=3.0)),
     ("10rwtv", dict(radius=1000.0, speed=10.0)),
-    ("6rwtv", dict(track_speed_left=-7.0, track_speed_right=7.0)),
+    ("6rwtv", dict(track_speed_left=-1.0, track_speed_right=1.0)),  # a pivot turn the steering drive holds
 ])
 def test_started_at_a_trim_with_its_inputs_the_simulation_stays_there(simulators, name, spec):
     sim = simulators[name]
@@ -79,7 +80,9 @@ def test_point_turn_stays_on_the_spot_with_equal_loads_and_the_trimmed_yaw_rate(
     static = sim.vehicle.weight / len(result.contact_names)
     assert np.max(np.abs(loads - static)) < 1e-6 * static
     left, right = sim.model.input_names
-    steady = sim.trim(**{left: -speed, right: speed})
+    # the thesis's steady state: a pivot turn this fast asks more than the shipped steering drive
+    # gives (the transient itself is open loop, as fast as the inputs say)
+    steady = Simulator(thesis(name)).trim(**{left: -speed, right: speed})
     assert steady.x[2] > 0
     assert result.final("r") == pytest.approx(steady.x[2], rel=1e-6)
     # it is a transient: the yaw rate starts from rest

@@ -19,6 +19,7 @@ from handling.stability import (NEUTRAL, NEUTRAL_TOLERANCE, OVERSTEER, UNDERSTEE
                                 StabilityAnalyser, analyser, bayar_factor, bayar_five_axle, bayar_four_axle,
                                 bayar_three_axle, classify, ni_hu_li)
 from handling.trim import Trimmer
+from thesis_vehicles import thesis
 
 from conftest import SHIPPED
 
@@ -471,7 +472,7 @@ def test_understeer_gradient_is_the_derivative_of_re_solved_trims(tmp_path):
 def test_sweeps_end_where_no_steady_state_exists():
     """The end of a sweep is solved directly (a fold of the branch here): trims just below it, none
     just above; the last speed with a trim lies within a sixteenth of the grid step below it."""
-    an = analyser("aswv")
+    an = analyser(thesis("aswv"))
     sweep = an.constant_radius(15.0, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], refine=5)
     assert sweep.end_speed is not None and 4.0 < sweep.end_speed <= 5.0
     assert sweep.points[-1].speed == pytest.approx(4.0, rel=1e-12)
@@ -501,8 +502,8 @@ def test_the_end_of_a_sweep_is_where_the_continuation_of_the_limits_finds_it(max
     from handling.limits import limits
     from handling.trim import TrimOptions
     options = TrimOptions(max_wheel_slip=max_wheel_slip)
-    sweep = StabilityAnalyser("aswv", trim_options=options).constant_radius(15.0, np.arange(1.0, 6.01, 0.5))
-    limit = limits("aswv", radii=[15.0], options=options).to_dict()["limits"][0]
+    sweep = StabilityAnalyser(thesis("aswv"), trim_options=options).constant_radius(15.0, np.arange(1.0, 6.01, 0.5))
+    limit = limits(thesis("aswv"), radii=[15.0], options=options).to_dict()["limits"][0]
     assert limit["limited_by"] == limited_by
     assert sweep.end_speed == pytest.approx(limit["max_speed"], rel=1e-9)
     assert f"limited by {limited_by.replace('_', ' ')}" in sweep.end_message
@@ -512,7 +513,7 @@ def test_a_sweep_that_ends_at_lift_off_ends_where_the_limits_do():
     """A tall 8RWTV (CG at 1.6 m) on 15 m: its inner track lifts off before the ground saturates; the
     sweep's end (the lift-off margin's zero) equals the continuation's highest speed, to 1e-9."""
     from handling.limits import limits
-    vehicle = load_vehicle("8rwtv")
+    vehicle = thesis("8rwtv")
     tall = dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, cg_height=1.6))
     sweep = StabilityAnalyser(tall).constant_radius(15.0, np.arange(1.0, 12.01, 1.0))
     limit = limits(tall, radii=[15.0]).to_dict()["limits"][0]
@@ -612,7 +613,7 @@ def test_bayar_three_four_five_axle_statements_are_the_sign_of_S():
 
 # =============================================================================== CLI and report
 def test_stability_cli_json_text_and_errors(capsys):
-    assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--json"]) == 0
+    assert main(["stability", "--no-powertrain", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for key in ("classification", "bayar", "stability_factor", "cornering_stiffness", "longitudinal_stiffness",
                 "eigenvalues"):
@@ -627,7 +628,7 @@ def test_stability_cli_json_text_and_errors(capsys):
     assert data["stability_factor"] == pytest.approx(lib.stability_factor, rel=1e-10)
     assert data["classification"] == lib.classification
 
-    assert main(["stability", "--vehicle", "aswv", "--radius", "100", "--speed", "7"]) == 0
+    assert main(["stability", "--no-powertrain", "--vehicle", "aswv", "--radius", "100", "--speed", "7"]) == 0
     text = capsys.readouterr().out
     assert "Per axle" in text and "Modes" in text and "UNDERSTEER" in text
 
@@ -640,7 +641,7 @@ def test_stability_cli_json_text_and_errors(capsys):
         err = capsys.readouterr().err
         assert "Traceback" not in err and err.strip()
     # straight driving: strict JSON (no NaN even where an elasticity is undefined)
-    assert main(["stability", "--vehicle", "sswv", "--radius", "inf", "--speed", "5", "--json"]) == 0
+    assert main(["stability", "--no-powertrain", "--vehicle", "sswv", "--radius", "inf", "--speed", "5", "--json"]) == 0
 
     def no_constants(value):
         raise ValueError(f"non-finite number {value} in the JSON")
@@ -648,7 +649,7 @@ def test_stability_cli_json_text_and_errors(capsys):
     straight = json.loads(capsys.readouterr().out, parse_constant=no_constants)
     assert straight["classification"] == NEUTRAL
     # a turn with no steady state: status 1 and the reason
-    assert main(["stability", "--vehicle", "aswv", "--radius", "15", "--speed", "7"]) == 1
+    assert main(["stability", "--no-powertrain", "--vehicle", "aswv", "--radius", "15", "--speed", "7"]) == 1
     assert "no steady state" in capsys.readouterr().err
 
 

@@ -7,6 +7,7 @@ import pytest
 
 from handling import SpecificationError, TrimError
 from handling.trim import Trimmer, trim
+from thesis_vehicles import thesis
 
 from conftest import SHIPPED, free_rolling_stiffness
 
@@ -30,7 +31,10 @@ def test_every_trim_of_the_thesis_matrix_is_an_equilibrium(trimmers, name):
     results = trimmer.sweep(radius=[15.0, 100.0, 1000.0], speed=[3.0, 7.0, 10.0], progress=False)
     assert len(results) == 9
     solved = [r for r in results if r.success]
-    assert len(solved) >= 7          # the locked-drive ASWV cannot hold 15 m at 7 and 10 m/s
+    # only the tightest turn can fail: the locked-drive ASWV cannot hold 15 m at 7 and 10 m/s
+    # (docs/decisions.md D7) nor, with its 35° lock, at 3 m/s; the skid steerers' engines do not
+    # give the power of 15 m at 10 m/s
+    assert all(r.spec["radius"] == 15.0 for r in results if not r.success) and len(solved) >= 6
     for result in solved:
         assert scaled_equilibrium(trimmer.model, result) < 1e-9
         assert result.residual < 1e-9
@@ -124,7 +128,7 @@ def test_turn_beyond_the_friction_limit_fails_clearly():
 
 
 def test_turn_just_past_what_the_ground_gives_names_saturated_contacts():
-    result = trim("8rwtv", radius=15.0, speed=10.5)       # asks 7.35 < 7.38 but needs traction too
+    result = trim(thesis("8rwtv"), radius=15.0, speed=10.5)       # asks 7.35 < 7.38 but needs traction too
     assert not result.success
     assert "friction" in result.message and "%" in result.message
     closest = result.closest
@@ -132,7 +136,7 @@ def test_turn_just_past_what_the_ground_gives_names_saturated_contacts():
 
 
 def test_point_turn_trim():
-    result = trim("6rwtv", track_speed_left=-7.0, track_speed_right=7.0).check()
+    result = trim(thesis("6rwtv"), track_speed_left=-7.0, track_speed_right=7.0).check()
     assert abs(result.state["u"]) < 1e-9 and abs(result.state["v"]) < 1e-9
     assert 0 < result.yaw_rate < 14.0 / 2.72
     loads = [result.outputs[f"Fz_{c}"] for c in ("1L", "1R", "2L", "2R", "3L", "3R")]
@@ -205,7 +209,7 @@ def test_a_warm_start_at_a_specified_speed_is_kept_by_the_batched_pass():
 def test_a_turn_just_past_the_tightest_one_is_not_followed_100_percent_of_the_way():
     """Just beyond the ASWV's fold on 15 m (4.6147 m/s) the continuation stops at 99.9x % of the way:
     the message rounds that share down, never to a "100%" that contradicts its failure."""
-    result = Trimmer("aswv").solve(radius=15.0, speed=4.62)
+    result = Trimmer(thesis("aswv")).solve(radius=15.0, speed=4.62)
     assert not result.success
     assert "only 99.9% of the way" in result.message and "100%" not in result.message.split("contacts")[0]
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 from handling import load_vehicle
 
 
-def thesis(name: str):
-    """The shipped vehicle ``name`` without its powertrain and steering lock."""
+def thesis(name):
+    """The shipped vehicle ``name`` (or a vehicle) without its powertrain and steering lock."""
     return load_vehicle(name).without_powertrain()
 
 
