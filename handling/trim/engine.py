@@ -80,6 +80,9 @@ SPEED_TRUST = 0.5
 #: the failures after every pass that the branch traced from straight driving may still solve (the
 #: others are certain: a bound, a validity limit the continuation reached)
 UNSOLVED = ("not_converged", "no_steady_state", "at_rest")
+#: How many point-to-point distances the neighbour pass holds at a time (2 MB of them, and their
+#: temporaries)
+NEIGHBOUR_BLOCK = 1 << 18
 
 
 def default_threads() -> int:
@@ -323,9 +326,12 @@ class TrimEngine:
         values = points.spec.values
         scale = np.maximum(np.abs(values).max(axis=1, keepdims=True), 1e-12)
         nearest = np.empty(failed.size, dtype=int)
-        for start in range(0, failed.size, 1024):  # bounded memory: 1024 x solved distances at a time
-            block = failed[start:start + 1024]
-            distance = (((values[:, block, None] - values[:, None, solved]) / scale[:, :, None]) ** 2).sum(axis=0)
+        rows = max(1, NEIGHBOUR_BLOCK // max(solved.size, 1))  # bounded memory: about NEIGHBOUR_BLOCK distances at a time
+        for start in range(0, failed.size, rows):
+            block = failed[start:start + rows]
+            distance = np.zeros((block.size, solved.size))
+            for key in range(values.shape[0]):
+                distance += ((values[key][block][:, None] - values[key][solved][None, :]) / scale[key]) ** 2
             nearest[start:start + block.size] = solved[np.argmin(distance, axis=1)]
         good = self._attempt(points, failed, points.w[:, nearest], "neighbour")
         return failed[~good]

@@ -73,10 +73,13 @@ class RunPoints:
     def keep(self, index: np.ndarray, good: np.ndarray, w, residual, y, label: str) -> None:
         """Keep the verified roots ``good`` of a pass over the points ``index``, solved by ``label``."""
         chosen = index[good]
-        if chosen.size == len(self) and label == "batch" and not self._arrays:  # every point in one pass
+        if index.size == len(self) and label == "batch" and not self._arrays:  # the first pass over every point
+            # its arrays are kept whole (no second full-size copy), the points it did not solve emptied
+            w[:, ~good], residual[~good], y[:, ~good] = np.nan, np.nan, np.nan
             self._arrays.update(w=w, residual=residual, y=y)
-        else:
-            self.w[:, chosen], self.residual[chosen], self.y[:, chosen] = w[:, good], residual[good], y[:, good]
+            self.codes[chosen], self.solved_by[chosen] = "ok", label
+            return
+        self.w[:, chosen], self.residual[chosen], self.y[:, chosen] = w[:, good], residual[good], y[:, good]
         self.codes[chosen], self.solved_by[chosen] = "ok", label
 
     def set_point(self, k: int, w, residual, y) -> None:
