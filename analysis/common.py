@@ -16,6 +16,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from handling import load_vehicle  # noqa: E402
 from handling.report.figures import save_figure  # noqa: E402
 from handling.report.palette import vehicle_colour, vehicle_style  # noqa: E402
 
@@ -29,6 +30,13 @@ LABELS = {"aswv": "ASWV", "sswv": "SSWV", "6rwtv": "6RWTV", "8rwtv": "8RWTV", "1
 COLOURS = {**{name: vehicle_colour(label) for name, label in LABELS.items() if name in VEHICLES},
            "aswv_12_10.7_9.4": "#17becf"}
 STYLES = {**{name: vehicle_style(label) for name, label in LABELS.items() if name in VEHICLES}, "aswv_12_10.7_9.4": "-."}
+
+
+def thesis(name):
+    """The shipped vehicle ``name`` as the thesis models it: without its powertrain and steering
+    lock (:meth:`handling.vehicle.Vehicle.without_powertrain`). The studies reproduce the thesis's
+    claims, which are about that model."""
+    return load_vehicle(name).without_powertrain()
 
 
 def steering_axis_label(vehicle: str) -> str:

@@ -29,7 +29,7 @@ def run(out, quick: bool = False) -> dict:
     rows, summary = [], {}
     grid = speeds(quick)
     for vehicle in common.VEHICLES:
-        trimmer = Trimmer(vehicle)
+        trimmer = Trimmer(common.thesis(vehicle))
         names = trimmer.model.input_names
         summary[vehicle] = {}
         results = trimmer.sweep(radius=RADII, speed=grid, progress=False)

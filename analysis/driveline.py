@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from handling import load_vehicle
+
 from handling.model.force_laws import LAWS
 from handling.stability import StabilityAnalyser, classify
 
@@ -59,7 +59,7 @@ TIGHTEST_COLUMNS = ["driveline", "speed", "success", "radius", "steer_angle_deg"
 
 def vehicles() -> dict:
     """The shipped ASWV (locked) and the same vehicle with open differentials."""
-    aswv = load_vehicle("aswv")
+    aswv = common.thesis("aswv")
     return {"locked": aswv, "open": dataclasses.replace(aswv, name="ASWV open", driveline="open")}
 
 

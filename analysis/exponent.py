@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from handling import load_vehicle
+
 from handling.trim import Trimmer
 
 from . import common, gains
@@ -24,13 +24,13 @@ SHAPES = (12.0, 10.7, 9.4)
 
 
 def variant():
-    vehicle = load_vehicle("aswv")
+    vehicle = common.thesis("aswv")
     return dataclasses.replace(vehicle, name="ASWV 12/10.7/9.4",
                                ground=dataclasses.replace(vehicle.ground, shape=SHAPES))
 
 
 def run(out, quick: bool = False) -> dict:
-    vehicles = {"aswv": load_vehicle("aswv"), "aswv_12_10.7_9.4": variant()}
+    vehicles = {"aswv": common.thesis("aswv"), "aswv_12_10.7_9.4": variant()}
     gain_summary = gains.run(out, quick, vehicles=list(vehicles), label="exponent", vehicle_objects=vehicles)
     rows, radius_summary = [], {}
     speeds = [1.0, 5.0, 10.0, 15.0, 20.0] if quick else list(np.arange(1.0, 20.01, 1.0))

@@ -18,7 +18,7 @@ import pathlib
 
 import numpy as np
 
-from handling import load_vehicle
+
 from handling.vehicle import with_terrain
 from handling.stability import analyser
 from handling.report.stability import write_report
@@ -31,12 +31,12 @@ ROOT = pathlib.Path(__file__).resolve().parent
 
 
 def _variant(name, section, **changes):
-    vehicle = load_vehicle(name)
+    vehicle = common.thesis(name)
     return dataclasses.replace(vehicle, **{section: dataclasses.replace(getattr(vehicle, section), **changes)})
 
 
 def _sigma_trend(vehicle, radius, speeds):
-    trimmer = Trimmer(vehicle)
+    trimmer = Trimmer(common.thesis(vehicle) if isinstance(vehicle, str) else vehicle)
     values = [r.steering_input for r in trimmer.sweep(radius=[radius], speed=speeds, progress=False) if r.success]
     return values
 
@@ -46,7 +46,7 @@ def _static_and_transitions(quick: bool) -> dict:
     out = {}
     speeds = list(np.arange(1.0, 12.01, 1.0 if quick else 0.5))
     for name in common.VEHICLES:
-        tool = analyser(name)
+        tool = analyser(common.thesis(name))
         static = tool.at_trim(radius=math.inf, speed=1.0, sensitivities=False).check()
         sweep = tool.constant_radius(100.0, speeds, refine=2 if quick else 6)
         trim_change = sweep.leaves_neutral("trim")
@@ -64,7 +64,7 @@ def _static_and_transitions(quick: bool) -> dict:
 
 def _coincidence_radius(vehicle="6rwtv", speed=5.0, shape=None, ratio=0.9) -> float | None:
     """Smallest radius (of a log grid to 100 km) at which inner/outer sprocket torque >= ratio."""
-    veh = load_vehicle(vehicle) if shape is None else _variant(vehicle, "ground", shape=shape)
+    veh = common.thesis(vehicle) if shape is None else _variant(vehicle, "ground", shape=shape)
     radii = np.geomspace(500.0, 1e5, 24)
     results = Trimmer(veh).sweep(speed=[speed], radius=radii, progress=False)
     for radius, res in zip(radii, results):

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from handling import load_vehicle
+
 from handling.report.palette import LAW_MARKERS, LAW_STYLES
 from handling.trim import Trimmer
 from handling.vehicle import Ground
@@ -53,7 +53,7 @@ TURN_LAWS = ("coulomb", "merritt_steeds", "flexible_pad")
 
 
 def with_law(vehicle, law: str):
-    vehicle = load_vehicle(vehicle)
+    vehicle = common.thesis(vehicle)
     ground = Ground(law=law, rolling_resistance=vehicle.ground.rolling_resistance,
                     rolling_resistance_speed=vehicle.ground.rolling_resistance_speed, **{**LAWS, **TRACK_LAWS}[law])
     return dataclasses.replace(vehicle, ground=ground)

@@ -33,7 +33,7 @@ def run(out, quick: bool = False, vehicles=None, label: str = "gains", vehicle_o
     rows, summary = [], {}
     for name in vehicles or common.VEHICLES:
         vehicle = (vehicle_objects or {}).get(name, name)
-        trimmer = Trimmer(vehicle)
+        trimmer = Trimmer(common.thesis(vehicle))
         results = trimmer.sweep(steering_input=[STEERING_INPUT], mean_speed_input=speed_inputs(quick),
                                 progress=False)
         solved = []

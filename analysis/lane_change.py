@@ -26,7 +26,7 @@ from handling.simulate.driver import load_driver
 from handling.simulate.optimal import find_max_speed_optimal, optimal_run
 from handling.trim.acceptance import force_limits
 from handling.trim.options import TrimOptions
-from handling.vehicle import load_vehicle
+
 
 from . import common
 
@@ -63,7 +63,7 @@ def run(out, quick: bool = False) -> dict:
     names = ["aswv", "8rwtv"] if quick else common.VEHICLES
     rows, summary, paths = [], {}, {}
     for name in names:
-        vehicle = load_vehicle(name)
+        vehicle = common.thesis(name)
         for course_name, build in COURSES.items():
             course = build(vehicle.hull.overall_width)
             drivers = ["preview"] + (["optimal"] if not quick or course_name == "iso3888-1" else [])
@@ -91,7 +91,7 @@ def run(out, quick: bool = False) -> dict:
     common.write_csv(out / "lane_change.csv", COLUMNS, rows)
     fig, axes = common.figure(len(COURSES), 1, size=(11.0, 3.4))
     for ax, (course_name, build) in zip(axes[:, 0], COURSES.items()):
-        course = build(max(load_vehicle(n).hull.overall_width for n in names))
+        course = build(max(common.thesis(n).hull.overall_width for n in names))
         for lane in course.lanes:
             for y in (lane.right, lane.left):
                 ax.plot([lane.start, lane.end], [y, y], color="tab:orange", linewidth=1.2)

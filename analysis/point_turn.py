@@ -31,9 +31,9 @@ def run(out, quick: bool = False) -> dict:
     rows, summary = [], {}
     for vehicle in vehicles:
         for speed in speeds:
-            sim = point_turn(vehicle, track_speed=speed, duration=duration)
+            sim = point_turn(common.thesis(vehicle), track_speed=speed, duration=duration)
             names = [n for n in sim.names if n.startswith("Fz_")]
-            steady = trim(vehicle, **{_left(vehicle): -speed, _right(vehicle): speed})
+            steady = trim(common.thesis(vehicle), **{_left(vehicle): -speed, _right(vehicle): speed})
             yaw = np.asarray(sim["r"])
             final = yaw[-1]
             settled = np.flatnonzero(np.abs(yaw - final) > 0.02 * abs(final))

@@ -22,7 +22,7 @@ import numpy as np
 
 from handling.model.traction import traction
 from handling.stability import StabilityAnalyser
-from handling.vehicle import load_vehicle, with_terrain
+from handling.vehicle import with_terrain
 
 from . import common
 
@@ -33,7 +33,7 @@ TURN_COLUMNS = ["vehicle", "ground", "radius", "speed", "success", "reason", "st
 
 
 def on_ground(vehicle: str, ground: str):
-    return load_vehicle(vehicle) if ground == "firm" else with_terrain(vehicle, ground)
+    return common.thesis(vehicle) if ground == "firm" else with_terrain(common.thesis(vehicle), ground)
 
 
 def _sinkage(batch, k) -> float:
@@ -95,9 +95,9 @@ def run(out, quick: bool = False) -> dict:
             summary["traction"][ground][vehicle] = {
                 "success": pull.success, "message": pull.message,
                 "motion_resistance": float(pull.compaction_resistance[0]),
-                "motion_resistance_per_weight": float(pull.compaction_resistance[0] / load_vehicle(vehicle).weight),
+                "motion_resistance_per_weight": float(pull.compaction_resistance[0] / common.thesis(vehicle).weight),
                 "sinkage": float(pull.sinkage[0]), "max_drawbar_pull": float(pull.drawbar_pull[best]),
-                "max_drawbar_pull_per_weight": float(pull.drawbar_pull[best] / load_vehicle(vehicle).weight),
+                "max_drawbar_pull_per_weight": float(pull.drawbar_pull[best] / common.thesis(vehicle).weight),
                 "at_slip": float(pull.slip[best])}
     summary["less_steering_with_more_road_wheels"] = {
         ground: _fewer_wheels_need_more(turn_rows, ground) for ground in GROUNDS}
@@ -143,7 +143,7 @@ def _plots(out, turn_rows, traction_rows):
         ax = axes[0, col]
         for vehicle in common.VEHICLES:
             pts = [r for r in traction_rows if r["vehicle"] == vehicle and r["ground"] == ground]
-            weight = load_vehicle(vehicle).weight
+            weight = common.thesis(vehicle).weight
             ax.plot([r["slip"] for r in pts], [r["drawbar_pull"] / weight for r in pts], color=common.COLOURS[vehicle],
                     linestyle=common.STYLES[vehicle], label=common.LABELS[vehicle])
         ax.axhline(0.0, color="k", lw=0.6)

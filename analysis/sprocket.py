@@ -41,7 +41,7 @@ def run(out, quick: bool = False) -> dict:
     radii, speeds = grid(quick)
     rows, summary = [], {}
     for vehicle in common.TRACKED:
-        trimmer = Trimmer(vehicle)
+        trimmer = Trimmer(common.thesis(vehicle))
         r_s = trimmer.vehicle.axles.rolling_radius
         # outer loop speed, inner loop radius from large to small (warm start towards tight turns)
         results = trimmer.sweep(speed=speeds, radius=sorted(radii, reverse=True), progress=False)

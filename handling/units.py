@@ -88,6 +88,9 @@ FORCE = Unit("force", "N", "kN", 1e-3, 1e3, (
     "tractive_effort", "longitudinal_stiffness"))
 #: Torques and moments: kN m (sprocket and wheel torques).
 TORQUE = Unit("torque", "N m", "kN m", 1e-3, 1e3, ("torque", "torque_left", "torque_right"))
+#: Powers: kW (the sides' and the engine's power, the steering drive's).
+POWER = Unit("power", "W", "kW", 1e-3, 1e3, ("power", "power_left", "power_right", "engine_power", "max_power",
+                                            "steering_drive_power", "max_steering_power"))
 #: Cornering stiffness, force per radian of slip angle: kN/rad.
 CORNERING_STIFFNESS = Unit("cornering stiffness", "N/rad", "kN/rad", 1e-3, 1e3, (
     "cornering_stiffness", "cornering_stiffness_effective"))
@@ -100,7 +103,7 @@ COHESIVE_MODULUS = Unit("cohesive modulus", "N/m^(n+1)", "kN/m^(n+1)", 1e-3, 1e3
 FRICTIONAL_MODULUS = Unit("frictional modulus", "N/m^(n+2)", "kN/m^(n+2)", 1e-3, 1e3, ("frictional_modulus",))
 
 #: Every kind shown in another unit than SI.
-UNITS: tuple[Unit, ...] = (ANGLE, ANGULAR_RATE, FORCE, TORQUE, CORNERING_STIFFNESS, SINKAGE, STRESS,
+UNITS: tuple[Unit, ...] = (ANGLE, ANGULAR_RATE, FORCE, TORQUE, POWER, CORNERING_STIFFNESS, SINKAGE, STRESS,
                            COHESIVE_MODULUS, FRICTIONAL_MODULUS)
 #: The kind of each quantity name in the table.
 QUANTITY_UNITS: dict[str, Unit] = {name: unit for unit in UNITS for name in unit.quantities}

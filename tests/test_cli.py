@@ -57,8 +57,8 @@ def test_csv_has_one_column_per_quantity_with_units_and_the_point_on_failed_rows
     assert "steer_angle_rad" in header and "yaw_rate_rad_s" in header and "torque_left_N_m" in header
     rows = list(csv.DictReader(path.open()))
     failed = next(r for r in rows if r["success"] == "false")
-    assert failed["radius_m"] == "15" and failed["speed_m_s"] == "10" and failed["reason"] == "no_steady_state"
-    assert failed["message"].startswith("no steady state")
+    assert failed["radius_m"] == "15" and failed["speed_m_s"] == "10" and failed["reason"] == "engine_power"
+    assert failed["message"].startswith("no valid steady state") and "engine" in failed["message"]
     assert "Traceback" not in capsys.readouterr().err
 
 

@@ -44,10 +44,16 @@ def _curvature(radius):
     return radius if isinstance(radius, str) else 1.0 / radius if radius else math.inf
 
 
+#: Keys added to the results after the record, None for its vehicles (the thesis's, without a
+#: powertrain): what a steady state asks of the powertrain (issue 25).
+ADDED = ("engine_power", "engine_power_margin", "steering_drive_power")
+
+
 def differences(expected: dict, actual: dict) -> list[str]:
     """What differs between a recorded case and its recomputation, one line per key."""
     lines = [f"{key}: recorded {expected[key]!r}, now missing" for key in expected if key not in actual]
-    lines += [f"{key}: now {actual[key]!r}, not recorded" for key in actual if key not in expected]
+    lines += [f"{key}: now {actual[key]!r}, not recorded" for key in actual
+              if key not in expected and not (key.rpartition(".")[2] in ADDED and actual[key] is None)]
     for key in (key for key in expected if key in actual):
         was, now = expected[key], actual[key]
         parts = key.split(".")

@@ -219,10 +219,18 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
         per_contact = [f"{v.name}_{c}" for c in model.contact_names for v in contacts.OUTPUTS
                        if f"{v.name}_{c}" in model.output_names]
         declared = per_contact + [v.name for v in hull.OUTPUTS] + [v.name for v in model.trim_form.unknowns]
-        assert model.output_names == declared
+        # then the outputs of the parts the vehicle file switches on: the powertrain's, the steering lock's
+        powertrain = ["engine_power", "engine_power_margin", "peripheral_speed_margin_left",
+                      "peripheral_speed_margin_right"]
+        powertrain += ["steering_drive_power", "steering_drive_margin"] if vehicle.powertrain.steering_drive else []
+        lock = [f"steer_lock_margin_1{side}" for side in "LR"] if vehicle.axles.max_steer_angle else []
+        assert model.output_names == declared + powertrain + lock
+        part_units = {"engine_power": "W", "steering_drive_power": "W", **{name: "rad" for name in lock}}
         for name, unit in model.output_units.items():
             label, _, contact = name.rpartition("_")
-            if contact in model.contact_names:
+            if name in powertrain + lock:
+                assert unit == part_units.get(name, "-"), name
+            elif contact in model.contact_names:
                 assert unit == next(v.unit for v in contacts.OUTPUTS if v.name == label)
             elif name == "steering_input":
                 assert unit == vehicle.steering_kind.unit

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from analysis.numpy_model import NumpyVehicle
-from handling import load_vehicle
+from thesis_vehicles import thesis
 from handling.trim import trim
 
 from conftest import SHIPPED
@@ -14,7 +14,7 @@ from conftest import SHIPPED
 @pytest.mark.parametrize("name", SHIPPED)
 def test_numpy_right_hand_side_equals_the_casadi_graph(models, name):
     model = models[name]
-    peer = NumpyVehicle(load_vehicle(name))
+    peer = NumpyVehicle(thesis(name))
     rng = np.random.default_rng(7)
     for _ in range(25):
         x = np.array([rng.uniform(-2, 12), rng.uniform(-1, 1), rng.uniform(-1, 1), 3.0, -1.0, rng.uniform(-3, 3)])
@@ -24,7 +24,7 @@ def test_numpy_right_hand_side_equals_the_casadi_graph(models, name):
 
 
 def test_scipy_trim_agrees_with_the_package():
-    vehicle = load_vehicle("8rwtv")
+    vehicle = thesis("8rwtv")
     peer = NumpyVehicle(vehicle)
     result = trim(vehicle, radius=100.0, speed=7.0).check()
     guess = [0.0, 7.0 * 0.97, 7.0 * 1.03]
@@ -46,7 +46,7 @@ def test_peer_report_agrees_with_the_package_study_on_a_small_grid():
     grid = ReportGrid(radii=(15.0, 100.0), speeds=(3.0, 7.0, 12.0), gain_speeds=(2.0, 8.0), points=((100.0, 7.0),),
                       refine=2)
     for name in ("aswv", "6rwtv"):
-        vehicle = load_vehicle(name)
+        vehicle = thesis(name)
         assert _same_study(study(vehicle, grid), numpy_report.study(vehicle, grid)) >= 6
 
 
@@ -57,7 +57,7 @@ def test_peer_cornering_stiffness_at_small_slip_is_peak_shape_friction_load():
 
     from analysis.numpy_report import PeerAnalysis
 
-    vehicle = load_vehicle("8rwtv")
+    vehicle = thesis("8rwtv")
     vehicle = dataclasses.replace(
         vehicle, hull=dataclasses.replace(vehicle.hull, drag_coefficient=0.0),
         ground=dataclasses.replace(vehicle.ground, rolling_resistance=0.0, rolling_resistance_speed=0.0))

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import SpecificationError
 from ..report.text import json_safe, table
-from ..units import to_shown
+from ..units import to_shown, to_si
 from .arguments import add_vehicle_options, number_list, vehicle_from_args
 
 
@@ -28,6 +28,10 @@ def register(sub) -> None:
     axis.add_argument("--speed", type=number_list, help="speeds, m/s (> 0): a list or start:stop:step")
     axis.add_argument("--radius", type=number_list, help="radii, m (> 0): the highest steady speed on each")
     parser.add_argument("--direction", choices=["left", "right"], default="left", help="sense of the turns")
+    parser.add_argument("--max-sideslip", type=float, metavar="DEG",
+                        help="cap the envelope at this sideslip, degrees (a controllability limit rather than the "
+                             "last steady state)")
+    parser.add_argument("--max-yaw-rate", type=float, metavar="DEG/S", help="cap the envelope at this yaw rate, deg/s")
     output = parser.add_mutually_exclusive_group()
     output.add_argument("--json", action="store_true", help="print the limits as JSON (SI)")
     output.add_argument("--csv", metavar="FILE", help="write the limits as CSV (SI units in the column names)")
@@ -38,17 +42,37 @@ def register(sub) -> None:
 #: CSV columns per mode (SI units in the names)
 COLUMNS = {
     "speed": ["vehicle", "speed_m_s", "tightest_radius_m", "max_lateral_acceleration_m_s2", "max_yaw_rate_rad_s",
-              "steering_input", "sideslip_rad", "limited_by", "saturated_contacts", "success"],
+              "steering_input", "sideslip_rad", "engine_power_W", "limited_by", "saturated_contacts", "success"],
     "radius": ["vehicle", "radius_m", "max_speed_m_s", "max_lateral_acceleration_m_s2", "max_yaw_rate_rad_s",
-               "steering_input", "sideslip_rad", "limited_by", "saturated_contacts", "success"],
+               "steering_input", "sideslip_rad", "engine_power_W", "limited_by", "saturated_contacts", "success"],
 }
 
 
-def _check(values, name):
+def _check(values, name, straight: bool = False):
     for value in values:
-        if not (math.isfinite(value) and value > 0):
-            raise SpecificationError(f"--{name} {value:g}: every {name} must be a finite number > 0")
+        if not (value > 0 and (math.isfinite(value) or straight)):
+            also = " (or inf: driving straight, the top speed)" if straight else ""
+            raise SpecificationError(f"--{name} {value:g}: every {name} must be a finite number > 0{also}")
     return values
+
+
+def _trimmer(vehicle, args):
+    """The trims the limits are followed on: with the controllability caps of ``--max-sideslip``
+    and ``--max-yaw-rate`` as a model part (:mod:`handling.model.controllability`)."""
+    from ..model import ModelOptions
+    from ..model.controllability import ControllabilityLimit
+    from ..trim import Trimmer
+
+    caps = {}
+    for option, key, name in (("--max-sideslip", "max_sideslip", "sideslip"), ("--max-yaw-rate", "max_yaw_rate", "yaw_rate")):
+        value = getattr(args, key)
+        if value is not None:
+            if not (math.isfinite(value) and value > 0):
+                raise SpecificationError(f"{option} {value:g}: must be a finite number > 0")
+            caps[key] = float(to_si(name, value))
+    if not caps:
+        return None
+    return Trimmer(vehicle, ModelOptions(parts=(ControllabilityLimit(**caps),)))
 
 
 def run(args) -> int:
@@ -62,9 +86,10 @@ def run(args) -> int:
     if not all(names):
         raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
     speeds = _check(args.speed, "speed") if args.speed is not None else None
-    radii = _check(args.radius, "radius") if args.radius is not None else None
+    radii = _check(args.radius, "radius", straight=True) if args.radius is not None else None
     vehicles = [vehicle_from_args(args, name) for name in names]
-    results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction) for vehicle in vehicles]
+    results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args))
+               for vehicle in vehicles]
     mode = results[0].mode
     if args.json:
         print(json.dumps(json_safe({"limits": [row for r in results for row in r.to_dict()["limits"]],
@@ -76,10 +101,11 @@ def run(args) -> int:
         head = "speed" if mode == "speed" else "radius"
         other = "tightest_radius" if mode == "speed" else "max_speed"
         keys = ["vehicle", head, other, "max_lateral_acceleration", "max_yaw_rate", "steering_input", "sideslip",
-                "limited_by", "saturated_contacts", "success"]
+                "engine_power", "limited_by", "saturated_contacts", "success"]
         columns = []
         for k in keys:
             values = [(" ".join(row[k]) if k == "saturated_contacts" else row[k]) for row in rows]
+            values = [math.nan if value is None else value for value in values]
             columns.append(np.array(values, dtype=object if k in ("vehicle", "limited_by", "saturated_contacts")
                                     else float if k != "success" else bool))
         write_csv(args.csv, COLUMNS[mode], columns)
@@ -94,16 +120,17 @@ def run(args) -> int:
             for p in result.points:
                 if not p.success:
                     asked = p.speed if mode == "speed" else abs(p.radius)
-                    rows.append([f"{asked:.4g}" if math.isfinite(asked) else "—", "—", "—", "—", "—", "—", p.message])
+                    rows.append([f"{asked:.4g}" if math.isfinite(asked) else "—", "—", "—", "—", "—", "—", "—", p.message])
                     continue
                 a, b = (p.speed, abs(p.radius)) if mode == "speed" else (abs(p.radius), p.speed)
                 rows.append([f"{a:.4g}", f"{b:.4g}", f"{abs(p.lateral_acceleration):.3g}",
                              f"{to_shown('yaw_rate', abs(p.yaw_rate)):.3g}", kind.format(p.steering_input),
                              f"{to_shown('sideslip', p.sideslip):.2f}",
+                             f"{to_shown('engine_power', p.engine_power):.4g}" if math.isfinite(p.engine_power) else "—",
                              f"{p.limited_by.replace('_', ' ')}" + (f" ({', '.join(p.saturated_contacts)})"
                                                                     if p.saturated_contacts else "")])
             print(table([*first, "a_y [m/s^2]", "yaw rate [deg/s]", f"{kind.symbol} at the limit", "sideslip [deg]",
-                         "limited by (saturated contacts)"], rows))
+                         "engine [kW]", "limited by (saturated contacts)"], rows))
         args.kept_on_interrupt = "the limits are printed" + ("; no figure was written" if args.plot else "")
     if args.plot:
         from ..report.limits import envelope_figure

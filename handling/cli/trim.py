@@ -220,6 +220,11 @@ def _branch_table(spec, checks, kind) -> str:
     return table(["point", "stable", "connected", "other steady states"], rows)
 
 
+#: What the output says of a vehicle without a powertrain.
+NO_POWERTRAIN = ("no powertrain (none in the vehicle file, or --no-powertrain): the engine power, the peripheral speeds and the steering "
+                 "drive are not checked (only the ground and the model's validity limit a steady state)")
+
+
 def run(args) -> int:
     vehicle = _vehicle(args)
     kind = vehicle.steering_kind
@@ -259,7 +264,7 @@ def run(args) -> int:
         print(json.dumps(json_safe(records[0] if len(records) == 1 else records), indent=2, allow_nan=False))
     elif len(batch) <= SCREENFUL or args.table:
         print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
-        print(summary_table(batch, kind))
+        print(summary_table(batch, kind, model.part_reasons))
         if checks is not None:
             print(_branch_table(spec, checks, kind))
         if len(batch) == 1 or args.contacts:
@@ -272,6 +277,8 @@ def run(args) -> int:
     else:
         print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
         print(grid_summary(batch, kind, written))
+    if vehicle.powertrain is None and not args.quiet and not args.json:
+        print(NO_POWERTRAIN)
     failed = batch.failures()
     for k in failed[:LISTED_FAILURES]:
         print(f"handling trim: {spec.describe(k)}: {batch.messages[k]}", file=sys.stderr)

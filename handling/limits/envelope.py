@@ -63,6 +63,8 @@ class LimitPoint:
         before it, within one continuation step).
     folds : int
         Turning points passed on the way.
+    engine_power : float
+        The engine power the state at the limit needs, W (NaN for a vehicle without a powertrain).
     """
 
     success: bool
@@ -80,6 +82,7 @@ class LimitPoint:
     utilisation: dict = field(default_factory=dict)
     exact: bool = False
     folds: int = 0
+    engine_power: float = math.nan
 
     def to_dict(self, mode: str) -> dict:
         """JSON-ready (SI; None where undefined): per speed (``mode="speed"``) or per radius (``"radius"``)."""
@@ -93,7 +96,7 @@ class LimitPoint:
                 "max_yaw_rate": clean(abs(self.yaw_rate)), "steering_input": clean(self.steering_input),
                 "limited_by": self.limited_by, "saturated_contacts": list(self.saturated_contacts),
                 "sideslip": clean(self.sideslip), "inputs": dict(self.inputs), "utilisation": dict(self.utilisation),
-                "exact": self.exact, "folds": self.folds}
+                "engine_power": clean(self.engine_power), "exact": self.exact, "folds": self.folds}
 
 
 @dataclass
@@ -176,8 +179,13 @@ def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options
     return LimitsResult(engine.vehicle.name, engine.vehicle.ground.label, mode, points)
 
 
+#: Yaw rates below this (rad/s) at a limit are rounding noise of straight driving.
+STRAIGHT_YAW_RATE = 1e-12
+
+
 def _radius(value) -> float:
-    value = abs(finite(value, "radius"))
+    """|R|: finite, or inf for straight driving (the top speed)."""
+    value = abs(float(value)) if isinstance(value, (int, float)) and math.isinf(value) else abs(finite(value, "radius"))
     if value == 0:
         raise SpecificationError("radius 0 is a turn on the spot: it has no speed limit to find; give a radius > 0")
     return value
@@ -219,7 +227,7 @@ def _limit_on_radius(engine: Trimmer, radius: float, sign: float) -> LimitPoint:
     branch = Branch(engine.model, engine.p, "speed", sign / radius, engine.options)
     start = branch.polish(np.concatenate([z, [START_SPEED]]))
     end = branch.follow(start, 1.0, bound=MAX_SPEED)
-    point = _point(engine, branch, end, 1.0, f"on {radius:g} m")
+    point = _point(engine, branch, end, 1.0, f"on {radius:g} m" if math.isfinite(radius) else "driving straight")
     point.radius = sign * radius
     return point
 
@@ -242,7 +250,7 @@ def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: 
     saturated = sorted((c for c, u in utilisation.items() if u >= SATURATED), key=lambda c: -utilisation[c])
     limit = limited_by(kind, utilisation)
     speed = float(math.hypot(z[0], z[1]))
-    yaw_rate = float(z[2])
+    yaw_rate = float(z[2]) if abs(z[2]) > STRAIGHT_YAW_RATE else 0.0  # straight driving: rounding noise is none
     radius = speed / yaw_rate if yaw_rate else math.inf
     kind_of = model.steering
     state, inputs = layout.named(z)
@@ -253,4 +261,5 @@ def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: 
     return LimitPoint(True, text, name, speed=speed, radius=radius, lateral_acceleration=speed * yaw_rate,
                       yaw_rate=yaw_rate, steering_input=steering,
                       inputs=inputs, sideslip=float(math.atan2(state["v"], state["u"])), limited_by=limit, saturated_contacts=saturated,
-                      utilisation=utilisation, exact=bool(exact), folds=len(end.folds))
+                      utilisation=utilisation, exact=bool(exact), folds=len(end.folds),
+                      engine_power=float(out.get("engine_power", math.nan)))

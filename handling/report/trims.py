@@ -37,6 +37,9 @@ SCREENFUL = 40
 #: The solution columns of a trim table and CSV, with their units, in order.
 MAIN_OUTPUTS = ("speed", "radius", "lateral_acceleration", "sideslip", "torque_left", "torque_right", "power_left",
                 "power_right", "turning_moment", "lateral_friction_coefficient")
+#: What a steady state asks of the powertrain (vehicles with one: handling.model.powertrain), in order.
+POWERTRAIN_OUTPUTS = ("engine_power", "engine_power_margin", "steering_drive_power", "steering_drive_margin",
+                      "peripheral_speed_margin_left", "peripheral_speed_margin_right")
 #: Per-contact quantities (``--contacts``), in order.
 CONTACT_OUTPUTS = ("Fz", "Fx", "Fy", "sx", "sy", "alpha", "Vp", "delta")
 
@@ -106,7 +109,8 @@ def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], conta
     One column per quantity, SI units in the names: the two requested quantities first (as asked,
     on every row), ``success``, ``reason``, then the solved quantities (radius, speed, the steering
     input — :func:`steering_column` —, the mean speed input, yaw rate, lateral acceleration, the
-    side speeds), the sideslip, torques, powers, turning moment, μ_t, the residual and the pass
+    side speeds), the sideslip, torques, powers, turning moment, μ_t, what the state asks of the
+    powertrain (:data:`POWERTRAIN_OUTPUTS`, where the vehicle has one), the residual and the pass
     that solved the point, with ``contacts`` every per-contact quantity, and ``message`` last.
     """
     values = tidy(batch)
@@ -126,6 +130,9 @@ def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], conta
         add(column_name(_csv_key(key, kind), unit if key != "steering_input" else "-"), column)
     for name in MAIN_OUTPUTS:
         if name not in ("speed", "radius", "lateral_acceleration"):
+            add(column_name(name, units[name]), values[name])
+    for name in POWERTRAIN_OUTPUTS:
+        if name in values:
             add(column_name(name, units[name]), values[name])
     add("residual", batch.residual)
     add("solved_by", np.asarray(batch.solved_by, dtype=object))
@@ -174,16 +181,22 @@ def json_records(batch: TrimBatch, kind: SteeringKind, contacts: bool = True) ->
     return [json_record(batch, k, kind, values, contacts) for k in range(len(batch))]
 
 
-def summary_table(batch: TrimBatch, kind: SteeringKind) -> str:
+def summary_table(batch: TrimBatch, kind: SteeringKind, part_reasons: dict | None = None) -> str:
     """One row per point, one column per quantity (the two requested ones first), in the units a
-    person reads (degrees for angles and the yaw rate, kN m for torques), and the status."""
+    person reads (degrees for angles and the yaw rate, kN m for torques, kW for the engine power),
+    and the status (``part_reasons``: the model parts' :class:`~handling.model.declarations.Reason` s
+    by code, for their few words)."""
     values = tidy(batch)
     columns = quantities(batch, kind, values)
     display = {"radius": "R [m]", "curvature": "curvature [1/m]", "speed": "V [m/s]", "steering_input": kind.label,
                "mean_speed_input": "mean speed input [m/s]", "yaw_rate": label("yaw_rate"),
                "lateral_acceleration": "a_y [m/s^2]", "steer_angle": label("steer_angle", "steer angle δ")}
     headers = [display.get(key, f"{key} [m/s]") for key, _, _ in columns]
-    headers += [label("sideslip"), label("torque_left", "torque L"), label("torque_right", "torque R"), "status"]
+    headers += [label("sideslip"), label("torque_left", "torque L"), label("torque_right", "torque R")]
+    engine = "engine_power" in values
+    if engine:
+        headers += [label("engine_power", "engine"), "power margin [-]"]
+    headers.append("status")
     rows = []
     for k in range(len(batch)):
         ok = bool(batch.success[k])
@@ -193,11 +206,21 @@ def summary_table(batch: TrimBatch, kind: SteeringKind) -> str:
         if ok:
             row += [number(to_shown("sideslip", values["sideslip"][k]), 3),
                     number(to_shown("torque_left", values["torque_left"][k]), 4),
-                    number(to_shown("torque_right", values["torque_right"][k]), 4), "ok"]
+                    number(to_shown("torque_right", values["torque_right"][k]), 4)]
+            if engine:
+                row += [number(to_shown("engine_power", values["engine_power"][k]), 4),
+                        number(values["engine_power_margin"][k], 3)]
+            row.append("ok")
         else:
-            row += [UNDEFINED] * 3 + [f"none: {SHORT_REASONS.get(str(batch.reasons[k]), batch.reasons[k])}"]
+            row += [UNDEFINED] * (5 if engine else 3) + [f"none: {_short(batch, k, part_reasons or {})}"]
         rows.append(row)
     return table(headers, rows)
+
+
+def _short(batch: TrimBatch, k: int, part_reasons: dict) -> str:
+    """A few words for point ``k``'s reason (a model part's own, ``part_reasons``, included)."""
+    code = str(batch.reasons[k])
+    return SHORT_REASONS[code] if code in SHORT_REASONS else part_reasons[code].short if code in part_reasons else code
 
 
 def contact_table(result: TrimResult) -> str:

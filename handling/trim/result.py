@@ -26,6 +26,9 @@ def _clean(value):
     return value
 
 
+#: The keys of a trim's JSON that say what it asks of the powertrain (handling.model.powertrain)
+POWERTRAIN_KEYS = ("engine_power", "engine_power_margin", "steering_drive_power")
+
 @dataclass
 class TrimResult:
     """The outcome of one trim.
@@ -185,12 +188,15 @@ class TrimResult:
                 "power_left": out["power_left"], "power_right": out["power_right"],
                 "turning_moment": out["turning_moment"],
                 "lateral_friction_coefficient": out["lateral_friction_coefficient"],
+                # what the state asks of the powertrain (None: the vehicle has none)
+                **{key: _clean(out[key]) if key in out else None for key in POWERTRAIN_KEYS},
                 "wheels": self.contacts,
                 "outputs": {k: _clean(v) for k, v in out.items()},
             })
         else:
             data.update({key: None for key in ("speed", "radius", "steering_input", "yaw_rate", "sideslip",
-                                               "lateral_acceleration", "state", "inputs", "wheels")})
+                                               "lateral_acceleration", "state", "inputs", "wheels",
+                                               *POWERTRAIN_KEYS)})
         return data
 
 

@@ -418,10 +418,6 @@ class Vehicle:
             self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n)))
         _set(self, "ground", dataclasses.replace(self.ground, **expanded))
         self._check_contact_geometry()
-        if self.powertrain is not None:
-            if not isinstance(self.powertrain, Powertrain):
-                raise VehicleError("must be a Powertrain", "powertrain")
-            self.powertrain.check_steering(not self.steering_kind.steers_wheels)
         if self.steering_kind.steers_wheels:  # a driveline to choose for the wheel-speed input
             driveline = "locked" if self.driveline is None else self.driveline
             if not isinstance(driveline, str) or driveline not in DRIVELINES:
@@ -459,6 +455,10 @@ class Vehicle:
             if self.axles.max_steer_angle is not None:
                 raise VehicleError("only an Ackermann-steered vehicle has a steering lock (a skid steerer steers by "
                                    "its sides' speeds)", "axles.max_steer_angle")
+        if self.powertrain is not None:
+            if not isinstance(self.powertrain, Powertrain):
+                raise VehicleError("must be a Powertrain", "powertrain")
+            self.powertrain.check_steering(not self.steering_kind.steers_wheels)
 
     def _check_contact_geometry(self) -> None:
         schema = LAW_SCHEMAS[self.ground.law]
