@@ -348,7 +348,25 @@ def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, hi
     """
     sim = as_simulator(vehicle, model_options)
     course = course_of if isinstance(course_of, Course) else course_of(sim.vehicle)
+    high = _highest_straight_speed(sim, low, high, tolerance)
+    if scan:
+        scan = tuple(v for v in scan if v <= high) or (low,)
     return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance, scan=scan)
+
+
+def _highest_straight_speed(sim, low: float, high: float, tolerance: float) -> float:
+    """``high``, or where the vehicle has no straight steady state at ``high`` (its powertrain's
+    top speed lies below), the highest entry speed that has one, by bisection to ``tolerance``:
+    a course is entered from straight driving."""
+    def straight(v):
+        return sim.trimmer.solve(radius=math.inf, speed=v).success
+
+    if straight(high) or not straight(low):
+        return high
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if straight(middle) else (low, middle)
+    return low
 
 
 def highest_passing(trial, low: float, high: float, tolerance: float, try_high: bool = True,
