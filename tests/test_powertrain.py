@@ -206,3 +206,56 @@ def test_a_wheeled_vehicle_s_powertrain_and_lock_load_round_trip_and_refuse_a_st
     assert info.value.key == "axles.max_steer_angle"
     bare = aswv.without_powertrain()
     assert bare.powertrain is None and bare.axles.max_steer_angle is None and bare.structure != aswv.structure
+
+
+# ------------------------------------------------------------------ straight-line performance
+def test_the_tractive_effort_limits_and_the_gradeability_against_their_closed_forms():
+    """8RWTV, flexible pad on every road wheel, straight: ΣF_x = peak μ W (1 − e^(−E s)) with the
+    slip s = (V_p − V)/V_p the same on every contact (thesis 2.9). The adhesion limit is that at
+    the search's largest slip; the engine limit F solves F V/(1 − s(F)) = η_t P_max; on a grade θ
+    the steepest steady state has F = W sin θ + W cos θ (f_r + k_r V) + ½ρ A C_d V² with
+    s(F) = −ln(1 − F/(peak μ W cos θ))/E (the loads sum to W cos θ), to the bisection's 1e-4 rad."""
+    from handling.limits.performance import SLIPS, performance
+
+    vehicle = load_vehicle("8rwtv")
+    pt, ground, hull = vehicle.powertrain, vehicle.ground, vehicle.hull
+    weight, grip = vehicle.weight, ground.peak[0] * ground.friction
+    speeds = [3.0, 10.0]
+    result = performance(vehicle, speeds)
+    assert result.success and result.adhesion_effort == pytest.approx(
+        grip * weight * (1 - math.exp(-ground.shape[0] * SLIPS[-1])), rel=1e-9)
+    for k, speed in enumerate(speeds):
+        def slip(force, cos=1.0):
+            return -math.log(1 - force / (grip * weight * cos)) / ground.shape[0]
+
+        engine = brentq(lambda f: f * speed / (1 - slip(f)) - pt.transmission_efficiency * pt.max_power,
+                        1.0, 0.999 * grip * weight)
+        # to the model's smoothing of |V_p| (ε = 0.01 m/s: ε²/2V_p² = 6e-6 at 3 m/s) and of the slip
+        assert result.engine_effort[k] == pytest.approx(engine, rel=1e-5)
+        drag = 0.5 * vehicle.environment.air_density * hull.frontal_area * hull.drag_coefficient * speed ** 2
+
+        def power_left(theta):
+            force = weight * (math.sin(theta) + math.cos(theta) * (ground.rolling_resistance
+                                                                   + ground.rolling_resistance_speed * speed)) + drag
+            if force >= grip * weight * math.cos(theta):
+                return -pt.max_power  # beyond the ground's adhesion: no power suffices
+            return pt.transmission_efficiency * pt.max_power - force * speed / (1 - slip(force, math.cos(theta)))
+
+        steepest = brentq(power_left, 0.0, 0.7)
+        assert result.grade_limited_by[k] == "engine_power"
+        assert steepest - 1e-4 <= result.gradeability[k] <= steepest + 1e-9
+
+
+def test_the_performance_command_writes_json_csv_and_a_figure(tmp_path, capsys):
+    assert main(["performance", "--vehicle", "aswv", "--speed", "2,8", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [r["speed"] for r in rows] == [2.0, 8.0] and all(r["available_effort"] > 0 for r in rows)
+    assert main(["performance", "--vehicle", "6rwtv", "--speed", "2,8", "--csv", str(tmp_path / "p.csv"),
+                 "--plot", str(tmp_path / "p.png")]) == 0
+    header = (tmp_path / "p.csv").read_text().splitlines()[0]
+    assert header.startswith("speed_m_s,adhesion_effort_N,engine_effort_N") and (tmp_path / "p.png").stat().st_size > 10_000
+    capsys.readouterr()
+    assert main(["performance", "--vehicle", "8rwtv", "--speed", "5", "--no-powertrain"]) == 0
+    assert "no powertrain" in capsys.readouterr().out
+    assert main(["performance", "--vehicle", "8rwtv", "--speed", "0"]) == 2
+    assert "speeds > 0" in capsys.readouterr().err

@@ -10,10 +10,11 @@ import traceback
 
 from .. import __version__, interrupts, notices
 from ..errors import HandlingError
-from . import design, equilibria, limits, report, simulate, stability, sweep, terrains, traction, trim, vehicles
+from . import design, equilibria, limits, performance, report, simulate, stability, sweep, terrains, traction, trim, vehicles
 from .arguments import attach_negative_values, check_output_paths, value_options
 
-COMMANDS = [vehicles, terrains, trim, simulate, stability, limits, equilibria, design, report, sweep, traction]
+COMMANDS = [vehicles, terrains, trim, simulate, stability, limits, performance, equilibria, design, report, sweep,
+            traction]
 
 #: Exit statuses (see :mod:`handling.cli`).
 OK, NO_ANSWER, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130

@@ -1,0 +1,80 @@
+"""``handling performance``: the tractive effort–speed diagram and the gradeability."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from ..report.text import json_safe, table
+from ..units import to_shown
+from .arguments import add_vehicle_options, number_list, vehicle_from_args
+
+
+def register(sub) -> None:
+    parser = sub.add_parser(
+        "performance", help="tractive effort against speed (engine and adhesion limits, resistances) and gradeability",
+        description="Straight driving per vehicle speed: the largest tractive effort the ground gives (adhesion) and "
+                    "the powertrain drives (engine power through the transmission, top peripheral speed), the "
+                    "motion resistance and the aerodynamic drag on level ground, and the steepest grade with a "
+                    "straight steady state (trims of the full model on the grade) with what stops a steeper one. "
+                    "SI in JSON and CSV.")
+    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_options(parser)
+    parser.add_argument("--speed", type=number_list, default=number_list("1:18:1"),
+                        help="vehicle speeds, m/s (> 0): a list or start:stop:step (default 1:18:1)")
+    output = parser.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true", help="print the diagram as JSON (SI)")
+    output.add_argument("--csv", metavar="FILE", help="write the diagram as CSV (SI units in the column names)")
+    parser.add_argument("--plot", metavar="FILE", help="draw the diagram and the gradeability (.png, .pdf, .svg)")
+    parser.set_defaults(func=run)
+
+
+#: CSV columns (SI units in the names)
+COLUMNS = ["speed_m_s", "adhesion_effort_N", "engine_effort_N", "available_effort_N", "motion_resistance_N",
+           "aerodynamic_drag_N", "gradeability_rad", "grade_limited_by"]
+
+
+def run(args) -> int:
+    from ..limits.performance import performance
+    from ..report.figures import check_figure_path
+    from ..tabular import write_csv
+
+    if args.plot:
+        check_figure_path(args.plot)
+    vehicle = vehicle_from_args(args)
+    result = performance(vehicle, args.speed)
+    rows = result.rows()
+    if args.json:
+        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
+        args.kept_on_interrupt = "the diagram is printed (JSON)" + ("; no figure was written" if args.plot else "")
+    elif args.csv:
+        keys = ["speed", "adhesion_effort", "engine_effort", "available_effort", "motion_resistance",
+                "aerodynamic_drag", "gradeability"]
+        columns = [np.array([math.nan if row[k] is None else row[k] for row in rows], dtype=float) for k in keys]
+        columns.append(np.array([row["grade_limited_by"] for row in rows], dtype=object))
+        write_csv(args.csv, COLUMNS, columns)
+        args.kept_on_interrupt = f"the diagram is written to {args.csv}" + ("; no figure was written" if args.plot else "")
+        print(f"wrote {args.csv}")
+    else:
+        print(f"{result.vehicle} on {result.ground}, straight" + ("" if vehicle.powertrain else
+                                                                 " (no powertrain: the engine limit is not checked)"))
+        shown = []
+        for row in rows:
+            grade = row["gradeability"]
+            shown.append([f"{row['speed']:.4g}"] + [
+                "—" if row[k] is None else f"{to_shown('tractive_effort', row[k]):.4g}"
+                for k in ("adhesion_effort", "engine_effort", "motion_resistance", "aerodynamic_drag")] + [
+                "—" if grade is None else f"{to_shown('grade', grade):.3g}",
+                "—" if grade is None else f"{100 * math.tan(grade):.3g}", row["grade_limited_by"].replace("_", " ")])
+        print(table(["V [m/s]", "adhesion [kN]", "engine [kN]", "motion resistance [kN]", "drag [kN]",
+                     "gradeability [deg]", "[%]", "steeper grade limited by"], shown))
+        args.kept_on_interrupt = "the diagram is printed" + ("; no figure was written" if args.plot else "")
+    if args.plot:
+        from ..report.performance import performance_figure
+
+        performance_figure(result, args.plot)
+        if not args.json:
+            print(f"wrote {args.plot}")
+    return 0 if result.success else 1
