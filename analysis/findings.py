@@ -19,13 +19,14 @@ import pathlib
 import numpy as np
 
 
+from handling.units import to_shown
 from handling.vehicle import with_terrain
 from handling.stability import analyser
 from handling.report.stability import write_report
 from handling.trim import Trimmer
 
-from . import (common, constant_radius, driveline, exponent, force_laws, gains, lane_change, point_turn, soft_ground,
-               sprocket)
+from . import (common, constant_radius, driveline, exponent, force_laws, gains, lane_change, point_turn, powertrain,
+               soft_ground, sprocket)
 
 ROOT = pathlib.Path(__file__).resolve().parent
 
@@ -84,6 +85,7 @@ def collect(out: pathlib.Path, quick: bool) -> dict:
         "driveline": driveline.run(out, quick),
         "soft_ground": soft_ground.run(out, quick),
         "lane_change": None if quick else lane_change.run(out, quick),  # minutes: full resolution only
+        "powertrain": powertrain.run(out, quick),
         "stability": _static_and_transitions(quick),
     }
     data["stability_report"] = str(write_report(common.VEHICLES, out, quick=quick).markdown.name)
@@ -106,7 +108,7 @@ def collect(out: pathlib.Path, quick: bool) -> dict:
 def _shear_variants(quick: bool) -> dict:
     """The 8RWTV on dry sand at 100 m as shipped, without load transfer and with a ten times stiffer
     shear: the trims' steering input against speed, and the linear class at 6 m/s."""
-    sand = with_terrain("8rwtv", "dry_sand")
+    sand = with_terrain(common.thesis("8rwtv"), "dry_sand")
     stiff = dataclasses.replace(sand, ground=dataclasses.replace(
         sand.ground, shear_deformation_modulus=sand.ground.shear_deformation_modulus / 10))
     level = dataclasses.replace(sand, hull=dataclasses.replace(sand.hull, cg_height=0.01))
@@ -330,6 +332,7 @@ def render(data: dict, quick: bool) -> str:
          "- The linear law does not remove the skid steerers' oversteer at 100 m: it is not only saturation."), ""])
     lines += _soft_ground_lines(data["soft_ground"], data["soft_ground_shear"])
     lines += _lane_change_lines(data.get("lane_change"))
+    lines += powertrain_lines(data["powertrain"])
     return "\n".join(lines) + "\n"
 
 
@@ -398,6 +401,66 @@ def _soft_ground_lines(sg: dict, shear: dict) -> list[str]:
                   + ", ".join(f"{common.LABELS[v]} {firm[v]['max_drawbar_pull_per_weight']:.2f} W" for v in common.VEHICLES)
                   + " (the flexible pad's saturation less the rolling resistance).", ""])
     return lines
+
+
+def powertrain_lines(pt: dict) -> list[str]:
+    """The section 'Beyond the thesis: the powertrain' from the powertrain study's summary."""
+    lines = ["## Beyond the thesis: the powertrain and the steering lock (issue 25)", "",
+             "(figure: `powertrain_envelope.png`; the shipped powertrains — tracked vehicles: 447 kW, η_t 0.80, "
+             "18.5 m/s top peripheral speed, regenerative steering with η_s 0.80 and a 225 kW steering drive; ASWV: "
+             "340 kW, η_t 0.85, 29.2 m/s, a 35° steering lock — against the thesis's model without them)", ""]
+    env = pt["envelopes"]
+
+    def at(name, label, speed):
+        return next((p for p in env[name][label] if abs(p["speed"] - speed) < 1e-9), None)
+
+    low = min(p["speed"] for p in env["6rwtv"]["thesis"])
+    parts = []
+    for name in common.VEHICLES:
+        a, b = at(name, "thesis", low), at(name, "shipped", low)
+        if a and b:
+            parts.append(f"{common.LABELS[name]} R = {a['radius']:.3g} m, β = {to_shown('sideslip', a['sideslip']):.1f}° "
+                         f"({a['limited_by'].replace('_', ' ')}) → R = {b['radius']:.3g} m, "
+                         f"β = {to_shown('sideslip', b['sideslip']):.1f}° ({b['limited_by'].replace('_', ' ')})")
+    skid = [(at(n, "thesis", low), at(n, "shipped", low)) for n in common.SKID]
+    drive_ends = all(a and b and b["limited_by"] == "steering_drive" for a, b in skid)
+    lines.append(f"- The tightest steady turn at {low:g} m/s, the thesis's model → with the powertrain: "
+                 + "; ".join(parts) + "." + (
+                     f" The skid steerers' near-pivot turns at up to {max(abs(to_shown('sideslip', a['sideslip'])) for a, _ in skid):.0f}° "
+                     "of sideslip need more steering power than the drive gives: at low speed the steering drive, "
+                     "not the ground, ends them." if drive_ends else ""))
+    parts = []
+    for name in common.VEHICLES:
+        shipped, bare = env[name]["shipped_on"], env[name]["thesis_on"]
+        parts.append(f"{common.LABELS[name]} " + ", ".join(
+            f"{radius} {bare[radius]['speed']:.3g} → {shipped[radius]['speed']:.3g} m/s "
+            f"({shipped[radius]['limited_by'].replace('_', ' ')})" for radius in ("15m", "100m")
+            if radius in shipped and radius in bare))
+    lines.append("- The highest steady speed on 15 m and 100 m, the thesis's model → with the powertrain: "
+                 + "; ".join(parts) + ".")
+    parts, ratios = [], []
+    for name, rows in pt["steering"].items():
+        for row in rows:
+            where = f"{common.LABELS[name]} R = {row['radius']:g} m at {row['speed']:g} m/s: "
+            if row["engine_braked"] is None:
+                parts.append(where + f"{row['engine_regenerative'] / 1e3:.0f} kW regenerative, braked none "
+                                     f"({row['braked_reason'].replace('_', ' ')})")
+                continue
+            ratios.append(row["engine_braked"] / row["engine_regenerative"])
+            parts.append(where + f"{row['engine_regenerative'] / 1e3:.0f} kW regenerative, "
+                                 f"{row['engine_braked'] / 1e3:.0f} kW braked ({row['brake_power'] / 1e3:.0f} kW into the brake)")
+    lines.append("- Regenerative against braked steering (the same steady state; the engine power each needs): "
+                 + "; ".join(parts) + "." + (
+                     f" A clutch-and-brake drive dissipates the inner track's power, which a regenerative drive "
+                     f"passes to the outer track: it needs {min(ratios):.1f}–{max(ratios):.1f} times the engine power "
+                     "in these turns." if ratios else ""))
+    straight = pt["straight"]
+    lines.append("- Top speed and gradeability (steepest grade with a straight steady state at 2 / 5 / 10 m/s): "
+                 + "; ".join(f"{common.LABELS[n]} {s['top_speed']:.3g} m/s ({s['top_limited_by'].replace('_', ' ')}), "
+                             + " / ".join("–" if g is None else f"{100 * math.tan(g):.0f} %"
+                                          for g in s["gradeability"].values())
+                             for n, s in straight.items()) + ".")
+    return lines + [""]
 
 
 def _lane_change_lines(lc) -> list[str]:

@@ -187,3 +187,25 @@ def test_soft_ground_study_writes_its_tables_and_the_claims_follow_from_them(qui
     trimmer = Trimmer(soft_ground.on_ground("8rwtv", "dry_sand"))
     ends = [trimmer.solve(radius=100.0, speed=v).check().steering_input for v in (shear["speeds"][0], shear["speeds"][-1])]
     assert f"{100 * (ends[1] - ends[0]) / ends[0]:+.1f} % as shipped" in text
+
+
+def test_powertrain_study_writes_its_tables_and_its_claims_follow(out):
+    """The powertrain study in quick mode: every envelope point with the powertrain is at least as
+    wide as the thesis's; the brake takes the inner track's power and the braked drive needs more
+    engine power for the same steady state; the findings' section renders from the summary."""
+    from analysis import findings, powertrain
+
+    data = powertrain.run(out, quick=True)
+    rows = read(out / "powertrain_envelope.csv")
+    assert list(rows[0]) == powertrain.ENVELOPE_COLUMNS
+    for name in ("aswv", "8rwtv"):
+        shipped, bare = data["envelopes"][name]["shipped"], data["envelopes"][name]["thesis"]
+        assert [p["speed"] for p in shipped] == [p["speed"] for p in bare]
+        assert all(a["radius"] >= b["radius"] * (1 - 1e-9) for a, b in zip(shipped, bare))
+    for name, cases in data["steering"].items():
+        for row in cases:
+            if row["engine_braked"] is not None:
+                assert row["brake_power"] == pytest.approx(-row["power_inner"], rel=1e-12)
+                assert row["engine_braked"] > row["engine_regenerative"]
+    text = "\n".join(findings.powertrain_lines(data))
+    assert "the powertrain and the steering lock" in text and "steering drive" in text
