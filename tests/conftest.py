@@ -17,13 +17,15 @@ SHIPPED = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
 
 @pytest.fixture(scope="session")
 def models():
-    """One built model per shipped vehicle (building is the expensive part)."""
-    return {name: VehicleModel(name) for name in SHIPPED}
+    """One built model per shipped vehicle as the thesis models it, without its powertrain
+    (building is the expensive part): the tests of the equations use these."""
+    return {name: VehicleModel(load_vehicle(name).without_powertrain()) for name in SHIPPED}
 
 
 @pytest.fixture(scope="session")
 def vehicles():
-    return {name: load_vehicle(name) for name in SHIPPED}
+    """The shipped vehicles without their powertrains (the thesis's model; see ``models``)."""
+    return {name: load_vehicle(name).without_powertrain() for name in SHIPPED}
 
 
 def free_rolling_stiffness(vehicle, speed):

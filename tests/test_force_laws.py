@@ -12,6 +12,7 @@ from handling.model.force_laws import LAWS
 from handling.trim import Trimmer
 from handling.vehicle import Ground, vehicle_from_dict
 
+
 PARAMETERS = {
     "flexible_pad": dict(friction=0.8, peak=0.94, shape=10.7),
     "linear": dict(longitudinal_stiffness=8.0, lateral_stiffness=6.0),
@@ -25,7 +26,7 @@ PARAMETERS = {
 
 
 def variant(law, base="8rwtv", resistance=True, **changes):
-    vehicle = load_vehicle(base)
+    vehicle = load_vehicle(base).without_powertrain()  # the laws against the thesis's model
     params = dict(PARAMETERS[law], **changes)
     ground = Ground(law=law, rolling_resistance=0.02 if resistance else 0.0,
                     rolling_resistance_speed=0.001 if resistance else 0.0, **params)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from handling import VehicleModel, load_vehicle
+from thesis_vehicles import thesis
 
 from conftest import SHIPPED
 
@@ -182,7 +183,7 @@ def test_load_acceleration_loop_is_solved_exactly(models, name):
 
 
 def test_lift_off_is_flagged_and_loads_stay_non_negative():
-    vehicle = load_vehicle("8rwtv")
+    vehicle = thesis("8rwtv")
     high = dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, cg_height=3.0))
     model = VehicleModel(high)
     x = np.array([12.0, -1.0, 0.9, 0, 0, 0])
@@ -215,7 +216,7 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
     for vehicle in [load_vehicle("aswv"), load_vehicle("8rwtv"),
                     dataclasses.replace(load_vehicle("aswv"), driveline="open")]:
         model = VehicleModel(vehicle)
-        assert tuple(model.state_names) == tuple(v.name for v in hull.STATES)
+        assert tuple(model.state_names) == tuple(v.name for v in hull.STATES)  # the powertrain has no states
         per_contact = [f"{v.name}_{c}" for c in model.contact_names for v in contacts.OUTPUTS
                        if f"{v.name}_{c}" in model.output_names]
         declared = per_contact + [v.name for v in hull.OUTPUTS] + [v.name for v in model.trim_form.unknowns]

@@ -29,14 +29,15 @@ from handling.simulate import courses
 from handling.simulate.maneuvers import step_steer
 from handling.stability import StabilityAnalyser
 from handling.trim import Trimmer, batch_trim, trim
-from handling.vehicle import load_vehicle, with_terrain
+from handling.vehicle import with_terrain
 
 from lateral_lag_part import LateralLag
+from thesis_vehicles import thesis
 
 LENGTH = 0.8  # m, the relaxation length of the tests
 LAG = ModelOptions(parts=(LateralLag(LENGTH),))
-OPEN_ASWV = dataclasses.replace(load_vehicle("aswv"), driveline="open", name="aswv_open")
-VEHICLES = {"aswv": "aswv", "aswv_open": OPEN_ASWV, "8rwtv": "8rwtv", "sswv": "sswv"}
+OPEN_ASWV = dataclasses.replace(thesis("aswv"), driveline="open", name="aswv_open")
+VEHICLES = {"aswv": thesis("aswv"), "aswv_open": OPEN_ASWV, "8rwtv": thesis("8rwtv"), "sswv": thesis("sswv")}
 
 
 def close(a, b, rel=1e-9, abs_=1e-12):
@@ -44,14 +45,14 @@ def close(a, b, rel=1e-9, abs_=1e-12):
 
 
 def test_the_part_declares_its_states_parameters_and_outputs():
-    model = shared_model("aswv", LAG)
+    model = shared_model(thesis("aswv"), LAG)
     lagged = [f"lagged_lateral_slip_{c}" for c in model.contact_names]
     assert model.state_names == ["u", "v", "r", "X", "Y", "psi", *lagged]
     assert model.linear_state_names == ["u", "v", "r", *lagged]
     assert model.parameter_names[-1] == "relaxation_length" and model.p[-1] == LENGTH
     assert all(model.output_units[name] == "-" and model.state_units[name] == "-" for name in lagged)
-    assert model.trim_layout.names == shared_model("aswv").trim_layout.names  # the trim solves the same unknowns
-    assert shared_model("aswv").state_names == ["u", "v", "r", "X", "Y", "psi"]  # off by default
+    assert model.trim_layout.names == shared_model(thesis("aswv")).trim_layout.names  # the trim solves the same unknowns
+    assert shared_model(thesis("aswv")).state_names == ["u", "v", "r", "X", "Y", "psi"]  # off by default
 
 
 @pytest.mark.parametrize("name", list(VEHICLES))
@@ -73,10 +74,10 @@ def test_a_trim_with_the_part_is_the_trim_without_it(name):
 
 def test_a_batch_and_a_trimmer_from_threads_agree_with_the_single_trim():
     radii, speeds = [40.0, 100.0, 400.0], [4.0, 9.0]
-    batch = batch_trim("8rwtv", radius=radii, speed=speeds, model_options=LAG)
+    batch = batch_trim(thesis("8rwtv"), radius=radii, speed=speeds, model_options=LAG)
     assert batch.success.all()
-    assert close(batch.w, batch_trim("8rwtv", radius=radii, speed=speeds).w)
-    trimmer = Trimmer("8rwtv", LAG)
+    assert close(batch.w, batch_trim(thesis("8rwtv"), radius=radii, speed=speeds).w)
+    trimmer = Trimmer(thesis("8rwtv"), LAG)
     points = [(r, v) for r in radii for v in speeds]
     serial = [trimmer.solve(radius=r, speed=v).x for r, v in points]
     out = {}
@@ -125,8 +126,8 @@ def test_the_linearisation_gains_one_lag_mode_per_contact(name):
 
 
 def test_the_stability_analysis_reads_the_steady_stiffnesses():
-    lagged = StabilityAnalyser("aswv", LAG).at_trim(radius=100.0, speed=10.0)
-    plain = StabilityAnalyser("aswv").at_trim(radius=100.0, speed=10.0)
+    lagged = StabilityAnalyser(thesis("aswv"), LAG).at_trim(radius=100.0, speed=10.0)
+    plain = StabilityAnalyser(thesis("aswv")).at_trim(radius=100.0, speed=10.0)
     assert lagged.success and plain.success
     for a, b in zip(lagged.contacts, plain.contacts):
         assert a.cornering == pytest.approx(b.cornering, rel=1e-9)
@@ -140,8 +141,8 @@ def test_the_stability_analysis_reads_the_steady_stiffnesses():
 
 
 def test_a_step_steer_builds_the_lateral_force_over_the_relaxation_length():
-    lagged = step_steer("aswv", speed=10.0, step=0.02, duration=4.0, model_options=LAG)
-    plain = step_steer("aswv", speed=10.0, step=0.02, duration=4.0)
+    lagged = step_steer(thesis("aswv"), speed=10.0, step=0.02, duration=4.0, model_options=LAG)
+    plain = step_steer(thesis("aswv"), speed=10.0, step=0.02, duration=4.0)
     assert lagged.success and plain.success
     after = np.searchsorted(plain.t, 1.0 + 1e-9)  # the first sample after the step at t = 1 s
     final = plain.outputs["lateral_acceleration"][-1]
@@ -152,14 +153,14 @@ def test_a_step_steer_builds_the_lateral_force_over_the_relaxation_length():
 
 
 def test_a_closed_loop_run_and_a_run_from_a_trim_hold_the_steady_state():
-    sim = Simulator("aswv", LAG)
+    sim = Simulator(thesis("aswv"), LAG)
     start = sim.trim(radius=100.0, speed=10.0)
     run = sim.run(dict(start.inputs), 2.0, start)
     assert run.success
     for name in sim.model.state_names[6:]:
         assert np.max(np.abs(run.states[name] - start.state[name])) < 1e-9
-    circle = follow("aswv", courses.circle(60.0, turns=0.25), 8.0, model_options=LAG)
-    plain = follow("aswv", courses.circle(60.0, turns=0.25), 8.0)
+    circle = follow(thesis("aswv"), courses.circle(60.0, turns=0.25), 8.0, model_options=LAG)
+    plain = follow(thesis("aswv"), courses.circle(60.0, turns=0.25), 8.0)
     assert circle.success and plain.success
     assert abs(circle.metrics["max_path_error"] - plain.metrics["max_path_error"]) < 0.05
 
@@ -170,8 +171,8 @@ def test_bad_parts_are_refused_with_the_reason():
     with pytest.raises(SpecificationError, match="relaxation_length"):
         LateralLag(0.0)
     with pytest.raises(SpecificationError, match="declared twice"):
-        shared_model("sswv", ModelOptions(parts=(LateralLag(0.5), LateralLag(0.6))))
-    soft = with_terrain(load_vehicle("8rwtv"), "sandy_loam")
+        shared_model(thesis("sswv"), ModelOptions(parts=(LateralLag(0.5), LateralLag(0.6))))
+    soft = with_terrain((thesis("8rwtv")), "sandy_loam")
     with pytest.raises(SpecificationError, match="along the contact"):
         shared_model(soft, LAG)
 

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from thesis_vehicles import thesis
 
 from handling.model import physics
 from handling.model import ModelOptions, VehicleModel
@@ -79,9 +80,9 @@ def test_thesis_slip_option_equals_3_50_to_3_61(name):
 @pytest.mark.parametrize("name", ["6rwtv", "10rwtv"])
 def test_sliding_slip_agrees_with_thesis_to_order_s_alpha(name):
     x, inputs = _forward_point()
-    sliding, thesis = VehicleModel(name), VehicleModel(name, ModelOptions(slip="thesis"))
+    sliding, by_thesis = VehicleModel(thesis(name)), VehicleModel(thesis(name), ModelOptions(slip="thesis"))
     ys = sliding.output_dict(sliding.outputs(x, inputs["skid"], sliding.p))
-    yt = thesis.output_dict(thesis.outputs(x, inputs["skid"], thesis.p))
+    yt = by_thesis.output_dict(by_thesis.outputs(x, inputs["skid"], by_thesis.p))
     for c in sliding.contact_names:
         s, tan_alpha = yt[f"sx_{c}"], yt[f"sy_{c}"]
         assert ys[f"sx_{c}"] == pytest.approx(s, rel=1e-5)     # |V_p| smoothed by eps = 0.01 m/s

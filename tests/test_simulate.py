@@ -12,7 +12,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from handling import load_vehicle
+
 from handling.cli import main
 from handling.errors import SimulationError, SpecificationError
 from handling.simulate import (Constant, Ramp, Signal, SimulationOptions, Simulator, Sine, Step, Table,
@@ -28,7 +28,7 @@ ALL = ["aswv"] + SKID
 @pytest.fixture(scope="module")
 def simulators(models):
     """One simulator per shipped vehicle, sharing the session's model graphs."""
-    return {name: Simulator(name, model=models[name]) for name in ALL}
+    return {name: Simulator(models[name].vehicle, model=models[name]) for name in ALL}
 
 
 def _max_state_difference(a, b, signs=None):
@@ -157,7 +157,7 @@ def test_small_step_steer_settles_with_the_linear_yaw_time_constant(models, name
     stiffnesses are exact. With the shipped rolling resistance and drag the vehicle runs at a
     drive slip s0 ≈ 0.3–0.6 %, which lowers the tangent stiffness by E s0 ≈ 3–6 % and makes the
     static formula 2.5–5 % off; the same formula at s0 (derived from the parameters) holds."""
-    shipped = load_vehicle(name)
+    shipped = thesis(name)
     vehicle = shipped if resistances else _without_resistances(shipped)
     sim = Simulator(vehicle, model=models[name])
     speed, step, start = 10.0, 1e-5, 0.5
@@ -249,11 +249,11 @@ def test_one_integrator_per_grid_and_inputs_is_built_and_reused(models):
     def integrators():
         return sum(1 for key in models["6rwtv"].memo_keys() if "integrator" in key)
 
-    sim = Simulator("6rwtv", model=models["6rwtv"])
+    sim = Simulator(thesis("6rwtv"), model=models["6rwtv"])
     before = integrators()
     first = point_turn(sim, 7.0, duration=5.25)
     assert integrators() == before + 1
-    again = point_turn(Simulator("6rwtv", model=models["6rwtv"]), 7.0, duration=5.25)  # shared on the graph
+    again = point_turn(Simulator(thesis("6rwtv"), model=models["6rwtv"]), 7.0, duration=5.25)  # shared on the graph
     assert integrators() == before + 1
     assert _max_state_difference(first, again) == 0.0
     point_turn(sim, 3.0, duration=5.25)  # other inputs: one more
@@ -390,7 +390,7 @@ def test_result_gives_dict_like_access_and_writes_the_csv(simulators, tmp_path):
 
 def test_cli_simulates_writes_csv_and_plot(tmp_path, capsys):
     csv_path, png_path = tmp_path / "out.csv", tmp_path / "out.png"
-    status = main(["simulate", "--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed", "7",
+    status = main(["simulate", "--no-powertrain", "--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed", "7",
                    "--duration", "3", "--csv", str(csv_path), "--plot", str(png_path)])
     assert status == 0
     header = csv_path.read_text().splitlines()[0].split(",")

@@ -18,6 +18,7 @@ from handling.model import ModelOptions, VehicleModel
 from handling.model.traction import traction
 from handling.trim import Trimmer
 from handling.vehicle import Ground, load_terrain, vehicle_from_dict, with_terrain
+from thesis_vehicles import thesis
 
 TERRAINS = ["dry_sand", "sandy_loam", "clayey_soil", "snow", "lete_sand"]
 
@@ -109,7 +110,7 @@ def test_a_rigid_wheel_has_the_closed_form_sinkage_compaction_and_traction(terra
 def test_merritt_steeds_track_turning_moment_is_mu_w_l_over_4():
     """A uniformly loaded track spinning about its centre with no longitudinal sliding: every element
     carries μ q against its lateral sliding r x, so the moment of the two tracks is μ W l/4."""
-    base = still_air(load_vehicle("8rwtv"))
+    base = still_air(thesis("8rwtv"))
     ground = Ground(law="merritt_steeds", friction=0.7, smoothing_slip=1e-6, rolling_resistance=0.0,
                     rolling_resistance_speed=0.0)
     vehicle = dataclasses.replace(base, ground=ground)

@@ -324,7 +324,7 @@ def _fd(function, point, step):
 @pytest.mark.parametrize("name", ["aswv", "8rwtv"])
 def test_jacobians_agree_with_finite_differences(models, name):
     model = models[name]
-    trim = Trimmer(name, model=model).solve(radius=100.0, speed=7.0)
+    trim = Trimmer(thesis(name), model=model).solve(radius=100.0, speed=7.0)
     lin = linearise(model, trim.x, trim.u)
     x0, u0 = trim.x, trim.u
 

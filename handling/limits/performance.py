@@ -29,6 +29,7 @@ from scipy.optimize import brentq
 from ..errors import SpecificationError
 from ..model.evaluate import evaluate
 from ..model.registry import shared_model
+from ..model.traction import straight_state
 from ..numbers import real_array
 from ..trim import Trimmer
 from ..vehicle import load_vehicle
@@ -131,11 +132,11 @@ def performance(vehicle, speeds, *, gradeability: bool = True) -> PerformanceRes
 def _at_speed(vehicle, model, p, speed: float) -> tuple[float, float, float]:
     """(adhesion limit, engine limit, motion resistance) at ``speed``."""
     kind = vehicle.steering_kind
-    state = np.array([speed, 0.0, 0.0, 0.0, 0.0, 0.0])
 
     def forces(slip):
         peripheral = speed / (1.0 - slip)
         inputs = np.array(kind.inputs(0.0, peripheral), dtype=float)
+        state = straight_state(model, speed, inputs, p)
         shear, _, resistance, _ = evaluate(model.traction_forces, [state, inputs, p])
         return float(np.sum(shear)), float(np.sum(resistance)), peripheral
 

@@ -65,6 +65,15 @@ class TractionResult:
                 "peripheral_speed": self.peripheral_speed, "units": dict(self.UNITS), "rows": self.rows()}
 
 
+def straight_state(model, speed: float, inputs, p) -> np.ndarray:
+    """The model state of straight driving at ``speed`` under ``inputs``: u = speed, every other
+    hull state zero, every part's states at their steady values for those inputs (a drive's
+    peripheral speeds at the commanded ones: :attr:`VehicleModel.steady_state`)."""
+    state = np.zeros(len(model.state_names))
+    state[model.state_names.index("u")] = speed
+    return np.asarray(model.steady_state(state, inputs, p), dtype=float).ravel()
+
+
 def traction(vehicle, slips, peripheral_speed: float = 1.0, model_options=None) -> TractionResult:
     """Tractive effort, motion resistance, drawbar pull and sinkage against slip.
 
@@ -106,7 +115,7 @@ def traction(vehicle, slips, peripheral_speed: float = 1.0, model_options=None) 
     columns = {name: np.empty(slip.size) for name in TractionResult.COLUMNS}
     columns["slip"] = slip.copy()
     for k, i in enumerate(slip):
-        state = np.array([peripheral * (1.0 - i), 0.0, 0.0, 0.0, 0.0, 0.0])
+        state = straight_state(model, peripheral * (1.0 - i), inputs, p)
         shear, load, resistance, sinkage = evaluate(model.traction_forces, [state, inputs, p])
         columns["tractive_effort"][k] = shear.sum()
         columns["compaction_resistance"][k] = resistance.sum()
