@@ -212,7 +212,7 @@ def test_a_circle_reports_its_own_yaw_rate_not_an_end_of_path_swerve(name):
     50 m circle at 8 m/s the yaw rate stays at the circle's V/R (the aim point closed in on the end
     point and the skid steerers swerved to 26 deg/s, the settled circle being 9.1 deg/s)."""
     course = courses.circle(50.0)
-    run = follow(name, course, 8.0)
+    run = follow(thesis(name), course, 8.0)  # the driver's own logic: without the drive's lag
     assert run.success
     steady = 8.0 / 50.0
     last = run.t >= run.t[-1] - 2.0

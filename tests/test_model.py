@@ -216,17 +216,21 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
     for vehicle in [load_vehicle("aswv"), load_vehicle("8rwtv"),
                     dataclasses.replace(load_vehicle("aswv"), driveline="open")]:
         model = VehicleModel(vehicle)
-        assert tuple(model.state_names) == tuple(v.name for v in hull.STATES)  # the powertrain has no states
+        # the hull's six, then the powertrain's drive speeds (each side's, or the wheel speed's)
+        drive = (["peripheral_speed_left", "peripheral_speed_right"] if vehicle.powertrain.steering_drive
+                 else ["peripheral_speed"])
+        assert model.state_names == [v.name for v in hull.STATES] + drive
         per_contact = [f"{v.name}_{c}" for c in model.contact_names for v in contacts.OUTPUTS
                        if f"{v.name}_{c}" in model.output_names]
         declared = per_contact + [v.name for v in hull.OUTPUTS] + [v.name for v in model.trim_form.unknowns]
         # then the outputs of the parts the vehicle file switches on: the powertrain's, the steering lock's
-        powertrain = ["engine_power", "engine_power_margin", "peripheral_speed_margin_left",
-                      "peripheral_speed_margin_right"]
+        powertrain = [*drive, "engine_power", "engine_power_margin", "peripheral_speed_margin_left",
+                      "peripheral_speed_margin_right", "drive_power_fraction"]
         powertrain += ["steering_drive_power", "steering_drive_margin"] if vehicle.powertrain.steering_drive else []
         lock = [f"steer_lock_margin_1{side}" for side in "LR"] if vehicle.axles.max_steer_angle else []
         assert model.output_names == declared + powertrain + lock
-        part_units = {"engine_power": "W", "steering_drive_power": "W", **{name: "rad" for name in lock}}
+        part_units = {"engine_power": "W", "steering_drive_power": "W", **{name: "rad" for name in lock},
+                      **{name: "m/s" for name in drive}}
         for name, unit in model.output_units.items():
             label, _, contact = name.rpartition("_")
             if name in powertrain + lock:

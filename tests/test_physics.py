@@ -54,7 +54,7 @@ def _forward_point():
 
 @pytest.mark.parametrize("name", ["6rwtv", "8rwtv", "aswv"])
 def test_thesis_slip_option_equals_3_50_to_3_61(name):
-    model = VehicleModel(name, ModelOptions(slip="thesis"))
+    model = VehicleModel(thesis(name), ModelOptions(slip="thesis"))
     vehicle = model.vehicle
     x, inputs = _forward_point()
     u_in = inputs[vehicle.steering]

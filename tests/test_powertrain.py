@@ -168,17 +168,18 @@ def test_a_vehicle_without_a_powertrain_says_so_and_keeps_the_thesis_s_answers(c
 
 
 @pytest.mark.parametrize("table, key, needle", [
-    ({"max_power": -1.0, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0}, "powertrain.max_power", "> 0"),
-    ({"max_power": 4e5, "transmission_efficiency": 1.5, "max_peripheral_speed": 18.0},
+    ({"max_power": -1.0, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "driveline_inertia": 3e3, "speed_response_time": 0.5}, "powertrain.max_power", "> 0"),
+    ({"max_power": 4e5, "transmission_efficiency": 1.5, "max_peripheral_speed": 18.0, "driveline_inertia": 3e3, "speed_response_time": 0.5},
      "powertrain.transmission_efficiency", "efficiency"),
-    ({"max_power": 4e5, "transmission_efficiency": 0.8}, "powertrain.max_peripheral_speed", "missing"),
-    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0}, "powertrain.steering_drive",
+    ({"max_power": 4e5, "transmission_efficiency": 0.8, "driveline_inertia": 3e3, "speed_response_time": 0.5},
+     "powertrain.max_peripheral_speed", "missing"),
+    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "driveline_inertia": 3e3, "speed_response_time": 0.5}, "powertrain.steering_drive",
      "steering_drive"),
-    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "steering_drive": "hydraulic",
-      "max_steering_power": 1e5}, "powertrain.steering_drive", "regenerative"),
-    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "steering_drive": "regenerative",
-      "max_steering_power": 1e5}, "powertrain.steering_efficiency", "missing"),
-    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "gears": 6},
+    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "driveline_inertia": 3e3, "speed_response_time": 0.5, "steering_drive": "hydraulic",
+      "max_steering_power": 1e5, "steering_response_time": 0.1}, "powertrain.steering_drive", "regenerative"),
+    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "driveline_inertia": 3e3, "speed_response_time": 0.5, "steering_drive": "regenerative",
+      "max_steering_power": 1e5, "steering_response_time": 0.1}, "powertrain.steering_efficiency", "missing"),
+    ({"max_power": 4e5, "transmission_efficiency": 0.8, "max_peripheral_speed": 18.0, "driveline_inertia": 3e3, "speed_response_time": 0.5, "gears": 6},
      "powertrain.gears", "unknown key"),
 ])
 def test_a_bad_powertrain_names_its_key(table, key, needle):
@@ -191,11 +192,12 @@ def test_a_bad_powertrain_names_its_key(table, key, needle):
 
 def test_a_wheeled_vehicle_s_powertrain_and_lock_load_round_trip_and_refuse_a_steering_drive():
     aswv = load_vehicle("aswv")
-    assert aswv.powertrain == Powertrain(340e3, 0.85, 29.2) and aswv.axles.max_steer_angle == pytest.approx(0.611)
+    assert aswv.powertrain == Powertrain(340e3, 0.85, 29.2, 3000.0, 0.5) and aswv.axles.max_steer_angle == pytest.approx(0.611)
     assert vehicle_from_dict(aswv.to_dict()) == aswv
     assert "[powertrain]" in vehicle_toml(aswv) and "max_steer_angle" in vehicle_toml(aswv)
     data = aswv.to_dict()
-    data["powertrain"] = dict(data["powertrain"], steering_drive="braked", max_steering_power=1e5)
+    data["powertrain"] = dict(data["powertrain"], steering_drive="braked", max_steering_power=1e5,
+                              steering_response_time=0.1)
     with pytest.raises(VehicleError) as info:
         vehicle_from_dict(data)
     assert info.value.key == "powertrain.steering_drive"
@@ -259,3 +261,70 @@ def test_the_performance_command_writes_json_csv_and_a_figure(tmp_path, capsys):
     assert "no powertrain" in capsys.readouterr().out
     assert main(["performance", "--vehicle", "8rwtv", "--speed", "0"]) == 2
     assert "speeds > 0" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ the drive in transients
+def test_the_drive_speeds_follow_their_commands_with_the_governors_time_constants():
+    """While the power allows, the mean of the sides' speeds follows its command with τ and their
+    difference with τ_s: V(t) = V_end + (V_0 − V_end) e^(−t/τ) (the governors' first-order lags;
+    independent of the ground, since the drive force is the ground's plus m_d times the rate)."""
+    from handling.simulate import Simulator, Step
+
+    vehicle = load_vehicle("8rwtv")
+    sim = Simulator(vehicle)
+    start = sim.trim(radius=math.inf, speed=5.0)
+    v0 = start.inputs["track_speed_left"]
+    inputs = {"track_speed_left": Step(v0, v0 + 0.5, 1.0), "track_speed_right": Step(v0, v0 + 0.9, 1.0)}
+    run = sim.run(inputs, 3.0, start).check()
+    tau, tau_s = vehicle.powertrain.speed_response_time, vehicle.powertrain.steering_response_time
+    assert np.min(run.outputs["drive_power_fraction"]) == 1.0
+    after = run.t > 1.0
+    t = run.t[after] - 1.0
+    mean = 0.5 * (run.states["peripheral_speed_left"] + run.states["peripheral_speed_right"])[after]
+    difference = (run.states["peripheral_speed_right"] - run.states["peripheral_speed_left"])[after]
+    assert mean == pytest.approx(v0 + 0.7 * (1 - np.exp(-t / tau)), abs=1e-6)
+    assert difference == pytest.approx(0.4 * (1 - np.exp(-t / tau_s)), abs=1e-6)
+
+
+@pytest.mark.parametrize("name, limit", [("aswv", "engine_power"), ("8rwtv", "sprocket_speed")])
+def test_a_straight_run_at_full_power_settles_at_the_top_speed(name, limit):
+    """Commanded beyond the top speed, the drive runs at full power (ASWV: η_t P_max = ΣF_x V_p,
+    the closed form of straight driving) or at its top peripheral speed (8RWTV) and the vehicle
+    settles at the top speed of the steady states."""
+    from handling.simulate import Constant, Simulator
+
+    vehicle = load_vehicle(name)
+    sim = Simulator(vehicle)
+    pt = vehicle.powertrain
+    if limit == "engine_power":
+        top = brentq(lambda v: np.prod(straight_demand(vehicle, v)) - pt.transmission_efficiency * pt.max_power, 5, 40)
+    else:
+        top = brentq(lambda v: straight_demand(vehicle, v)[1] - pt.max_peripheral_speed, 5, 40)
+    start = sim.trim(radius=math.inf, speed=top - 0.5)
+    inputs = {n: Constant(30.0 if n == "wheel_speed" else 25.0) for n in sim.model.input_names}
+    if name == "aswv":
+        inputs = {"steer_angle": Constant(0.0), "wheel_speed": Constant(30.0)}
+    run = sim.run(inputs, 240.0, start).check()
+    assert run.final("speed") == pytest.approx(top, rel=1e-4)
+    if limit == "engine_power":
+        assert run.outputs["drive_power_fraction"][-1] < 0.99
+        assert run.outputs["engine_power"][-1] == pytest.approx(pt.max_power, rel=1e-4)
+    else:
+        assert run.final(sim.model.state_names[-1]) == pytest.approx(pt.max_peripheral_speed, rel=1e-9)
+
+
+def test_from_rest_the_engine_power_limits_the_acceleration():
+    """From rest to 10 m/s the governors ask for more than the engine gives: the drive is
+    limited (λ < 1) while the power the ground takes stays within the engine's, and the vehicle
+    still gets there."""
+    from handling.simulate import Constant, simulate
+
+    pt = load_vehicle("8rwtv").powertrain
+    run = simulate("8rwtv", {"track_speed_left": Constant(10.0), "track_speed_right": Constant(10.0)}, 60.0).check()
+    assert np.min(run.outputs["drive_power_fraction"]) < 0.9
+    assert np.max(run.outputs["engine_power"]) <= pt.max_power * (1 + 1e-6)
+    assert run.final("speed") == pytest.approx(10.0, rel=0.02)
+    plain = simulate(thesis("8rwtv"), {"track_speed_left": Constant(10.0), "track_speed_right": Constant(10.0)},
+                     60.0).check()
+    at = int(np.searchsorted(run.t, 5.0))
+    assert run.outputs["speed"][at] < plain.outputs["speed"][at]  # the thesis's model accelerates without an engine

@@ -84,7 +84,7 @@ def test_the_quadrature_along_the_track_converges():
 
 @pytest.mark.parametrize("terrain", ["dry_sand", "sandy_loam", "clayey_soil"])
 def test_a_rigid_wheel_has_the_closed_form_sinkage_compaction_and_traction(terrain):
-    vehicle = still_air(with_terrain("aswv", terrain))
+    vehicle = still_air(with_terrain(thesis("aswv"), terrain))
     n, kc, kphi, c, phi, K = soil(terrain)
     b, D = vehicle.axles.contact_width, vehicle.axles.wheel_diameter
     model = VehicleModel(vehicle)

@@ -364,7 +364,7 @@ def test_contact_stiffnesses_agree_with_finite_differences_of_the_force_law(mode
     following a sideslip perturbation, each against central differences."""
     model = models[name]
     vehicle = model.vehicle
-    an = analyser(name)
+    an = analyser(vehicle)
     trim = an.trimmer.solve(radius=60.0, speed=8.0)
     res = an.at_point(trim.x, trim.u)
     out = trim.outputs

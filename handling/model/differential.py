@@ -149,11 +149,11 @@ class OpenDifferentialDrive(Driveline):
     def declared(self, d) -> list:
         return list(zip(self.unknowns, ca.vertsplit(d)))
 
-    def loop(self, contacts):
+    def loop(self, contacts, wheel_speed=None):
         graph = self.graph
         x, u_in, p, a, opts, loads = graph.x, graph.u_in, graph.p, graph.a, graph.options, graph.loads
         differential = OpenDifferentials(lambda accel: loads.forces(accel, contacts), loads.loop_residual, contacts,
-                                         self._split, a, x, u_in, p, graph.wheel_speed, opts.speed_scale,
+                                         self._split, a, x, u_in, p, wheel_speed, opts.speed_scale,
                                          opts.differential_iterations)
         residual = loads.loop_residual(differential.loads_and_forces(a), a)
         load_loop = ca.Function("load_loop", [a, x, u_in, p], [residual], ["a", "x", "u", "p"], ["residual"])

@@ -67,9 +67,10 @@ class Driveline:
         """``[(Variable, value)]`` of the driveline's unknowns as outputs."""
         return []
 
-    def loop(self, contacts):
-        """The load/acceleration loop on the kinematics ``contacts``: (a, forces, contacts, d,
-        load_loop), d the driveline's unknowns solved in the graph."""
+    def loop(self, contacts, wheel_speed=None):
+        """The load/acceleration loop on the kinematics ``contacts`` (``wheel_speed``: the drive's
+        wheel-speed input they were made for): (a, forces, contacts, d, load_loop), d the
+        driveline's unknowns solved in the graph."""
         raise NotImplementedError
 
     def steady_forms(self):
@@ -97,7 +98,7 @@ class LockedDrive(Driveline):
     lifts off or the soft ground's compaction makes it non-affine.
     """
 
-    def loop(self, contacts):
+    def loop(self, contacts, wheel_speed=None):
         graph = self.graph
         x, u_in, p, a, opts = graph.x, graph.u_in, graph.p, graph.a, graph.options
         residual = graph.loads.loop_residual(graph.loads.forces(a, contacts), a)

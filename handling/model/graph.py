@@ -237,7 +237,7 @@ class VehicleModel:
         graph = _Assembly(self)
         x, u_in, p = graph.x, graph.u_in, graph.p
         steady = graph.steady_functions()
-        accel, forces, contacts, d, self.load_loop = graph.drive.loop(graph.contacts)
+        accel, forces, contacts, d, self.load_loop = graph.drive.loop(graph.contacts, graph.wheel_speed)
         xdot, names, values, output_units = graph.assemble(accel, forces, contacts, d)
         self.f = ca.Function("f", [x, u_in, p], [xdot], ["x", "u", "p"], ["xdot"])
         self.output_names = names
@@ -259,7 +259,7 @@ class VehicleModel:
                                         [ca.vertcat(*[fc.linear_load for fc in forces])], ["x", "u", "p"], ["load"])
         steady_model = None
         if graph.has_states:  # the model form once more, at the parts' steady values
-            accel, forces, contacts, d, _ = graph.drive.loop(graph.steady_contacts)
+            accel, forces, contacts, d, _ = graph.drive.loop(graph.steady_contacts, graph.steady_wheel_speed)
             steady_model = (accel, forces, contacts, d)
             _, _, values, _ = graph.assemble(accel, forces, contacts, d, steady=True)
             steady_outputs = ca.Function("steady_outputs", [x, u_in, p], [ca.vertcat(*values)], ["x", "u", "p"],
@@ -310,30 +310,50 @@ class _Assembly:
         self.speed_smooth = physics.smooth_abs(self.speed, eps)
         #: the driveline: its own unknowns, equations and load loop (:mod:`handling.model.drivelines`)
         self.drive = DRIVELINES[vehicle.driveline or "locked"](self)
-        angles, peripheral, self.wheel_speed = self.steering.contact_inputs(
-            self.u_in[0], self.u_in[1], self.positions, vehicle.axles.steered, par["track_width"], par.get("ackermann"),
-            self.drive.split)
-        #: the contacts' kinematics before any part changed them
-        self.kinematics = contact_kinematics(self.positions, par["track_width"], angles, peripheral, u, v, r,
-                                             opts.slip, eps)
         self.context = PartContext(par, (u, v, r), self.u_in, eps, opts.slip, tuple(self.contact_names))
+        #: the contacts' kinematics at the commanded inputs, before any part changed them (the
+        #: steady forms: a part that changes the inputs gives them back in its steady state)
+        self.kinematics, self.steady_wheel_speed = self._kinematics(self.u_in)
+        #: the inputs as the parts make them from their states, and the kinematics there (the model form)
+        self.model_inputs = self._through_parts_inputs(self.part_states)
+        self.model_kinematics, self.wheel_speed = (self._kinematics(self.model_inputs)
+                                                   if self.model_inputs is not self.u_in
+                                                   else (self.kinematics, self.steady_wheel_speed))
         #: the parts' states in a steady state (expressions of the kinematics), one column
         self.steady = ca.vertcat(*[ca.vertcat(*part.steady_states(self.kinematics, self.context))
                                    for part, _ in self.parts]) if self.has_states else ca.SX(0, 1)
         steady_states = self._split_by_part(self.steady) if self.has_states else []
         #: the contacts as the force laws see them: from the parts' states (the model form), and
         #: at the parts' steady values (the steady forms); one list without parts
-        self.contacts = self._through_parts(self.part_states)
-        self.steady_contacts = self._through_parts(steady_states) if self.has_states else self.contacts
+        self.contacts = self._through_parts(self.part_states, self.model_kinematics)
+        self.steady_contacts = self._through_parts(steady_states, self.kinematics) if self.has_states else self.contacts
         self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
                                              par["drag_coefficient"])
         grade_force = -par["mass"] * par["gravity"] * ca.sin(par["grade"])
         self.loads = ContactLoads(vehicle, self.contacts, par, (u, v, r), opts, self.drag, grade_force,
                                   self.speed_smooth)
 
-    def _through_parts(self, states) -> list:
-        """The contacts as every part in turn makes them for its ``states``."""
-        contacts = self.kinematics
+    def _kinematics(self, inputs):
+        """Every contact's kinematics for the vehicle's two ``inputs`` (the steering kind's map),
+        and the drive's one wheel-speed input (None where it has none)."""
+        par, (u, v, r), opts = self.par, self.context.state, self.options
+        angles, peripheral, wheel_speed = self.steering.contact_inputs(
+            inputs[0], inputs[1], self.positions, self.vehicle.axles.steered, par["track_width"], par.get("ackermann"),
+            self.drive.split)
+        return contact_kinematics(self.positions, par["track_width"], angles, peripheral, u, v, r, opts.slip,
+                                  opts.speed_scale), wheel_speed
+
+    def _through_parts_inputs(self, states):
+        """The inputs as every part in turn makes them for its ``states`` (the commanded ones,
+        the same symbol, where no part changes them)."""
+        inputs = self.u_in
+        for (part, _), value in zip(self.parts, states):
+            inputs = part.inputs(inputs, value, self.context)
+        return inputs
+
+    def _through_parts(self, states, kinematics) -> list:
+        """The contacts as every part in turn makes them for its ``states``, from ``kinematics``."""
+        contacts = kinematics
         for (part, _), value in zip(self.parts, states):
             contacts = list(part.contacts(contacts, value, self.context))
         return contacts
@@ -395,10 +415,11 @@ class _Assembly:
         output_units.update(units(hull.OUTPUTS), steering_input=self.steering.unit)
         declared = self.drive.declared(d)
         if self.has_parts:
-            kinematics = self.drive.at(self.kinematics, d)
+            kinematics = self.drive.at(self.kinematics if steady else self.model_kinematics, d)
             held = self._split_by_part(self.steady_values(d)) if steady else self.part_states
+            known = dict(zip(names, values)) | dict(scalars)
             for (part, states), symbols, value in zip(self.parts, self.part_states, held):
-                derivatives = list(part.derivatives(kinematics, symbols, self.context))
+                derivatives = list(part.dynamics(kinematics, known, symbols, self.context))
                 if len(derivatives) != len(states):
                     raise SpecificationError(f"{type(part).__name__} declares {len(states)} states but gives "
                                              f"{len(derivatives)} derivatives; give one per state")

@@ -93,6 +93,13 @@ class ModelPart:
         """``((Variable, value), ...)``: the part's own entries of ``p`` (SI)."""
         return ()
 
+    def inputs(self, inputs, states, context: PartContext):
+        """The vehicle's two inputs as the steering kind maps them to the contacts, given the part's
+        ``states`` (default: the inputs as commanded). A part that changes them (a drive whose
+        peripheral speeds follow the commanded ones) gives the commanded inputs back at its
+        :meth:`steady_states`."""
+        return inputs
+
     def contacts(self, contacts: list, states, context: PartContext) -> list:
         """The contacts' :class:`~handling.model.contacts.ContactKinematics` as the force laws see
         them, given the part's ``states`` (a column of symbols, in the declared order)."""
@@ -102,6 +109,12 @@ class ModelPart:
         """The time derivatives of the part's states (one expression per state, in order), with
         ``contacts`` the contacts' kinematics before any part changed them."""
         return []
+
+    def dynamics(self, contacts: list, values: dict, states, context: PartContext) -> list:
+        """The time derivatives of the part's states where they depend on the model's outputs so far
+        (``values`` by name: the contacts' forces and speeds, the hull's outputs); by default
+        :meth:`derivatives`."""
+        return self.derivatives(contacts, states, context)
 
     def steady_states(self, contacts: list, context: PartContext) -> list:
         """The part's states in a steady state (where :meth:`derivatives` vanish), as expressions

@@ -2,10 +2,10 @@
 drive, and the limits they set (a vehicle file's ``[powertrain]``,
 :class:`handling.vehicle.powertrain.Powertrain`).
 
-Two parts without states of their own, switched on by the vehicle file
-(:func:`handling.model.graph.vehicle_parts`): :class:`PowertrainPart` (engine power, the top
-peripheral speed, the steering drive) and :class:`SteeringLock` (an Ackermann vehicle's steering
-lock). Each declares its parameters, outputs, validity margins and reason codes
+Two parts switched on by the vehicle file (:func:`vehicle_parts`): :class:`PowertrainPart`
+(engine power, the top peripheral speed, the steering drive; its states are the drive's
+peripheral speeds, which follow the commanded ones as far as the engine allows) and
+:class:`SteeringLock` (an Ackermann vehicle's steering lock, no states). Each declares its parameters, outputs, validity margins and reason codes
 (:mod:`handling.model.parts`), so every door — the single trim, the batch, the sweeps, the
 limits, the stability analysis and the design problem — refuses a state the powertrain cannot
 hold with the reason it gives, through the one acceptance rule.
@@ -89,15 +89,88 @@ def engine_power(power_left, power_right, main, steering, drive: str | None, par
 @dataclass(frozen=True)
 class PowertrainPart(ModelPart):
     """The engine, the top peripheral speed and the steering drive of a vehicle file's
-    ``[powertrain]`` (see the module docstring)."""
+    ``[powertrain]`` (see the module docstring).
+
+    Notes
+    -----
+    States: the drive's peripheral speeds V_s — each side's of a skid steerer, the wheel-speed
+    input's of an Ackermann vehicle — which the steering kind maps to the contacts in place of the
+    commanded ones. The governors ask the mean speed to follow the commanded one (clipped to the
+    top peripheral speed) with the time constant τ, and a skid steerer's speed difference the
+    commanded one with τ_s (its steering drive): rates a_s. With the driveline's equivalent mass
+    m_d that is the drive force F_d,s = F_s + m_d a_s, F_s the ground's shear force on that side.
+    The engine gives the fraction λ = 1/max(1, P_e(F_d)/P_max, P_steer(F_d)/P_steer,max) of it
+    (:func:`engine_power` at the demanded forces), so m_d dV_s/dt = λ F_d,s − F_s: while the power
+    allows, first-order lags; beyond it the drive slows as far as the power falls short. In a
+    steady state V_s = V_cmd,s and F_d = F_s, so the trims are those of the model without the part.
+    """
 
     powertrain: Powertrain
+
+    @property
+    def skid(self) -> bool:
+        """Whether both inputs are side speeds (a steering drive), or one is the wheel speed."""
+        return self.powertrain.steering_drive is not None
+
+    def states(self, contact_names):
+        if self.skid:
+            return (Variable("peripheral_speed_left", "m/s", "the left side's drive peripheral speed"),
+                    Variable("peripheral_speed_right", "m/s", "the right side's drive peripheral speed"))
+        return (Variable("peripheral_speed", "m/s", "the drive's wheel peripheral speed"),)
+
+    def inputs(self, inputs, states, context):
+        return ca.vertcat(states[0], states[1]) if self.skid else ca.vertcat(inputs[0], states[0])
+
+    def steady_states(self, contacts, context):
+        u = context.inputs
+        return [u[0], u[1]] if self.skid else [u[1]]
+
+    def _rates(self, states, context):
+        """The governors' demanded rates of the drive's speeds."""
+        par = context.parameters
+        top = par["max_peripheral_speed"]
+        commanded = [ca.fmin(ca.fmax(context.inputs[k], -top), top) for k in ((0, 1) if self.skid else (1,))]
+        if not self.skid:
+            return [(commanded[0] - states[0]) / par["speed_response_time"]]
+        mean = (0.5 * (commanded[0] + commanded[1]) - 0.5 * (states[0] + states[1])) / par["speed_response_time"]
+        difference = ((commanded[1] - commanded[0]) - (states[1] - states[0])) / par["steering_response_time"]
+        return [mean - 0.5 * difference, mean + 0.5 * difference]
+
+    def _drive(self, values, states, context):
+        """(λ, the governors' demanded rates, the ground's forces), one per drive state."""
+        par, names = context.parameters, context.contact_names
+        rates = self._rates(states, context)
+        mass = par["driveline_inertia"]
+        if self.skid:
+            sides = [[c for c in names if c.endswith(side)] for side in "LR"]
+            forces = [sum(values[f"Fx_{c}"] for c in side) for side in sides]
+            demand = [f + mass * rate for f, rate in zip(forces, rates)]
+            main, steering = side_powers(demand[0], states[0], demand[1], states[1])
+            engine, load = engine_power(demand[0] * states[0], demand[1] * states[1], main, steering,
+                                        self.powertrain.steering_drive, par)
+            share = ca.fmax(ca.fmax(1, engine / par["max_power"]), load / par["max_steering_power"])
+        else:
+            forces = [sum(values[f"Fx_{c}"] for c in names)]
+            wheels = values["power_left"] + values["power_right"] + mass * rates[0] * states[0]
+            engine, _ = engine_power(wheels, 0, None, None, None, par)
+            share = ca.fmax(1, engine / par["max_power"])
+        return 1 / share, rates, forces
+
+    def dynamics(self, contacts, values, states, context):
+        lam, rates, forces = self._drive(values, states, context)
+        mass = context.parameters["driveline_inertia"]
+        return [(lam * (f + mass * rate) - f) / mass for f, rate in zip(forces, rates)]
 
     def parameters(self):
         pt = self.powertrain
         own = [(Variable("max_power", "W", "the engine's maximum net power"), pt.max_power),
                (Variable("transmission_efficiency", "-", "engine to sprockets or wheels"), pt.transmission_efficiency),
-               (Variable("max_peripheral_speed", "m/s", "the drive's top peripheral speed"), pt.max_peripheral_speed)]
+               (Variable("max_peripheral_speed", "m/s", "the drive's top peripheral speed"), pt.max_peripheral_speed),
+               (Variable("driveline_inertia", "kg", "the rotating driveline's equivalent mass"), pt.driveline_inertia),
+               (Variable("speed_response_time", "s", "the main drive's speed time constant"), pt.speed_response_time)]
+        if pt.steering_response_time is not None:
+            own.append((Variable("steering_response_time", "s", "the steering drive's time constant"),
+                        pt.steering_response_time))
         if pt.steering_efficiency is not None:
             own.append((Variable("steering_efficiency", "-", "of the regenerative steering path"),
                         pt.steering_efficiency))
@@ -122,6 +195,9 @@ class PowertrainPart(ModelPart):
             out.append((Variable(f"peripheral_speed_margin_{side}", "-",
                                  f"1 - the {side} side's fastest peripheral speed / max_peripheral_speed"),
                         1 - fastest / top))
+        out.append((Variable("drive_power_fraction", "-", "the share of the drive force the governors ask for "
+                                                          "that the engine gives (1: not limited)"),
+                    self._drive(values, states, context)[0]))
         if steering_load is not None:
             out += [(Variable("steering_drive_power", "W", "the power the steering drive carries (regenerative) or "
                               "its brake dissipates (braked)"), steering_load),

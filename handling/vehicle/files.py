@@ -145,7 +145,8 @@ def _powertrain(table) -> Powertrain | None:
     for key in table:
         if key not in allowed:
             raise VehicleError(f"unknown key; allowed in [powertrain]: {', '.join(sorted(allowed))}", f"powertrain.{key}")
-    for key in ("max_power", "transmission_efficiency", "max_peripheral_speed"):
+    for key in ("max_power", "transmission_efficiency", "max_peripheral_speed", "driveline_inertia",
+                "speed_response_time"):
         if key not in table:
             raise VehicleError("missing", f"powertrain.{key}")
     if "steering_drive" in table and not isinstance(table["steering_drive"], str):

@@ -40,6 +40,13 @@ class Powertrain:
         taken to be available at every peripheral speed up to it (the transmission keeps the
         engine at its power: Wong's ideal characteristic, a constant-power hyperbola of
         tractive effort against speed); at low speed the ground's adhesion limits the effort.
+    driveline_inertia : float
+        The rotating driveline (engine, transmission, sprockets or wheels) as an equivalent mass
+        at the sprockets or wheels, kg: what the drive accelerates besides the vehicle (Wong's mass
+        factor γ_m less one, times the vehicle's mass).
+    speed_response_time : float
+        τ, s: the time constant with which the drive's mean peripheral speed follows the commanded
+        one while the engine's power allows (the engine and transmission's speed governor).
     steering_drive : {"regenerative", "braked"} or None
         Skid steerers only (:data:`STEERING_DRIVES`).
     steering_efficiency : float or None
@@ -47,14 +54,20 @@ class Powertrain:
     max_steering_power : float or None
         The rating of the steering drive, W (skid steerers): the most power the steering path
         of a regenerative drive carries, or the most a braked drive's steering brake dissipates.
+    steering_response_time : float or None
+        τ_s, s (skid steerers): the time constant with which the sides' speed difference follows
+        the commanded one (the steering unit's, faster than the main drive's).
     """
 
     max_power: float
     transmission_efficiency: float
     max_peripheral_speed: float
+    driveline_inertia: float
+    speed_response_time: float
     steering_drive: str | None = None
     steering_efficiency: float | None = None
     max_steering_power: float | None = None
+    steering_response_time: float | None = None
 
     def __post_init__(self):
         _set(self, "max_power", positive(self.max_power, "powertrain.max_power"))
@@ -63,6 +76,9 @@ class Powertrain:
                     "an efficiency is a fraction of the engine's power (0.8-0.9 for the transmissions of heavy "
                     "vehicles)"))
         _set(self, "max_peripheral_speed", positive(self.max_peripheral_speed, "powertrain.max_peripheral_speed"))
+        _set(self, "driveline_inertia", positive(self.driveline_inertia, "powertrain.driveline_inertia"))
+        _set(self, "speed_response_time", within(self.speed_response_time, "powertrain.speed_response_time", 1e-3,
+                                                 60.0, "a drive's speed follows its command within seconds"))
         if self.steering_drive is not None and self.steering_drive not in STEERING_DRIVES:
             raise VehicleError(f"must be one of {', '.join(map(repr, STEERING_DRIVES))}, got {self.steering_drive!r}",
                                "powertrain.steering_drive")
@@ -83,6 +99,15 @@ class Powertrain:
             if self.max_steering_power is None:
                 raise VehicleError("missing: give the steering drive's rating, W", "powertrain.max_steering_power")
             _set(self, "max_steering_power", positive(self.max_steering_power, "powertrain.max_steering_power"))
+            if self.steering_response_time is None:
+                raise VehicleError("missing: give the steering drive's time constant, s",
+                                   "powertrain.steering_response_time")
+            _set(self, "steering_response_time",
+                 within(self.steering_response_time, "powertrain.steering_response_time", 1e-3, 60.0,
+                        "a steering drive follows its command within seconds"))
+        elif self.steering_response_time is not None:
+            raise VehicleError("a steering time constant needs a steering_drive (skid steerers)",
+                               "powertrain.steering_response_time")
 
     def check_steering(self, skid: bool) -> None:
         """A skid steerer's powertrain has a steering drive; an Ackermann-steered one has none."""
@@ -97,6 +122,7 @@ class Powertrain:
 
     def to_dict(self) -> dict:
         """The keys of the ``[powertrain]`` table."""
-        keys = ("max_power", "transmission_efficiency", "max_peripheral_speed", "steering_drive",
-                "steering_efficiency", "max_steering_power")
+        keys = ("max_power", "transmission_efficiency", "max_peripheral_speed", "driveline_inertia",
+                "speed_response_time", "steering_drive", "steering_efficiency", "max_steering_power",
+                "steering_response_time")
         return {key: getattr(self, key) for key in keys if getattr(self, key) is not None}
