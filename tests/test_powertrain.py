@@ -328,3 +328,13 @@ def test_from_rest_the_engine_power_limits_the_acceleration():
                      60.0).check()
     at = int(np.searchsorted(run.t, 5.0))
     assert run.outputs["speed"][at] < plain.outputs["speed"][at]  # the thesis's model accelerates without an engine
+
+
+def test_a_course_says_how_long_the_powertrain_limited_the_drive():
+    from handling.simulate import courses
+    from handling.simulate.closed_loop import follow
+
+    course = courses.iso3888_1(load_vehicle("8rwtv").hull.overall_width)
+    shipped = follow("8rwtv", course, 8.0).metrics
+    assert shipped["passed"] and shipped["powertrain_limited"] == 0.0  # 8 m/s asks less than the engine gives
+    assert follow(thesis("8rwtv"), course, 8.0).metrics["powertrain_limited"] is None

@@ -304,7 +304,9 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
     ``boundary_violations`` (per lane touched: when first, which side and how far, m),
     ``max_path_error`` (m, from the reference path, over the lanes' stretch of a course),
     ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (V r, m/s²),
-    ``max_sideslip`` (rad), ``steering_effort`` (RMS rate of the steering input, rad/s or 1/s)."""
+    ``max_sideslip`` (rad), ``steering_effort`` (RMS rate of the steering input, rad/s or 1/s),
+    ``powertrain_limited`` (s: how long the engine or the steering drive gave less drive force
+    than the governors asked for; None for a vehicle without a powertrain)."""
     states, outputs = result.states, result.outputs
     violations = []
     if course.lanes:
@@ -334,7 +336,16 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
             "max_path_error": float(np.max(error)) if error.size else math.nan,
             "max_yaw_rate": float(np.max(np.abs(states["r"]))),
             "max_lateral_acceleration": float(np.max(np.abs(outputs["lateral_acceleration"]))),
-            "max_sideslip": float(np.max(np.abs(outputs["sideslip"]))), "steering_effort": effort}
+            "max_sideslip": float(np.max(np.abs(outputs["sideslip"]))), "steering_effort": effort,
+            "powertrain_limited": _limited_time(t, outputs)}
+
+
+def _limited_time(t, outputs) -> float | None:
+    """How long the drive was limited by the powertrain (``drive_power_fraction`` < 1), s."""
+    if "drive_power_fraction" not in outputs:
+        return None
+    limited = np.asarray(outputs["drive_power_fraction"]) < 1 - 1e-9
+    return float(np.sum(np.diff(t)[limited[1:]])) if len(t) > 1 else 0.0
 
 
 def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, high: float = 40.0,
