@@ -338,3 +338,21 @@ def test_a_course_says_how_long_the_powertrain_limited_the_drive():
     shipped = follow("8rwtv", course, 8.0).metrics
     assert shipped["passed"] and shipped["powertrain_limited"] == 0.0  # 8 m/s asks less than the engine gives
     assert follow(thesis("8rwtv"), course, 8.0).metrics["powertrain_limited"] is None
+
+
+def test_the_top_speed_on_a_grade_is_where_the_gradeability_reaches_that_grade(capsys):
+    """Two ways to one answer: the steepest grade at 10 m/s (bisection on trims) and the top speed
+    on that grade (continuation in speed) — to the bisection's 1e-4 rad, about 0.01 m/s here."""
+    from handling.limits.performance import performance
+
+    grade = performance("8rwtv", [10.0]).gradeability[0]
+    assert main(["limits", "--vehicle", "8rwtv", "--radius", "inf", "--grade", repr(math.degrees(grade)),
+                 "--json"]) == 0
+    top = json.loads(capsys.readouterr().out)["limits"][0]
+    assert top["limited_by"] == "engine_power" and top["max_speed"] == pytest.approx(10.0, abs=0.02)
+    assert main(["limits", "--vehicle", "8rwtv", "--radius", "inf", "--grade", "50"]) == 2
+    assert "|grade| < 45" in capsys.readouterr().err
+    assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7"]) == 0
+    assert "Powertrain: engine" in capsys.readouterr().out
+    assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--no-powertrain"]) == 0
+    assert "Powertrain: none" in capsys.readouterr().out

@@ -28,6 +28,9 @@ def register(sub) -> None:
     axis.add_argument("--speed", type=number_list, help="speeds, m/s (> 0): a list or start:stop:step")
     axis.add_argument("--radius", type=number_list, help="radii, m (> 0): the highest steady speed on each")
     parser.add_argument("--direction", choices=["left", "right"], default="left", help="sense of the turns")
+    parser.add_argument("--grade", type=float, metavar="DEG",
+                        help="road grade, degrees (+ uphill; default: the vehicle's): with --radius inf the top "
+                             "speed on the grade")
     parser.add_argument("--max-sideslip", type=float, metavar="DEG",
                         help="cap the envelope at this sideslip, degrees (a controllability limit rather than the "
                              "last steady state)")
@@ -54,6 +57,18 @@ def _check(values, name, straight: bool = False):
             also = " (or inf: driving straight, the top speed)" if straight else ""
             raise SpecificationError(f"--{name} {value:g}: every {name} must be a finite number > 0{also}")
     return values
+
+
+def _on_grade(vehicle, grade):
+    """The vehicle on ``--grade`` (degrees), when given."""
+    if grade is None:
+        return vehicle
+    if not (math.isfinite(grade) and abs(grade) < 45):
+        raise SpecificationError(f"--grade must be a slope in degrees with |grade| < 45, got {grade:g}")
+    import dataclasses
+
+    return dataclasses.replace(vehicle, environment=dataclasses.replace(vehicle.environment,
+                                                                      grade=float(to_si("grade", grade))))
 
 
 def _trimmer(vehicle, args):
@@ -87,7 +102,7 @@ def run(args) -> int:
         raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
     speeds = _check(args.speed, "speed") if args.speed is not None else None
     radii = _check(args.radius, "radius", straight=True) if args.radius is not None else None
-    vehicles = [vehicle_from_args(args, name) for name in names]
+    vehicles = [_on_grade(vehicle_from_args(args, name), args.grade) for name in names]
     results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args))
                for vehicle in vehicles]
     mode = results[0].mode
@@ -114,7 +129,9 @@ def run(args) -> int:
     else:
         for result in results:
             kind = vehicles[results.index(result)].steering_kind
-            print(f"{result.vehicle} on {result.ground}, {args.direction} turns")
+            print(f"{result.vehicle} on {result.ground}, {args.direction} turns"
+                  + ("" if vehicles[results.index(result)].powertrain else
+                     " (no powertrain: the engine, the drive's top speed and the steering drive are not checked)"))
             first = ["V [m/s]", "tightest R [m]"] if mode == "speed" else ["R [m]", "highest V [m/s]"]
             rows = []
             for p in result.points:

@@ -57,6 +57,18 @@ def _steering_text(result: StabilityResult, kind) -> str:
     return f"{kind.quantity} {kind.format(result.trim.outputs['steering_input'], 5)}"
 
 
+def _powertrain_text(out: dict) -> str:
+    """What the steady state asks of the powertrain, or that the vehicle has none."""
+    if "engine_power" not in out:
+        return "Powertrain: none (the vehicle file has no [powertrain], or --no-powertrain): not checked"
+    text = (f"Powertrain: engine {to_shown('engine_power', out['engine_power']):.4g} kW, power margin "
+            f"{out['engine_power_margin']:.3g}")
+    if "steering_drive_power" in out:
+        text += (f"; steering drive {to_shown('steering_drive_power', out['steering_drive_power']):.4g} kW, margin "
+                 f"{out['steering_drive_margin']:.3g}")
+    return text
+
+
 def format_result(result: StabilityResult, top: int = 5) -> str:
     """The plain-text stability report of one trim (SI; angles in degrees, labelled)."""
     out = tidy_values({**result.trim.outputs, "r": result.trim.state["r"]})
@@ -81,6 +93,7 @@ def format_result(result: StabilityResult, top: int = 5) -> str:
                      f"L_eq = {lin.equivalent_wheelbase:.4g} m (r/sigma = (V/L_eq)/(1 + K V^2))")
     speed = "inf" if math.isinf(lin.speed) else f"{lin.speed:.4g} m/s"
     lines.append(f"  {lin.speed_kind} speed: {speed}")
+    lines += ["", _powertrain_text(out)]
     lines += ["", "Per axle (C = -dFy/dalpha with slip and load held; C_eff with the loads following):"]
     rows = [[str(i + 1), f"{lin.positions[i]:+.4g}",
              f"{to_shown('cornering_stiffness', result.axle_cornering_stiffness[i]):.5g}",
