@@ -356,3 +356,11 @@ def test_the_top_speed_on_a_grade_is_where_the_gradeability_reaches_that_grade(c
     assert "Powertrain: engine" in capsys.readouterr().out
     assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--no-powertrain"]) == 0
     assert "Powertrain: none" in capsys.readouterr().out
+
+
+def test_performance_on_a_soil_the_vehicle_sinks_into_says_so(capsys):
+    assert main(["performance", "--vehicle", "8rwtv", "--terrain", "snow", "--speed", "2"]) == 1
+    captured = capsys.readouterr()
+    assert "immobilised" in captured.err and "Traceback" not in captured.err
+    assert main(["limits", "--vehicle", "8rwtv", "--speed", "5", "--max-sideslip", "100"]) == 2
+    assert "degrees, below 90" in capsys.readouterr().err

@@ -84,6 +84,8 @@ def _trimmer(vehicle, args):
         if value is not None:
             if not (math.isfinite(value) and value > 0):
                 raise SpecificationError(f"{option} {value:g}: must be a finite number > 0")
+            if key == "max_sideslip" and not value < 90:
+                raise SpecificationError(f"{option} {value:g}: a sideslip cap is in degrees, below 90")
             caps[key] = float(to_si(name, value))
     if not caps:
         return None

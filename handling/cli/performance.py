@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -77,4 +78,7 @@ def run(args) -> int:
         performance_figure(result, args.plot)
         if not args.json:
             print(f"wrote {args.plot}")
-    return 0 if result.success else 1
+    if not result.success:
+        print(f"handling performance: {result.message}", file=sys.stderr)
+        return 1
+    return 0

@@ -122,9 +122,14 @@ def performance(vehicle, speeds, *, gradeability: bool = True) -> PerformanceRes
     if gradeability:
         for k, v in enumerate(grid):
             grades[k], reasons[k] = steepest_grade(vehicle, float(v))
-    finite = bool(np.all(np.isfinite(adhesion)) and np.all(np.isfinite(resistance)))
+    finite = bool(np.all(np.isfinite(resistance)))
+    mobile = bool(np.all(np.isfinite(adhesion)))
     message = (f"{vehicle.name} on {vehicle.ground.label}: tractive effort and gradeability at {grid.size} speeds"
-               if finite else "the force law gave non-finite forces; check the ground parameters")
+               if finite and mobile else
+               f"{vehicle.name} on {vehicle.ground.label}: immobilised — it sinks deeper than its wheels' radius or "
+               "its hull's ground clearance, outside the soil model" if finite else
+               "the force law gave non-finite forces; check the ground parameters")
+    finite = finite and mobile
     return PerformanceResult(finite, message, vehicle.name, vehicle.ground.label, grid.copy(), adhesion, engine,
                              resistance, drag, grades, reasons)
 
@@ -142,6 +147,8 @@ def _at_speed(vehicle, model, p, speed: float) -> tuple[float, float, float]:
 
     table = [forces(i) for i in SLIPS]
     effort = np.array([t[0] for t in table])
+    if not _mobile(vehicle, model, p, speed):
+        return math.nan, math.nan, table[0][1]
     adhesion = float(effort.max())
     resistance = table[0][1]
     pt = vehicle.powertrain
@@ -159,6 +166,17 @@ def _at_speed(vehicle, model, p, speed: float) -> tuple[float, float, float]:
                       xtol=1e-14)
         return adhesion, forces(slip)[0], resistance
     return adhesion, float(effort[best]), resistance
+
+
+def _mobile(vehicle, model, p, speed: float) -> bool:
+    """Whether the vehicle stands on the ground rather than in it: the static sinkage within a
+    wheel's radius or a track's hull clearance (soft ground; :mod:`handling.model.soft_ground`)."""
+    inputs = np.array(vehicle.steering_kind.inputs(0.0, speed), dtype=float)
+    sinkage = np.asarray(evaluate(model.traction_forces, [straight_state(model, speed, inputs, p), inputs, p])[3])
+    if not sinkage.size or not np.any(sinkage):
+        return True
+    limit = (vehicle.hull.ground_clearance if vehicle.contact == "track" else 0.5 * vehicle.axles.wheel_diameter)
+    return bool(limit is None or np.max(sinkage) <= limit)
 
 
 def steepest_grade(vehicle, speed: float) -> tuple[float, str]:
