@@ -13,7 +13,10 @@ its states, its parameters and what it does to the contacts, and the assembly
 * every part state is also an output of the same name (so a trim reports its steady value);
 * the parameter vector ``p`` ends with the part's :meth:`~ModelPart.parameters` (named, so
   sensitivities and variants reach them);
-* the force laws see the contacts as the part makes them (:meth:`~ModelPart.contacts`);
+* the steering kind maps the inputs as the part makes them to the contacts
+  (:meth:`~ModelPart.inputs`: a drive whose speeds follow the commanded ones), and the force laws
+  see the contacts as the part makes them (:meth:`~ModelPart.contacts`); the part's derivatives
+  may use the model's outputs so far (:meth:`~ModelPart.dynamics`, the contacts' forces);
 * the steady forms — what every trim, stiffness and linear criterion is computed on — hold the
   part's states at their :meth:`~ModelPart.steady_states`, so a trim solves the same unknowns as
   without the part; ``VehicleModel.steady_state`` ``(x, u, p) -> x`` gives the model state of a
