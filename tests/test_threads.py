@@ -146,6 +146,23 @@ def test_limits_and_equilibria_from_four_threads():
         assert repr(result) == repr(expected)
 
 
+def test_performance_and_capped_limits_from_four_threads():
+    """The tractive-effort diagram with its gradeability (trims on grades) and the limits with a
+    controllability cap (a model part of its own) give the serial answers from four threads."""
+    from handling.limits.performance import performance
+    from handling.model import ModelOptions
+    from handling.model.controllability import ControllabilityLimit
+    from handling.trim import Trimmer
+
+    capped = ModelOptions(parts=(ControllabilityLimit(max_sideslip=0.1),))
+    serial = [performance("8rwtv", [2.0, 10.0]).to_dict(),
+              limits("6rwtv", speeds=[3.0], trimmer=Trimmer("6rwtv", capped))]
+    calls = [lambda: performance("8rwtv", [2.0, 10.0]).to_dict(),
+             lambda: limits("6rwtv", speeds=[3.0], trimmer=Trimmer("6rwtv", capped))] * 2
+    for result, expected in zip(in_threads(calls), serial * 2):
+        assert repr(result) == repr(expected)
+
+
 def test_the_memo_builds_once_and_copies_only_the_solvers_casadi_cannot_share():
     memo = FunctionMemo(8)
     builds = []
