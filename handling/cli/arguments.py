@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import re
 
@@ -183,6 +184,19 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-powertrain", action="store_true",
                         help="leave out the vehicle's [powertrain] and steering lock (the thesis's model: only the "
                              "ground and the model's validity limit a steady state)")
+
+
+def on_grade(vehicle, grade):
+    """The vehicle on the road grade ``grade`` (degrees, ``--grade``; None: the vehicle's own)."""
+    from ..errors import SpecificationError
+    from ..units import to_si
+
+    if grade is None:
+        return vehicle
+    if not (math.isfinite(grade) and abs(grade) < 45):
+        raise SpecificationError(f"--grade must be a slope in degrees with |grade| < 45, got {grade:g}")
+    return dataclasses.replace(vehicle, environment=dataclasses.replace(vehicle.environment,
+                                                                      grade=float(to_si("grade", grade))))
 
 
 def vehicle_from_args(args, vehicle=None):

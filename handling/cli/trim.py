@@ -8,7 +8,6 @@ JSON are written from the whole batch at once.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import sys
 
@@ -22,7 +21,7 @@ from ..trim import TrimBatch, TrimEngine
 from ..trim.engine import compile_for, progress_bar
 from ..units import to_si
 from ..vehicle import ACKERMANN, SKID
-from .arguments import Ordered, add_vehicle_options, count, finite_number, number_list, vehicle_from_args
+from .arguments import Ordered, add_vehicle_options, count, finite_number, number_list, on_grade, vehicle_from_args
 
 #: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
 #: kilobyte of outputs in memory).
@@ -89,13 +88,7 @@ def register(sub) -> None:
 
 
 def _vehicle(args):
-    vehicle = vehicle_from_args(args)
-    if args.grade is not None:
-        if abs(args.grade) >= 45:
-            raise SpecificationError(f"--grade must be a slope in degrees with |grade| < 45, got {args.grade:g}")
-        vehicle = dataclasses.replace(vehicle, environment=dataclasses.replace(
-            vehicle.environment, grade=to_si("grade", args.grade)))
-    return vehicle
+    return on_grade(vehicle_from_args(args), args.grade)
 
 
 def _axes(args, vehicle) -> list[tuple[str, list[float]]]:
@@ -264,7 +257,7 @@ def run(args) -> int:
         print(json.dumps(json_safe(records[0] if len(records) == 1 else records), indent=2, allow_nan=False))
     elif len(batch) <= SCREENFUL or args.table:
         print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
-        print(summary_table(batch, kind, model.part_reasons))
+        print(summary_table(batch, kind, model))
         if checks is not None:
             print(_branch_table(spec, checks, kind))
         if len(batch) == 1 or args.contacts:

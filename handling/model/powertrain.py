@@ -31,6 +31,11 @@ STEER_LOCK = Reason("steer_lock", "a steered wheel would have to turn beyond the
                     "axles.max_steer_angle)", "beyond steering lock")
 
 
+def _sides(contact_names) -> tuple[list, list]:
+    """The left and the right side's contacts (``1L``, ``2L``, ...; ``1R``, ...)."""
+    return ([c for c in contact_names if c.endswith("L")], [c for c in contact_names if c.endswith("R")])
+
+
 def side_powers(force_left, speed_left, force_right, speed_right) -> tuple:
     """The power of the main drive and of the steering path of a skid steerer.
 
@@ -142,7 +147,7 @@ class PowertrainPart(ModelPart):
         rates = self._rates(states, context)
         mass = par["driveline_inertia"]
         if self.skid:
-            sides = [[c for c in names if c.endswith(side)] for side in "LR"]
+            sides = _sides(names)
             forces = [sum(values[f"Fx_{c}"] for c in side) for side in sides]
             demand = [f + mass * rate for f, rate in zip(forces, rates)]
             main, steering = side_powers(demand[0], states[0], demand[1], states[1])
@@ -180,8 +185,7 @@ class PowertrainPart(ModelPart):
 
     def outputs(self, values, states, context):
         par, names = context.parameters, context.contact_names
-        left = [c for c in names if c.endswith("L")]
-        right = [c for c in names if c.endswith("R")]
+        left, right = _sides(names)
         force_left = sum(values[f"Fx_{c}"] for c in left)
         force_right = sum(values[f"Fx_{c}"] for c in right)
         main, steering = side_powers(force_left, values[f"Vp_{left[0]}"], force_right, values[f"Vp_{right[0]}"])

@@ -27,6 +27,7 @@ import numpy as np
 from ..tabular import write_csv
 from ..units import label, shown_unit, to_shown
 from ..trim import SHORT_REASONS, TrimBatch, TrimResult
+from ..trim.acceptance import short_reason
 from ..vehicle import SteeringKind
 from .text import NOISE_LATERAL, NOISE_SPEED, NOISE_YAW_RATE, UNDEFINED, number, table, tidy_values
 
@@ -181,11 +182,11 @@ def json_records(batch: TrimBatch, kind: SteeringKind, contacts: bool = True) ->
     return [json_record(batch, k, kind, values, contacts) for k in range(len(batch))]
 
 
-def summary_table(batch: TrimBatch, kind: SteeringKind, part_reasons: dict | None = None) -> str:
+def summary_table(batch: TrimBatch, kind: SteeringKind, model=None) -> str:
     """One row per point, one column per quantity (the two requested ones first), in the units a
     person reads (degrees for angles and the yaw rate, kN m for torques, kW for the engine power),
-    and the status (``part_reasons``: the model parts' :class:`~handling.model.declarations.Reason` s
-    by code, for their few words)."""
+    and the status (the few words of :func:`~handling.trim.acceptance.short_reason`; ``model``: the
+    model whose parts explain their own codes)."""
     values = tidy(batch)
     columns = quantities(batch, kind, values)
     display = {"radius": "R [m]", "curvature": "curvature [1/m]", "speed": "V [m/s]", "steering_input": kind.label,
@@ -212,15 +213,11 @@ def summary_table(batch: TrimBatch, kind: SteeringKind, part_reasons: dict | Non
                         number(values["engine_power_margin"][k], 3)]
             row.append("ok")
         else:
-            row += [UNDEFINED] * (5 if engine else 3) + [f"none: {_short(batch, k, part_reasons or {})}"]
+            code = str(batch.reasons[k])
+            short = short_reason(model, code) if model is not None else SHORT_REASONS.get(code, code)
+            row += [UNDEFINED] * (5 if engine else 3) + [f"none: {short}"]
         rows.append(row)
     return table(headers, rows)
-
-
-def _short(batch: TrimBatch, k: int, part_reasons: dict) -> str:
-    """A few words for point ``k``'s reason (a model part's own, ``part_reasons``, included)."""
-    code = str(batch.reasons[k])
-    return SHORT_REASONS[code] if code in SHORT_REASONS else part_reasons[code].short if code in part_reasons else code
 
 
 def contact_table(result: TrimResult) -> str:

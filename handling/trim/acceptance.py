@@ -163,8 +163,11 @@ def reason_text(model: VehicleModel, code: str) -> str:
 
 
 def short_reason(model: VehicleModel, code: str) -> str:
-    """A few words for ``code`` in a table's status column: :data:`SHORT_REASONS`, or the part's own."""
-    return SHORT_REASONS[code] if code in SHORT_REASONS else model.part_reasons[code].short
+    """A few words for ``code`` in a table's status column: :data:`SHORT_REASONS`, or the part's own
+    (the code itself for one neither knows)."""
+    if code in SHORT_REASONS:
+        return SHORT_REASONS[code]
+    return model.part_reasons[code].short if code in model.part_reasons else code
 
 
 def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndarray, list[str | None]]:
