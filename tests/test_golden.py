@@ -47,13 +47,23 @@ def _curvature(radius):
 #: Keys added to the results after the record, None for its vehicles (the thesis's, without a
 #: powertrain): what a steady state asks of the powertrain (issue 25).
 ADDED = ("engine_power", "engine_power_margin", "steering_drive_power")
+#: Parameters added to the parameter vector after the record, at its end (the cross slope, issue 26):
+#: their sensitivities are new entries of the lists, not changes.
+ADDED_PARAMETERS = ("cross_slope",)
+
+
+def _added_parameter(key: str, actual: dict) -> bool:
+    """Whether ``key`` belongs to a sensitivity entry of a parameter of :data:`ADDED_PARAMETERS`."""
+    head, _, _ = key.rpartition(".")
+    return actual.get(f"{head}.name") in ADDED_PARAMETERS
 
 
 def differences(expected: dict, actual: dict) -> list[str]:
     """What differs between a recorded case and its recomputation, one line per key."""
     lines = [f"{key}: recorded {expected[key]!r}, now missing" for key in expected if key not in actual]
     lines += [f"{key}: now {actual[key]!r}, not recorded" for key in actual
-              if key not in expected and not (key.rpartition(".")[2] in ADDED and actual[key] is None)]
+              if key not in expected and not (key.rpartition(".")[2] in ADDED and actual[key] is None)
+              and not _added_parameter(key, actual)]
     for key in (key for key in expected if key in actual):
         was, now = expected[key], actual[key]
         parts = key.split(".")

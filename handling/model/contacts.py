@@ -53,6 +53,14 @@ class ContactKinematics:
         the thesis's), m/s — the open differentials' kinematic split.
     slip_angle : Value
         α, rad.
+    suspension_moment : Value or None
+        The roll moment the axle's suspension puts on the sprung mass before any wheel lifts,
+        K_φ,i φ + C_φ,i φ̇, N m (the roll part's, :mod:`handling.model.roll`; None: the rigid
+        load transfer of the thesis).
+    transfer_arm : Value or None
+        G_i, the axle's load-transfer moment per unit lateral specific force that does not roll the
+        body (its share of the sprung mass at the roll centre, its unsprung mass at the wheel
+        centres), kg m (with ``suspension_moment``).
     """
 
     axle: int
@@ -67,6 +75,27 @@ class ContactKinematics:
     s_y: Value
     u_slip: Value
     slip_angle: Value
+    suspension_moment: Value | None = None
+    transfer_arm: Value | None = None
+
+    def steered(self, angle, context) -> "ContactKinematics":
+        """The contact with its wheel turned to ``angle`` (the velocities in the wheel frame, the
+        slips and the slip angle recomputed; ``context``: the part context's state and slip)."""
+        u, v, r = context.state
+        u_c, v_c = physics.contact_point_velocity(u, v, r, self.x, self.y)
+        u_w, v_w = physics.to_wheel_frame(u_c, v_c, angle)
+        if context.slip == "sliding":
+            s_x, s_y = physics.sliding_slip(u_w, v_w, self.peripheral, context.speed_scale)
+        else:
+            s_x, s_y = physics.thesis_slip(u_c, v_c, angle, self.peripheral)
+        return replace(self, angle=angle, u_w=u_w, v_w=v_w, s_x=s_x, s_y=s_y,
+                       u_slip=u_w if context.slip == "sliding" else u_c,
+                       slip_angle=physics.slip_angle(u_w, v_w, context.speed_scale))
+
+    def with_suspension(self, moment, arm) -> "ContactKinematics":
+        """The contact on an axle whose suspension puts ``moment`` on the rolling sprung mass, with
+        the transfer arm ``arm`` (:mod:`handling.model.roll`)."""
+        return replace(self, suspension_moment=moment, transfer_arm=arm)
 
     def substituted(self, symbols, values) -> "ContactKinematics":
         """The record with ``symbols`` replaced by ``values`` wherever they enter (the open
@@ -183,10 +212,12 @@ class ContactLoads:
         The smoothed speed |V| ≈ √(V² + ε²), m/s (the graph's one node of it).
     """
 
-    def __init__(self, vehicle, contacts: list, par: dict, state: tuple, options, drag, grade_force, speed_smooth):
+    def __init__(self, vehicle, contacts: list, par: dict, state: tuple, options, drag, speed_smooth):
         self.vehicle, self.contacts, self.par, self.options = vehicle, contacts, par, options
         self.u, self.v, self.r = state
-        self.drag, self.grade_force = drag, grade_force
+        self.drag = drag
+        self.grade_force, self.slope_force = physics.gravity_along_body(par["mass"], par["gravity"], par["grade"],
+                                                                         par["cross_slope"])
         n = vehicle.axle_count
         self.positions = [par[f"position_{i + 1}"] for i in range(n)]
         self.springs = [par[f"suspension_stiffness_{i + 1}"] for i in range(n)]
@@ -195,22 +226,34 @@ class ContactLoads:
                               **{name: par[f"{name}_{i + 1}"] for name in self.law.per_axle}) for i in range(n)]
         self.speed_smooth = speed_smooth
 
-    def loads(self, accel) -> tuple[list, list]:
-        """The normal loads at the accelerations (a_x, a_y), clamped at zero, and before the clamp.
+    def loads(self, accel, contacts: list | None = None) -> tuple[list, list]:
+        """The normal loads at the accelerations (a_x, a_y), clamped at zero, and before the clamp
+        (with the kinematics ``contacts``, default the model's).
 
         Notes
         -----
-        Heave and pitch on the springs (docs/decisions.md D2; thesis 3.25–3.33) and the lateral
-        transfer m a_y h / t shared by the spring rates (3.34–3.36).
+        Heave and pitch on the springs (docs/decisions.md D2; thesis 3.25–3.33), then the lateral
+        transfer of each axle at the lateral specific force a_y + g cos θ sin θ_c: rigid, m a_s h/t
+        shared by the spring rates (3.34–3.36), or — where the contacts carry a suspension moment
+        (:mod:`handling.model.roll`) — that of the roll model, held at the axle's load when its
+        inner wheel lifts (:func:`~handling.model.physics.axle_load_transfer`).
         """
+        contacts = self.contacts if contacts is None else contacts
         par = self.par
-        mass, h, g, grade = par["mass"], par["cg_height"], par["gravity"], par["grade"]
-        moment = physics.pitch_moment(mass, h, accel[0], self.drag, g, grade)
-        wheel = physics.heave_pitch_loads(mass * g * ca.cos(grade), moment, self.positions, self.springs)
-        transfer = physics.lateral_load_transfer(mass, h, accel[1], par["track_width"], self.springs)
-        linear = [wheel[con.axle] - transfer[con.axle] if con.side > 0 else wheel[con.axle] + transfer[con.axle]
-                  for con in self.contacts]
-        return [ca.fmax(load, 0.0) for load in linear], linear
+        wheel = wheel_loads(par, self.positions, self.springs, accel[0], self.drag)
+        specific = physics.lateral_specific_force(accel[1], par["gravity"], par["grade"], par["cross_slope"])
+        if contacts[0].suspension_moment is None:
+            transfer = physics.lateral_load_transfer(par["mass"], par["cg_height"], specific, par["track_width"],
+                                                     self.springs)
+            linear = [wheel[con.axle] - con.side * transfer[con.axle] for con in contacts]
+            return [ca.fmax(load, 0.0) for load in linear], linear
+        loads, linear = [], []
+        for con in contacts:
+            held, free = physics.axle_load_transfer(con.suspension_moment, con.transfer_arm, specific,
+                                                    par["track_width"], wheel[con.axle])
+            loads.append(ca.fmax(wheel[con.axle] - con.side * held, 0.0))
+            linear.append(wheel[con.axle] - con.side * free)
+        return loads, linear
 
     def forces(self, accel, contacts: list | None = None) -> list:
         """Every contact's :class:`ContactForces` at the accelerations ``accel`` (with the
@@ -218,7 +261,7 @@ class ContactLoads:
         contacts = self.contacts if contacts is None else contacts
         par, opts, law = self.par, self.options, self.law
         eps = opts.speed_scale
-        loads, linear_loads = self.loads(accel)
+        loads, linear_loads = self.loads(accel, contacts)
         if law.geometry:  # along the track, or in the rut (handling.model.soft_ground)
             soft = soft_ground_forces(self.vehicle.ground.law, self.vehicle.contact, contacts, loads, self.u, self.v,
                                       self.r, par, self.positions, eps, opts.slip_scale, opts.terrain_points,
@@ -242,15 +285,25 @@ class ContactLoads:
 
     def loop_residual(self, forces: list, accel):
         """m a − ΣF for the accelerations ``accel`` and the contact forces evaluated there
-        (thesis 3.1–3.2 with the drag and the grade)."""
+        (thesis 3.1–3.2 with the drag, the grade and the cross slope)."""
         mass = self.par["mass"]
         sum_x = sum(fc.f_xb for fc in forces) + self.drag + self.grade_force
-        sum_y = sum(fc.f_yb for fc in forces)
+        sum_y = sum(fc.f_yb for fc in forces) + self.slope_force
         return ca.vertcat(mass * accel[0] - sum_x, mass * accel[1] - sum_y)
 
     def yaw_moment(self, forces: list):
         """M_z of the contact forces about the centre of gravity (thesis 3.3)."""
         return sum(con.x * fc.f_yb - con.y * fc.f_xb + fc.m_z for con, fc in zip(self.contacts, forces))
+
+
+def wheel_loads(par: dict, positions: list, springs: list, longitudinal_acceleration, drag) -> list:
+    """The load on each wheel of every axle before the lateral transfer (the side average), N:
+    heave and pitch on the springs at the longitudinal acceleration, with the drag, the grade and
+    the cross slope (:func:`~handling.model.physics.heave_pitch_loads`)."""
+    mass, h, g, grade = par["mass"], par["cg_height"], par["gravity"], par["grade"]
+    moment = physics.pitch_moment(mass, h, longitudinal_acceleration, drag, g, grade)
+    return physics.heave_pitch_loads(physics.normal_weight(mass, g, grade, par["cross_slope"]), moment, positions,
+                                     springs)
 
 
 def lift_off_margins(linear_loads, weight, contact_names) -> list:
@@ -260,5 +313,5 @@ def lift_off_margins(linear_loads, weight, contact_names) -> list:
     return [("lift_off", contact, load / weight) for contact, load in zip(contact_names, linear_loads)]
 
 
-__all__ = ["FORCE_FIELDS", "OUTPUTS", "ContactForces", "ContactKinematics", "ContactLoads", "contact_kinematics", "lift_off_margins",
+__all__ = ["FORCE_FIELDS", "OUTPUTS", "ContactForces", "ContactKinematics", "ContactLoads", "contact_kinematics", "lift_off_margins", "wheel_loads",
            "output_values"]

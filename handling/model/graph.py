@@ -29,7 +29,7 @@ from ..vehicle.parameters import DRIVELINES as VEHICLE_DRIVELINES
 from . import physics
 from . import hull
 from .contacts import OUTPUTS as CONTACT_OUTPUTS
-from .contacts import ContactLoads, contact_kinematics, output_values
+from .contacts import ContactLoads, contact_kinematics, output_values, wheel_loads
 from .declarations import names, units
 from .hull import STATE_NAMES
 from .differential import OpenDifferentialDrive
@@ -252,6 +252,9 @@ class VehicleModel:
         #: outputs that hold them) and ``{code: Reason}`` of their reason codes (:mod:`handling.model.parts`)
         self.part_margins, self.part_reasons = declared_margins([part for part, _ in self.parts], self.contact_names,
                                                                 self._output_index)
+        #: the codes of the model's own margins that a part replaces (:meth:`ModelPart.replaced_margins
+        #: <handling.model.parts.ModelPart.replaced_margins>`: ``lift_off`` with a roll model)
+        self.replaced_margins = frozenset(code for part, _ in self.parts for code in part.replaced_margins())
         self.outputs = ca.Function("outputs", [x, u_in, p], [ca.vertcat(*values)], ["x", "u", "p"], ["y"])
         self.accelerations = ca.Function("accelerations", [x, u_in, p], [accel], ["x", "u", "p"], ["a"])
         #: the normal loads before the clamp at zero (negative past lift-off): a smooth lift-off margin
@@ -310,7 +313,11 @@ class _Assembly:
         self.speed_smooth = physics.smooth_abs(self.speed, eps)
         #: the driveline: its own unknowns, equations and load loop (:mod:`handling.model.drivelines`)
         self.drive = DRIVELINES[vehicle.driveline or "locked"](self)
-        self.context = PartContext(par, (u, v, r), self.u_in, eps, opts.slip, tuple(self.contact_names))
+        self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
+                                             par["drag_coefficient"])
+        springs = [par[f"suspension_stiffness_{i + 1}"] for i in range(n)]
+        self.context = PartContext(par, (u, v, r), self.u_in, eps, opts.slip, tuple(self.contact_names),
+                                   lambda a_x: wheel_loads(par, self.positions, springs, a_x, self.drag))
         #: the contacts' kinematics at the commanded inputs, before any part changed them (the
         #: steady forms: a part that changes the inputs gives them back in its steady state)
         self.kinematics, self.steady_wheel_speed = self._kinematics(self.u_in)
@@ -327,11 +334,7 @@ class _Assembly:
         #: at the parts' steady values (the steady forms); one list without parts
         self.contacts = self._through_parts(self.part_states, self.model_kinematics)
         self.steady_contacts = self._through_parts(steady_states, self.kinematics) if self.has_states else self.contacts
-        self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
-                                             par["drag_coefficient"])
-        grade_force = -par["mass"] * par["gravity"] * ca.sin(par["grade"])
-        self.loads = ContactLoads(vehicle, self.contacts, par, (u, v, r), opts, self.drag, grade_force,
-                                  self.speed_smooth)
+        self.loads = ContactLoads(vehicle, self.contacts, par, (u, v, r), opts, self.drag, self.speed_smooth)
 
     def _kinematics(self, inputs):
         """Every contact's kinematics for the vehicle's two ``inputs`` (the steering kind's map),

@@ -255,8 +255,8 @@ class LinearCriteria:
         springs = per_axle(vehicle.axles.suspension_stiffness, n)
         grade = vehicle.environment.grade
         moment = physics.pitch_moment(m, vehicle.hull.cg_height, 0.0, 0.0, g, grade)
-        wheel = np.array([float(v) for v in physics.heave_pitch_loads(m * g * math.cos(grade), moment,
-                                                                         list(x), list(springs))])
+        normal = float(physics.normal_weight(m, g, grade, vehicle.environment.cross_slope))
+        wheel = np.array([float(v) for v in physics.heave_pitch_loads(normal, moment, list(x), list(springs))])
         law = LAWS[vehicle.ground.law]
         per_unit = np.array([law.stiffness(law_parameters(vehicle, i)) for i in range(n)])
         ratios = np.zeros(n)

@@ -43,5 +43,6 @@ def parameter_vector(vehicle: Vehicle) -> tuple[list[str], np.ndarray]:
         ("grade", vehicle.environment.grade),
         ("air_density", vehicle.environment.air_density),
         ("gravity", vehicle.environment.gravity),
+        ("cross_slope", vehicle.environment.cross_slope),
     ]
     return [name for name, _ in entries], np.array([value for _, value in entries], dtype=float)

@@ -65,6 +65,9 @@ class PartContext:
         The slip definition, ``"sliding"`` or ``"thesis"`` (``ModelOptions.slip``).
     contact_names : tuple of str
         ``1L``, ``1R``, … in the order of the contacts.
+    wheel_loads : callable
+        ``wheel_loads(a_x)``: the load on each wheel of every axle before the lateral transfer,
+        at the longitudinal acceleration a_x (:func:`handling.model.contacts.wheel_loads`).
     """
 
     parameters: dict
@@ -73,6 +76,7 @@ class PartContext:
     speed_scale: float
     slip: str
     contact_names: tuple
+    wheel_loads: Any = None
 
 
 @dataclass(frozen=True)
@@ -138,6 +142,11 @@ class ModelPart:
     def reasons(self) -> tuple:
         """The :class:`~handling.model.declarations.Reason` of every reason code the part's
         margins give."""
+        return ()
+
+    def replaced_margins(self) -> tuple:
+        """The codes of the model's own validity margins that no longer bound the model with the
+        part (a roll model that carries a lifted wheel replaces ``lift_off`` by its ``rollover``)."""
         return ()
 
 

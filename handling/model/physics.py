@@ -234,14 +234,177 @@ def pitch_moment(mass, cg_height, longitudinal_acceleration, drag, gravity, grad
     return -cg_height * (mass * longitudinal_acceleration - drag + mass * gravity * ca.sin(grade))
 
 
-def lateral_load_transfer(mass, cg_height, lateral_acceleration, track_width, stiffness):
-    r"""Load moved from the left to the right wheel of each axle by the lateral acceleration, N.
+def lateral_load_transfer(mass, cg_height, specific_force, track_width, stiffness):
+    r"""Load moved from the left to the right wheel of each axle by the lateral specific force, N
+    (the rigid transfer of the thesis).
 
     Notes
     -----
-    Roll balance about the x axis: :math:`F_{z,R} - F_{z,L} = 2 m a_y h_{cg}/t` in total, shared
+    Roll balance about the x axis: :math:`F_{z,R} - F_{z,L} = 2 m a_s h_{cg}/t` in total, shared
     by the axles in proportion to their spring rates; with equal springs
-    :math:`\Delta F_{lat,i} = m a_y h_{cg}/(t n)`, + on the right (thesis 3.28).
+    :math:`\Delta F_{lat,i} = m a_s h_{cg}/(t n)`, + on the right (thesis 3.28, where a_s is the
+    lateral acceleration a_y; on a cross slope :func:`lateral_specific_force`).
     """
     total = sum(stiffness)
-    return [mass * lateral_acceleration * cg_height * k / (track_width * total) for k in stiffness]
+    return [mass * specific_force * cg_height * k / (track_width * total) for k in stiffness]
+
+
+def normal_weight(mass, gravity, grade, cross_slope):
+    r"""The weight's component normal to the ground, :math:`m g\cos\theta\cos\theta_c`, N.
+
+    Notes
+    -----
+    Gravity in the body frame of a vehicle on ground pitched by the grade θ and rolled by the
+    cross slope θ_c (Z-Y-X order: heading, then pitch, then roll; ISO 8855):
+    :math:`\mathbf g_b = g(-\sin\theta,\ -\cos\theta\sin\theta_c,\ -\cos\theta\cos\theta_c)`.
+    """
+    return mass * gravity * ca.cos(grade) * ca.cos(cross_slope)
+
+
+def gravity_along_body(mass, gravity, grade, cross_slope):
+    r"""The weight's components along the body's x and y axes, N (see :func:`normal_weight`).
+
+    Notes
+    -----
+    :math:`F_{g,x} = -m g\sin\theta` (thesis 3.1, the grade) and
+    :math:`F_{g,y} = -m g\cos\theta\sin\theta_c` (the cross slope: + θ_c has the left side higher
+    and pulls the vehicle to its right).
+    """
+    return -mass * gravity * ca.sin(grade), -mass * gravity * ca.cos(grade) * ca.sin(cross_slope)
+
+
+def lateral_specific_force(lateral_acceleration, gravity, grade, cross_slope):
+    r"""The lateral force the ground must give per unit mass, :math:`a_s = a_y + g\cos\theta\sin\theta_c`, m/s².
+
+    Notes
+    -----
+    The lateral balance :math:`m a_y = \sum F_y + F_{g,y}` (:func:`gravity_along_body`); a_s is what
+    rolls the vehicle and moves its load across: at rest on a side slope it is the slope's share of
+    gravity, in a turn on level ground the lateral acceleration.
+    """
+    return lateral_acceleration + gravity * ca.cos(grade) * ca.sin(cross_slope)
+
+
+def saturate(value, limit):
+    r"""``value`` held within ±``limit`` (``limit`` ≥ 0): :math:`\min(\max(a, -L), L)`.
+
+    Piecewise linear, exact (CasADi's ``fmin``/``fmax``; their derivative is that of the active
+    piece, so Newton steps stay exact on each piece).
+    """
+    return ca.fmin(ca.fmax(value, -limit), limit)
+
+
+def roll_stiffness(spring_rate, anti_roll_stiffness, track_width):
+    r"""An axle's roll stiffness, N m/rad: :math:`K_{\varphi,i} = \tfrac12 k_i t^2 + K_{arb,i}`.
+
+    Notes
+    -----
+    Two springs of rate k_i at ±t/2 (Gillespie, *Fundamentals of Vehicle Dynamics*, ch. 8, on roll
+    stiffness; Milliken & Milliken, *Race Car Vehicle Dynamics*, ch. 16) and the anti-roll bar in parallel.
+    The same form gives the roll damping from the wheels' dampers, :math:`\tfrac12 c_i t^2`.
+    """
+    return 0.5 * spring_rate * track_width * track_width + anti_roll_stiffness
+
+
+def axle_load_transfer(suspension_moment, transfer_arm, specific_force, track_width, wheel_load):
+    r"""The load an axle's lateral transfer moves from its left to its right wheel, N, as carried
+    (held at the wheel's load when the inner wheel lifts) and as demanded.
+
+    Parameters
+    ----------
+    suspension_moment : Value
+        The moment of the axle's suspension on the sprung mass in roll, K_φ,i φ + C_φ,i φ̇, N m.
+    transfer_arm : Value
+        G_i = m_s,i h_rc,i + m_u,i h_u: the axle's share of the sprung mass at its roll centre and
+        its unsprung mass at the wheel centres, kg m.
+    specific_force : Value
+        a_s, the lateral specific force, m/s² (:func:`lateral_specific_force`).
+    track_width, wheel_load : Value
+        t, m, and W_i, the load on each of the axle's wheels before the transfer, N.
+
+    Returns
+    -------
+    held, demanded
+        ΔF_i within ±max(W_i, 0), and (M_i + G_i a_s)/t.
+
+    Notes
+    -----
+    The axle's roll moment t ΔF_i = M_i + G_i a_s (Gillespie ch. 8: the elastic transfer of the
+    roll stiffness, the geometric transfer through the roll centre and the unsprung masses'):
+    F_z,L = W_i − ΔF_i, F_z,R = W_i + ΔF_i. An axle whose inner wheel has lifted carries no more
+    than its load across: |ΔF_i| ≤ W_i, the inner wheel at zero load (and no force).
+    """
+    demanded = (suspension_moment + transfer_arm * specific_force) / track_width
+    return saturate(demanded, ca.fmax(wheel_load, 0.0)), demanded
+
+
+def steady_roll_angle(specific_force, capacities, stiffnesses, arms, rolling_moment, toppling_moment, steps):
+    r"""The sprung mass's steady roll angle, rad, with every axle's transfer held at its capacity.
+
+    Parameters
+    ----------
+    specific_force : Value
+        a_s, m/s².
+    capacities : list
+        W_i t, the most roll moment each axle carries, N m (its wheel load times the track width).
+    stiffnesses, arms : list
+        K_φ,i, N m/rad, and G_i, kg m.
+    rolling_moment, toppling_moment : Value
+        m_s h' (kg m: the sprung mass's roll moment per unit a_s) and m_s g_n h' (N m/rad: its
+        gravity moment per unit roll angle), h' the height of its centre of gravity over the roll
+        axis and g_n the normal gravity g cos θ cos θ_c.
+    steps : int
+        Newton steps (the axle count plus one solve the piecewise-linear balance exactly).
+
+    Notes
+    -----
+    Solves :math:`\psi(\varphi) = \sum_i [\mathrm{sat}(K_i\varphi + G_i a_s, W_i t) - G_i a_s] -
+    m_s g_n h'\varphi = m_s h' a_s` (the sprung mass's roll balance; with no axle held it is the
+    single roll axis's :math:`\varphi = m_s h' a_s/(K_\varphi - m_s g_n h')`, Gillespie ch. 8).
+    ψ is piecewise linear and concave on the side of the turn, so Newton steps from φ = 0 increase
+    monotonically and land on the root's piece after at most one step per axle; beyond the
+    rollover threshold the balance has no root and the angle is held at ±0.5 rad (the
+    ``rollover`` margin refuses the state).
+    """
+    angle = 0.0 * specific_force
+    for _ in range(steps):
+        total, slope = -toppling_moment * angle - rolling_moment * specific_force, -toppling_moment
+        for capacity, stiffness, arm in zip(capacities, stiffnesses, arms):
+            demand = stiffness * angle + arm * specific_force
+            total = total + saturate(demand, capacity) - arm * specific_force
+            slope = slope + stiffness * (ca.fabs(demand) < capacity)
+        slope = ca.fmax(slope, 1e-9 * sum(stiffnesses))
+        angle = saturate(angle - total / slope, 0.5)
+    return angle
+
+
+def rollover_threshold(capacities, stiffnesses, arms, rolling_moment, toppling_moment, mass_height):
+    r"""The lateral specific force at which the vehicle rolls over, m/s² (≥ 0; the same to either side).
+
+    Parameters
+    ----------
+    capacities, stiffnesses, arms, rolling_moment, toppling_moment
+        As in :func:`steady_roll_angle`.
+    mass_height : Value
+        m h, the vehicle's mass times its centre of gravity's height, kg m.
+
+    Notes
+    -----
+    Every axle's inner wheel lifted: :math:`\sum_i W_i t = m h a_s + m_s g_n h'\varphi` (the whole
+    vehicle's roll balance), with the roll angle where the last axle j lifted,
+    :math:`K_j\varphi = W_j t - G_j a_s`. For each candidate j,
+
+    .. math::
+        a_s^{(j)} = \frac{\sum_i W_i t - m_s g_n h' W_j t/K_j}{m h - m_s g_n h' G_j/K_j},
+
+    and the threshold is the least of them (along the balance a_s falls as φ grows, and the last
+    axle lifts at the largest φ). Rigid suspensions give the static stability factor,
+    a_s = g_n t/(2h) (UMTRI's static rollover threshold; Gillespie ch. 9).
+    """
+    total = sum(capacities)
+    candidates = [(total - toppling_moment * capacity / stiffness) / (mass_height - toppling_moment * arm / stiffness)
+                  for capacity, stiffness, arm in zip(capacities, stiffnesses, arms)]
+    threshold = candidates[0]
+    for candidate in candidates[1:]:
+        threshold = ca.fmin(threshold, candidate)
+    return ca.fmax(threshold, 0.0)

@@ -20,6 +20,7 @@ import casadi as ca
 from ..vehicle.powertrain import Powertrain
 from .declarations import Margin, Reason, Variable
 from .parts import ModelPart
+from .roll import roll_part
 
 ENGINE_POWER = Reason("engine_power", "the state needs more power than the engine gives (the powertrain's "
                       "max_power, through its transmission efficiency)", "beyond engine power")
@@ -249,8 +250,9 @@ class SteeringLock(ModelPart):
 
 
 def vehicle_parts(vehicle) -> tuple:
-    """The parts a vehicle file switches on: its powertrain and its steering lock."""
-    parts = []
+    """The parts a vehicle file switches on: its suspensions in roll (:mod:`handling.model.roll`),
+    its powertrain and its steering lock."""
+    parts = list(roll_part(vehicle))
     if vehicle.powertrain is not None:
         parts.append(PowertrainPart(vehicle.powertrain))
     if vehicle.axles.max_steer_angle is not None:

@@ -33,6 +33,9 @@ from .signals import Signal, as_signal
 
 #: Output sample rate of the named maneuvers, Hz.
 DEFAULT_RATE = 100.0
+#: how close to ±1 the load transfer ratio of a roll model comes at rollover (every wheel of one
+#: side at zero load: the ratio is 1 to rounding there)
+ROLLOVER_LTR = 1e-9
 
 #: The two handling inputs that may replace the model's own input names.
 HANDLING_INPUTS = ("steering_input", "mean_speed_input")
@@ -283,6 +286,27 @@ class Simulator:
 
         return self._cached(("sampler", keys, signals, count), build)
 
+    def _validity_end(self, outputs, out_times):
+        """``(k, reason)`` of the first sample past the load transfer's validity, or None: a wheel's
+        lift-off with the rigid load transfer; rollover — every wheel of one side lifted, |LTR| = 1 —
+        with a roll model (:mod:`handling.model.roll`), which carries single lifted wheels."""
+        model = self.model
+        if "lift_off" in model.replaced_margins:
+            ratio = np.abs(outputs[model.output_index("load_transfer_ratio")])
+            over = np.where(ratio >= 1.0 - ROLLOVER_LTR)[0]
+            if not over.size:
+                return None
+            k = int(over[0])
+            return k, (f"rollover at t = {out_times[k]:.6g} s: every wheel of one side has lifted off (load transfer "
+                       "ratio ±1), and the roll model does not hold beyond, so the simulation stops there")
+        lifted = np.where(outputs[model.output_index("lift_off")] > 0.5)[0]
+        if not lifted.size:
+            return None
+        k = int(lifted[0])
+        wheels = [c for c in model.contact_names if outputs[model.output_index(f"Fz_{c}"), k] <= 0.0]
+        return k, (f"wheel lift-off at {', '.join(wheels) or 'a contact'} at t = {out_times[k]:.6g} s: the "
+                   "model's load transfer does not hold past lift-off, so the simulation stops there")
+
     # ---------------------------------------------------------------- running
     def run(self, inputs: Mapping[str, Any], duration: float, initial_state=None, *, rate: float = DEFAULT_RATE,
             times: Sequence[float] | None = None, options: SimulationOptions | None = None,
@@ -306,7 +330,9 @@ class Simulator:
         options : SimulationOptions, optional
         stop_on_lift_off : bool
             Stop (with ``success = False``) at the first sample where a wheel has lifted off:
-            the model's load transfer does not hold past lift-off (as in the trim).
+            the model's rigid load transfer does not hold past lift-off (as in the trim); with a
+            roll model (a vehicle file's ``[suspension]``), at the first sample of rollover,
+            every wheel of one side lifted.
         maneuver : str
             A label for the result.
 
@@ -358,14 +384,9 @@ class Simulator:
             states, out_times = states[:, :cut], out_times[:cut]
             inputs_on_grid, outputs = inputs_on_grid[:, :cut], outputs[:, :cut]
         if stop_on_lift_off and len(out_times):
-            index = self.model.output_index("lift_off")
-            lifted = np.where(outputs[index] > 0.5)[0]
-            if lifted.size:
-                k = int(lifted[0])
-                wheels = [c for c in self.model.contact_names
-                          if outputs[self.model.output_index(f"Fz_{c}"), k] <= 0.0]
-                reason = (f"wheel lift-off at {', '.join(wheels) or 'a contact'} at t = {out_times[k]:.6g} s: the "
-                          "model's load transfer does not hold past lift-off, so the simulation stops there")
+            stop = self._validity_end(outputs, out_times)
+            if stop is not None:
+                k, reason = stop
                 stop_time = float(out_times[k])
                 cut = k + 1
                 states, out_times = states[:, :cut], out_times[:cut]

@@ -11,7 +11,9 @@ A point is a verified steady state when
 1. the solver converged: every unknown is finite and the scaled residual of the equations of
    motion and of the specification (:mod:`handling.trim.residual`) is at most
    ``TrimOptions.tolerance``;
-2. no wheel has lifted off (the load transfer of the model does not hold past lift-off);
+2. no wheel has lifted off (the rigid load transfer of the model does not hold past lift-off); a
+   vehicle with suspensions in roll (:mod:`handling.model.roll`) carries a lifted wheel, and its
+   limit is rollover instead (item 6);
 3. the vehicle moves: a state at rest (V and r both at rounding level) is not a turn;
 4. it travels in the direction asked for: forward, unless a negative speed input (the mean
    speed input, or the side speeds) asks for driving backwards — then backwards, and the result
@@ -118,7 +120,9 @@ def verify(model: VehicleModel, options: TrimOptions, spec: Specification, w: np
     residual = np.asarray(residual, dtype=float).ravel()
     y = np.asarray(y, dtype=float).reshape(len(model.output_names), -1)
     kind = model.steering
-    lift_off = y[model.output_index("lift_off")]
+    # a part that carries a lifted wheel (the roll model) replaces the lift-off check by its own margin
+    lift_off = y[model.output_index("lift_off")] if "lift_off" not in model.replaced_margins \
+        else np.zeros(y.shape[1])
     if direction is None:
         direction = implied_direction(model.vehicle, spec)[0]
     n = w.shape[1]

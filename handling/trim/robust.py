@@ -297,7 +297,7 @@ class RobustSolver:
         point = spec.canonical_point(0)
         if "speed" in point and "curvature" in point:
             where += f" (asked: {point['speed'] ** 2 * abs(point['curvature']):.2f} m/s^2)"
-        if rejected is not None and rejected[0] == "lift_off":
+        if rejected is not None and rejected[0] == "lift_off":  # (the rigid load transfer's: a roll model carries it)
             lifted_y = dict(zip(self.model.output_names, rejected[2].tolist()))
             wheels = [contact] if contact else [c for c in self.model.contact_names if lifted_y[f"Fz_{c}"] <= 0.0]
             return (f"no valid steady state: {where}; the next step of the way has wheel lift-off at "

@@ -60,7 +60,8 @@ def _declared(model: VehicleModel, options: TrimOptions, z, p, y=None) -> tuple[
     par = {name: p[i] for i, name in enumerate(model.parameter_names)}
     layout, names = model.trim_layout, model.contact_names
     loads = layout.linear_loads(model, z, p)
-    declared = lift_off_margins([loads[k] for k in range(len(names))], par["mass"] * par["gravity"], names)
+    declared = lift_off_margins([loads[k] for k in range(len(names))], par["mass"] * par["gravity"], names) \
+        if "lift_off" not in model.replaced_margins else []
     slips = {contact: y[model.output_index(f"sx_{contact}")] for contact in names}
     declared += model.steering.margins(layout.input(z, 0), layout.input(z, 1), slips, options.max_steer_angle,
                                        options.max_wheel_slip)

@@ -21,10 +21,11 @@ from .checks import positive, shipped_names
 from .laws import LAW_PARAMETERS
 from .parameters import MAX_AXLES, Axles, Environment, Ground, Hull, Vehicle
 from .powertrain import Powertrain
+from .suspension import Suspension
 from .terrain import TERRAIN_PARAMETERS, load_terrain
 
 _TOP_KEYS = {"name", "steering", "contact", "driveline", "description", "hull", "axles", "ground", "environment",
-             "powertrain"}
+             "powertrain", "suspension"}
 _SECTION_KEYS = {
     "hull": {f.name for f in dataclasses.fields(Hull)},
     "axles": {"positions", "count", "span", "suspension_stiffness", "rolling_radius", "steered", "ackermann",
@@ -35,7 +36,8 @@ _SECTION_KEYS = {
 _OPTIONAL = {"hull": {"overall_length", "overall_width", "ground_clearance"},
              "axles": {"positions", "count", "span", "steered", "ackermann", "contact_width", "contact_length",
                        "wheel_diameter", "max_steer_angle"},
-             "ground": set(LAW_PARAMETERS) | {"terrain"}}
+             "ground": set(LAW_PARAMETERS) | {"terrain"},
+             "environment": {"cross_slope"}}
 #: the order in which the shipped vehicles are listed (the thesis's)
 _SHIPPED_ORDER = ("aswv", "sswv", "6rwtv", "8rwtv", "10rwtv")
 
@@ -128,6 +130,7 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
                        hull=Hull(**sections["hull"]), axles=axles, ground=Ground(**ground_table),
                        environment=Environment(**sections["environment"]), driveline=data.get("driveline"),
                        powertrain=_powertrain(data.get("powertrain")),
+                       suspension=_suspension(data.get("suspension")),
                        description=data.get("description", ""), source=source)
     except TerrainError:
         raise  # it names its own file
@@ -152,6 +155,23 @@ def _powertrain(table) -> Powertrain | None:
     if "steering_drive" in table and not isinstance(table["steering_drive"], str):
         raise VehicleError(f"must be a string, got {table['steering_drive']!r}", "powertrain.steering_drive")
     return Powertrain(**table)
+
+
+def _suspension(table) -> Suspension | None:
+    """The ``[suspension]`` table (optional) as a :class:`Suspension`."""
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise VehicleError("must be a table [suspension]", "suspension")
+    allowed = {f.name for f in dataclasses.fields(Suspension)}
+    for key in table:
+        if key not in allowed:
+            raise VehicleError(f"unknown key; allowed in [suspension]: {', '.join(sorted(allowed))}",
+                               f"suspension.{key}")
+    for key in sorted(allowed - {"roll_steer"}):
+        if key not in table:
+            raise VehicleError("missing", f"suspension.{key}")
+    return Suspension(**table)
 
 
 def _terrain_parameters(ground: dict[str, Any], source: str) -> dict[str, Any]:
@@ -271,7 +291,7 @@ def vehicle_toml(vehicle, comment: str | None = None) -> str:
     for key in ("name", "description", "steering", "contact", "driveline"):
         if key in data:
             lines.append(f"{key} = {_toml_value(data[key], key)}")
-    for section in ("hull", "axles", "ground", "environment", "powertrain"):
+    for section in ("hull", "axles", "ground", "environment", "powertrain", "suspension"):
         if section not in data:
             continue
         lines += ["", f"[{section}]"]

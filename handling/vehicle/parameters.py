@@ -20,6 +20,7 @@ from .checks import PerAxle, bounded, law_positive, non_negative, number, per_ax
 from .laws import CONTACT_GEOMETRY, FORCE_LAWS, LAW_PARAMETERS, LAW_SCHEMAS
 from .powertrain import Powertrain
 from .steering import STEERING_KINDS, SteeringKind
+from .suspension import Suspension
 from .terrain import check_soil, shipped_terrains
 
 CONTACT_KINDS = ("track", "tyre")
@@ -311,13 +312,18 @@ class Ground:
 
 @dataclass(frozen=True)
 class Environment:
-    """Road grade and air.
+    """Road grade, cross slope and air.
 
     Attributes
     ----------
     grade : float
         Longitudinal grade θ of the road in the direction of the vehicle's x axis, rad
         (+ uphill), |θ| < π/4.
+    cross_slope : float
+        The road's slope across the vehicle, θ_c, rad (+: the left side higher, so that gravity
+        pulls the vehicle to its right), |θ_c| < π/4. A file without the key stands on ground level
+        across (0). The slope is in the body frame: a trim is the vehicle at this heading on the
+        slope (docs/design.md §15).
     air_density : float
         Air density ρ, kg/m³.
     gravity : float
@@ -327,13 +333,15 @@ class Environment:
     grade: float
     air_density: float
     gravity: float
+    cross_slope: float = 0.0
 
     def __post_init__(self):
-        grade = number(self.grade, "environment.grade")
-        if abs(grade) >= math.pi / 4:
-            raise VehicleError(f"must be a slope in radians with |grade| < pi/4, got {grade:g}",
-                               "environment.grade")
-        _set(self, "grade", grade)
+        for key in ("grade", "cross_slope"):
+            slope = number(getattr(self, key), f"environment.{key}")
+            if abs(slope) >= math.pi / 4:
+                raise VehicleError(f"must be a slope in radians with |{key}| < pi/4, got {slope:g}",
+                                   f"environment.{key}")
+            _set(self, key, slope)
         _set(self, "air_density", non_negative(self.air_density, "environment.air_density"))
         _set(self, "gravity", bounded(self.gravity, "environment.gravity"))
 
@@ -373,6 +381,12 @@ class Vehicle:
         Engine, transmission and steering drive (the file's optional ``[powertrain]`` table;
         :class:`~handling.vehicle.powertrain.Powertrain`). Without it nothing limits the power,
         the peripheral speeds or the steering drive of a steady state or a maneuver.
+    suspension : Suspension or None
+        The suspensions in roll (the file's optional ``[suspension]`` table;
+        :class:`~handling.vehicle.suspension.Suspension`): with it the sprung mass rolls, the
+        lateral load transfer follows the roll stiffnesses and roll centres of the axles, wheels
+        may lift off and the limit is rollover (:mod:`handling.model.roll`). Without it the load
+        transfer is the thesis's rigid one (3.28) and a wheel's lift-off ends the model's validity.
     description : str
         Free text (the file's optional ``description``); not a parameter.
     source : str
@@ -388,6 +402,7 @@ class Vehicle:
     environment: Environment
     driveline: str | None = None
     powertrain: Powertrain | None = None
+    suspension: Suspension | None = None
     description: str = field(default="", compare=False)
     source: str = field(default="<memory>", compare=False)
 
@@ -459,6 +474,12 @@ class Vehicle:
             if not isinstance(self.powertrain, Powertrain):
                 raise VehicleError("must be a Powertrain", "powertrain")
             self.powertrain.check_steering(not self.steering_kind.steers_wheels)
+        if self.suspension is not None:
+            if not isinstance(self.suspension, Suspension):
+                raise VehicleError("must be a Suspension", "suspension")
+            _set(self, "suspension", self.suspension.for_axles(n))
+            self.suspension.check_vehicle(self.hull.mass, self.hull.cg_height, self.axles.rolling_radius,
+                                          self.steering_kind.steers_wheels)
 
     def _check_contact_geometry(self) -> None:
         schema = LAW_SCHEMAS[self.ground.law]
@@ -490,6 +511,10 @@ class Vehicle:
         only the ground and the model's validity limit a steady state (``--no-powertrain``)."""
         return dataclasses.replace(self, powertrain=None, axles=dataclasses.replace(self.axles, max_steer_angle=None))
 
+    def without_suspension(self) -> "Vehicle":
+        """The vehicle with the thesis's rigid load transfer: no ``[suspension]`` (``--no-roll``)."""
+        return dataclasses.replace(self, suspension=None)
+
     # ----------------------------------------------------------------- derived quantities
     @property
     def axle_count(self) -> int:
@@ -513,13 +538,14 @@ class Vehicle:
     @property
     def structure(self) -> tuple:
         """What decides the shape of the model graph: axle count, steering, contact, steered axles,
-        force law, driveline, whether it has a powertrain (and its steering drive) and a steering
-        lock. Vehicles of one structure share one graph (and one compiled library); their values
+        force law, driveline, whether it has a powertrain (and its steering drive), a steering
+        lock and suspensions in roll. Vehicles of one structure share one graph (and one compiled library); their values
         enter it as the parameter vector."""
         drive = None if self.powertrain is None else ("powertrain", self.powertrain.steering_drive)
         lock = None if self.axles.max_steer_angle is None else "steering_lock"
+        roll = None if self.suspension is None else "roll"
         return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,
-                drive, lock)
+                drive, lock, roll)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved parameters, keyed exactly as in a vehicle file (per-axle lists expanded)."""
@@ -556,6 +582,8 @@ class Vehicle:
         }
         if self.powertrain is not None:
             tables["powertrain"] = self.powertrain.to_dict()
+        if self.suspension is not None:
+            tables["suspension"] = self.suspension.to_dict()
         return tables
 
 

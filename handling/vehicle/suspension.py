@@ -1,0 +1,124 @@
+"""The suspension in roll of a vehicle file: the sprung mass's roll inertia and, per axle (road-wheel
+station), the unsprung mass, the roll-centre height, the anti-roll stiffness, the damping and the
+roll steer (the ``[suspension]`` table).
+
+The model of it (the sprung mass rolling on the suspensions, the lateral load transfer per axle,
+lift-off and rollover) is :mod:`handling.model.roll`; docs/design.md §15 gives the equations.
+Without the table the vehicle keeps the rigid load transfer of the thesis (3.28).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import VehicleError
+from .checks import PerAxle, non_negative, per_axle, positive, within
+
+
+def _set(obj, name: str, value) -> None:
+    object.__setattr__(obj, name, value)
+
+
+def _per_axle(value, key: str, check) -> PerAxle:
+    """One checked value, or a tuple of them (one per axle)."""
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise VehicleError("must be one value or one per axle, got an empty list", key)
+        return tuple(check(item, key) for item in value)
+    return check(value, key)
+
+
+@dataclass(frozen=True)
+class Suspension:
+    """The suspensions in roll (Gillespie, *Fundamentals of Vehicle Dynamics*, 1992, ch. 8; Segel's
+    yaw-roll model).
+
+    Attributes
+    ----------
+    roll_inertia : float
+        I_xs, the sprung mass's roll moment of inertia about the longitudinal axis through its own
+        centre of gravity, kg m².
+    unsprung_mass : float or tuple of float
+        m_u,i, the unsprung mass of each axle (both sides: wheels, hubs, brakes and the moving part
+        of the links; on a tracked vehicle the road wheels, road arms and the track's share), kg.
+        Its centre of gravity is at the wheel centres, the rolling radius above the ground. The
+        sprung mass is the vehicle's mass less their sum.
+    roll_centre_height : float or tuple of float
+        h_rc,i, the height of each axle's roll centre above the ground, m (0 for trailing arms and
+        the road arms of a tracked vehicle, whose wheels move in vertical planes; 0.1-0.4 m for
+        double wishbones): the lateral force of the axle's share of the sprung mass reaches the
+        wheels there, without rolling the body. Below the sprung mass's centre of gravity.
+    anti_roll_stiffness : float or tuple of float
+        K_arb,i, each axle's anti-roll bar, N m/rad of body roll (0 without one). The springs add
+        their own ½ k_i t² (the axles' ``suspension_stiffness`` at the track width).
+    damping : float or tuple of float
+        c_i, the vertical damping at each wheel, N s/m (0 where a station has no damper): the
+        roll damping of the axle is ½ c_i t².
+    roll_steer : float or tuple of float
+        ε_i, the steer angle each axle's wheels gain per unit body roll, rad/rad (+: toward the left
+        when the body rolls to the right, i.e. into a left turn: oversteering on a front axle).
+        Wheeled vehicles only; 0 for none.
+    """
+
+    roll_inertia: float
+    unsprung_mass: PerAxle
+    roll_centre_height: PerAxle
+    anti_roll_stiffness: PerAxle
+    damping: PerAxle
+    roll_steer: PerAxle = 0.0
+
+    #: the per-axle keys, in the order of the file
+    PER_AXLE = ("unsprung_mass", "roll_centre_height", "anti_roll_stiffness", "damping", "roll_steer")
+
+    def __post_init__(self):
+        _set(self, "roll_inertia", positive(self.roll_inertia, "suspension.roll_inertia"))
+        _set(self, "unsprung_mass", _per_axle(self.unsprung_mass, "suspension.unsprung_mass", non_negative))
+        _set(self, "roll_centre_height",
+             _per_axle(self.roll_centre_height, "suspension.roll_centre_height",
+                       lambda value, key: within(value, key, 0.0, None, "a roll centre is at or above the ground "
+                                                 "in this model (the roll moment shared by the springs is then "
+                                                 "the rest)", "m")))
+        _set(self, "anti_roll_stiffness",
+             _per_axle(self.anti_roll_stiffness, "suspension.anti_roll_stiffness", non_negative))
+        _set(self, "damping", _per_axle(self.damping, "suspension.damping", non_negative))
+        _set(self, "roll_steer",
+             _per_axle(self.roll_steer, "suspension.roll_steer",
+                       lambda value, key: within(value, key, -1.0, 1.0, "a wheel steers by a fraction of the body's "
+                                                 "roll (0.05-0.25 rad/rad on trucks)", "rad/rad")))
+
+    def for_axles(self, count: int) -> "Suspension":
+        """The suspension with every per-axle key one value per axle (``count`` axles), checked."""
+        values = {}
+        for key in self.PER_AXLE:
+            value = getattr(self, key)
+            if isinstance(value, tuple) and len(value) != count:
+                raise VehicleError(f"has {len(value)} values for {count} axles", f"suspension.{key}")
+            values[key] = per_axle(value, count)
+        return Suspension(roll_inertia=self.roll_inertia, **values)
+
+    def check_vehicle(self, mass: float, cg_height: float, wheel_centre: float, steers_wheels: bool) -> None:
+        """The suspension (expanded per axle, :meth:`for_axles`) fits the vehicle: the unsprung
+        masses well under the vehicle's mass, the sprung mass's centre of gravity above every roll
+        centre, roll steer only where the wheels steer."""
+        unsprung = sum(self.unsprung_mass)
+        if unsprung >= 0.5 * mass:
+            raise VehicleError(f"sum to {unsprung:g} kg of the vehicle's {mass:g} kg: the unsprung masses are the "
+                               "wheels and links, well under half of the mass (10-15 % on heavy vehicles)",
+                               "suspension.unsprung_mass")
+        sprung_height = (mass * cg_height - unsprung * wheel_centre) / (mass - unsprung)
+        if max(self.roll_centre_height) >= sprung_height:
+            raise VehicleError(f"must be below the sprung mass's centre of gravity ({sprung_height:.3g} m above the "
+                               f"ground), got {max(self.roll_centre_height):g} m: the body would roll into the turn",
+                               "suspension.roll_centre_height")
+        if not steers_wheels and any(value != 0.0 for value in self.roll_steer):
+            raise VehicleError("is a key of wheeled vehicles whose wheels steer (Ackermann steering): a skid "
+                               "steerer's wheels and road wheels do not turn with the body's roll; remove it",
+                               "suspension.roll_steer")
+
+    def to_dict(self) -> dict:
+        """The keys of the ``[suspension]`` table (per-axle values as lists)."""
+        data = {"roll_inertia": self.roll_inertia}
+        for key in self.PER_AXLE:
+            value = getattr(self, key)
+            data[key] = list(value) if isinstance(value, tuple) else value
+        return data
