@@ -85,7 +85,7 @@ def _peak_mb() -> float:
 
 
 def single_trim(repeat: int) -> dict:
-    vehicle = load_vehicle(VEHICLE).without_powertrain()
+    vehicle = load_vehicle(VEHICLE).as_thesis()
     vm, fast = Trimmer(vehicle, compiled=False), Trimmer(vehicle, compiled=True)
     start = vm.solve(radius=100.0, speed=7.2).check()
     guess = np.concatenate([start.x[:3], start.u])
@@ -129,7 +129,7 @@ def scipy_grid(vehicle, peer: NumpyVehicle, radii, speeds, value) -> np.ndarray:
 def sweep(quick: bool, repeat: int) -> dict:
     n = 10 if quick else 100
     radii, speeds = np.geomspace(15.0, 1000.0, n), np.linspace(1.0, 10.0, n)
-    vehicle = load_vehicle(VEHICLE).without_powertrain()
+    vehicle = load_vehicle(VEHICLE).as_thesis()
     peer = NumpyVehicle(vehicle)
     vm = BatchTrimmer(vehicle, ("radius", "speed"), compiled=False)
     fast = BatchTrimmer(vehicle, ("radius", "speed"), compiled=True)
@@ -163,7 +163,7 @@ def stability_sweep(quick: bool, repeat: int) -> dict:
     peer computes its criteria with central-difference stiffnesses (:mod:`analysis.numpy_report`)."""
     n = 10 if quick else 100
     radii, speeds = np.geomspace(15.0, 1000.0, n), np.linspace(1.0, 10.0, n)
-    vehicle = load_vehicle(STABILITY_VEHICLE).without_powertrain()
+    vehicle = load_vehicle(STABILITY_VEHICLE).as_thesis()
     peer = numpy_report.PeerAnalysis(vehicle)
     analysers = {mode: StabilityAnalyser(vehicle, compiled=mode) for mode in (False, True)}
 
@@ -200,7 +200,7 @@ def stability_sweep(quick: bool, repeat: int) -> dict:
 
 
 def maneuver(repeat: int) -> dict:
-    vehicle = load_vehicle(VEHICLE).without_powertrain()
+    vehicle = load_vehicle(VEHICLE).as_thesis()
     trimmer = Trimmer(vehicle, compiled=False)
     straight = trimmer.solve(radius=float("inf"), speed=7.0).check()
     turn = trimmer.solve(radius=100.0, speed=7.0).check()
@@ -235,7 +235,7 @@ REPORT_VEHICLES = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
 
 
 def _report_vehicles() -> list:
-    vehicles = [load_vehicle(name).without_powertrain() for name in REPORT_VEHICLES]
+    vehicles = [load_vehicle(name).as_thesis() for name in REPORT_VEHICLES]
     aswv = vehicles[0]
     variant = dataclasses.replace(aswv, name="ASWV E=12/10.7/9.4",
                                   ground=dataclasses.replace(aswv.ground, shape=VARIANT_SHAPES))
@@ -313,11 +313,11 @@ def cli_grid(quick: bool, repeat: int) -> dict:
     radius_text, speed_text = CLI_GRID_QUICK if quick else CLI_GRID
     radii, speeds = number_list(radius_text), number_list(speed_text)
     points = len(radii) * len(speeds)
-    argv = ["trim", "--no-powertrain", "--vehicle", VEHICLE, "--radius", radius_text, "--speed", speed_text, "--quiet", "--no-progress"]
+    argv = ["trim", "--no-powertrain", "--no-roll", "--vehicle", VEHICLE, "--radius", radius_text, "--speed", speed_text, "--quiet", "--no-progress"]
     with tempfile.TemporaryDirectory() as folder:
         csv_path = os.path.join(folder, "grid.csv")
         agree(cli_main(argv + ["--csv", csv_path]) == 0, "handling trim failed on the grid")
-        batch = batch_trim(load_vehicle(VEHICLE).without_powertrain(), radius=radii, speed=speeds)
+        batch = batch_trim(load_vehicle(VEHICLE).as_thesis(), radius=radii, speed=speeds)
         with open(csv_path, newline="") as handle:
             rows = list(csv.DictReader(handle))
         agree(len(rows) == points and all(row["success"] == "true" for row in rows) == bool(batch.success.all()),
@@ -326,12 +326,12 @@ def cli_grid(quick: bool, repeat: int) -> dict:
         agree(np.allclose(sigma, batch.steering_input, rtol=1e-12, atol=1e-15, equal_nan=True),
               "handling trim and batch_trim give different steering inputs")
         runs = max(1, repeat // 40)
-        data = {"batch": _median_time(lambda: batch_trim(load_vehicle(VEHICLE).without_powertrain(), radius=radii, speed=speeds), runs),
+        data = {"batch": _median_time(lambda: batch_trim(load_vehicle(VEHICLE).as_thesis(), radius=radii, speed=speeds), runs),
                 "cli": _median_time(lambda: cli_main(argv), runs),
                 "cli_csv": _median_time(lambda: cli_main(argv + ["--csv", csv_path]), runs),
                 "points": points}
     code = ("import time; t = time.perf_counter(); from handling.cli import main; "
-            f"main(['trim', '--no-powertrain', '--vehicle', '{VEHICLE}', '--radius', '100', '--speed', '7', '--quiet']); "
+            f"main(['trim', '--no-powertrain', '--no-roll', '--vehicle', '{VEHICLE}', '--radius', '100', '--speed', '7', '--quiet']); "
             "print(time.perf_counter() - t)")
     subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)  # warm the cache
     data["startup"] = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

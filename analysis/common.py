@@ -34,9 +34,9 @@ STYLES = {**{name: vehicle_style(label) for name, label in LABELS.items() if nam
 
 def thesis(name):
     """The shipped vehicle ``name`` as the thesis models it: without its powertrain and steering
-    lock (:meth:`handling.vehicle.Vehicle.without_powertrain`). The studies reproduce the thesis's
+    lock (:meth:`handling.vehicle.Vehicle.as_thesis`). The studies reproduce the thesis's
     claims, which are about that model."""
-    return load_vehicle(name).without_powertrain()
+    return load_vehicle(name).as_thesis()
 
 
 def steering_axis_label(vehicle: str) -> str:

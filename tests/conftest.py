@@ -19,13 +19,13 @@ SHIPPED = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
 def models():
     """One built model per shipped vehicle as the thesis models it, without its powertrain
     (building is the expensive part): the tests of the equations use these."""
-    return {name: VehicleModel(load_vehicle(name).without_powertrain()) for name in SHIPPED}
+    return {name: VehicleModel(load_vehicle(name).as_thesis()) for name in SHIPPED}
 
 
 @pytest.fixture(scope="session")
 def vehicles():
     """The shipped vehicles without their powertrains (the thesis's model; see ``models``)."""
-    return {name: load_vehicle(name).without_powertrain() for name in SHIPPED}
+    return {name: load_vehicle(name).as_thesis() for name in SHIPPED}
 
 
 def free_rolling_stiffness(vehicle, speed):

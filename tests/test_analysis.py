@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from analysis import constant_radius, exponent, gains, sprocket
+from analysis import common, constant_radius, exponent, gains, sprocket
 
 
 def read(path):
@@ -88,7 +88,7 @@ def test_sprocket_csv_and_claims(out):
             # claim 9's radius below which the inner sprocket brakes is bisected to BRAKE_TOLERANCE: the
             # inner torque of trims a tolerance either side of it has either sign
             below, tol = s["inner_brakes_below_radius"], sprocket.BRAKE_TOLERANCE
-            trimmer = Trimmer(vehicle)
+            trimmer = Trimmer(common.thesis(vehicle))
             assert sprocket.inner_torque(trimmer, below - tol, speed) < 0 <= sprocket.inner_torque(trimmer, below + tol,
                                                                                                   speed)
         assert summary[vehicle]["mu_t_at_50m_falls_with_speed"]

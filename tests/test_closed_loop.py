@@ -42,8 +42,9 @@ def test_on_a_circle_the_driver_settles_into_the_trim_of_what_it_drives(name):
     assert np.ptp(run.states["r"][k - 100:k]) < 1e-5  # steady over the last 2 s
     radius, speed = run.outputs["radius"][k], run.outputs["speed"][k]
     assert radius == pytest.approx(50.0, abs=0.5) and speed == pytest.approx(8.0, abs=1e-3)
-    trim = Trimmer(thesis(name)).solve(radius=radius, speed=speed).check()
+    trim = Trimmer(load_vehicle(name).without_powertrain()).solve(radius=radius, speed=speed).check()
     assert run.outputs["steering_input"][k] == pytest.approx(trim.steering_input, rel=1e-5)
+    assert run.states["roll_angle"][k] == pytest.approx(trim.outputs["roll_angle"], rel=1e-5)  # the roll settles too
     assert run.outputs["mean_speed_input"][k] == pytest.approx(trim.outputs["mean_speed_input"], rel=1e-6)
 
 

@@ -18,7 +18,7 @@ from handling.trim import Trimmer
 
 NEUTRAL = {"vehicle": "8rwtv", "vary": {"shape[1]": [8.0, 14.0]},
            "targets": [{"quantity": "static_margin", "radius": 100.0, "speed": 7.0, "value": 0.0}]}
-LIFT = {"vehicle": "8rwtv", "powertrain": False, "vary": {"cg_height": [0.5, 3.0]}, "hold": [{"radius": 15.0, "speed": 10.0}],
+LIFT = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "vary": {"cg_height": [0.5, 3.0]}, "hold": [{"radius": 15.0, "speed": 10.0}],
         "objective": {"maximise": "cg_height"}}
 POWER = {"vehicle": "6rwtv", "vary": {"positions[1]": [1.2, 2.6], "positions[2]": [-0.7, 0.7],
                                       "positions[3]": [-2.6, -1.2]},
@@ -45,7 +45,7 @@ def test_the_cg_height_at_which_a_wheel_first_lifts_off_at_15_m_and_10_m_s():
     result = design(spec_from_dict(LIFT))
     assert result.success and any("lift off" in s for s in result.stopped_by)
     height = result.parameters["cg_height"]["after"]
-    base = load_vehicle("8rwtv").without_powertrain()  # the design left the powertrain out
+    base = load_vehicle("8rwtv").as_thesis()  # the design left the powertrain and the roll model out
     below = Trimmer(with_hull(base, cg_height=height - 1e-3)).solve(radius=15.0, speed=10.0)
     above = Trimmer(with_hull(base, cg_height=height + 1e-3)).solve(radius=15.0, speed=10.0)
     assert below.success and above.reason == "lift_off"

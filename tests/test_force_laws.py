@@ -26,7 +26,7 @@ PARAMETERS = {
 
 
 def variant(law, base="8rwtv", resistance=True, **changes):
-    vehicle = load_vehicle(base).without_powertrain()  # the laws against the thesis's model
+    vehicle = load_vehicle(base).as_thesis()  # the laws against the thesis's model
     params = dict(PARAMETERS[law], **changes)
     ground = Ground(law=law, rolling_resistance=0.02 if resistance else 0.0,
                     rolling_resistance_speed=0.001 if resistance else 0.0, **params)

@@ -236,8 +236,10 @@ def test_friction_mass_and_gravity_of_1e_300_are_refused_naming_the_accepted_ran
     low, high, unit, why = BOUNDS[f"{section}.{key}"]
     assert info.value.key == f"{section}.{key}"
     assert f"{low:g}" in str(info.value) and (high is None or f"{high:g}" in str(info.value)) and why in str(info.value)
-    # the bound itself is accepted, and so is a value just inside it
-    vehicle_from_dict(replaced(FILES["vehicle"][0], (section, key), low), "bound.toml")
+    # the bound itself is accepted (a 1-kg vehicle without the shipped suspension's tonne of wheels)
+    bound = {name: table for name, table in replaced(FILES["vehicle"][0], (section, key), low).items()
+             if name != "suspension"}
+    vehicle_from_dict(bound, "bound.toml")
 
 
 def test_gravity_above_its_range_is_refused_and_the_moon_is_accepted():

@@ -216,24 +216,30 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
     for vehicle in [load_vehicle("aswv"), load_vehicle("8rwtv"),
                     dataclasses.replace(load_vehicle("aswv"), driveline="open")]:
         model = VehicleModel(vehicle)
-        # the hull's six, then the powertrain's drive speeds (each side's, or the wheel speed's)
+        # the hull's six, then the roll model's and the powertrain's drive speeds (each side's, or the wheel speed's)
         drive = (["peripheral_speed_left", "peripheral_speed_right"] if vehicle.powertrain.steering_drive
                  else ["peripheral_speed"])
-        assert model.state_names == [v.name for v in hull.STATES] + drive
+        roll = ["roll_angle", "roll_rate"]
+        assert model.state_names == [v.name for v in hull.STATES] + roll + drive
         per_contact = [f"{v.name}_{c}" for c in model.contact_names for v in contacts.OUTPUTS
                        if f"{v.name}_{c}" in model.output_names]
         declared = per_contact + [v.name for v in hull.OUTPUTS] + [v.name for v in model.trim_form.unknowns]
-        # then the outputs of the parts the vehicle file switches on: the powertrain's, the steering lock's
-        powertrain = [*drive, "engine_power", "engine_power_margin", "peripheral_speed_margin_left",
+        # then the parts' states and the outputs of the parts the vehicle file switches on: the roll
+        # model's, the powertrain's, the steering lock's
+        rolling = ["roll_gradient", "load_transfer_ratio",
+                   *[f"load_transfer_ratio_{i + 1}" for i in range(vehicle.axle_count)],
+                   "rollover_threshold", "static_stability_factor", "rollover_margin"]
+        powertrain = ["engine_power", "engine_power_margin", "peripheral_speed_margin_left",
                       "peripheral_speed_margin_right", "drive_power_fraction"]
         powertrain += ["steering_drive_power", "steering_drive_margin"] if vehicle.powertrain.steering_drive else []
         lock = [f"steer_lock_margin_1{side}" for side in "LR"] if vehicle.axles.max_steer_angle else []
-        assert model.output_names == declared + powertrain + lock
+        assert model.output_names == declared + roll + drive + rolling + powertrain + lock
         part_units = {"engine_power": "W", "steering_drive_power": "W", **{name: "rad" for name in lock},
-                      **{name: "m/s" for name in drive}}
+                      **{name: "m/s" for name in drive}, "roll_angle": "rad", "roll_rate": "rad/s",
+                      "roll_gradient": "rad s^2/m", "rollover_threshold": "g"}
         for name, unit in model.output_units.items():
             label, _, contact = name.rpartition("_")
-            if name in powertrain + lock:
+            if name in roll + drive + rolling + powertrain + lock:
                 assert unit == part_units.get(name, "-"), name
             elif contact in model.contact_names:
                 assert unit == next(v.unit for v in contacts.OUTPUTS if v.name == label)

@@ -126,16 +126,21 @@ EXPECTED_TURN_FAILURES = {"aswv": {**FRICTION, **SATURATED, **LOCKED_DRIVE},
 
 @pytest.mark.parametrize("name", VEHICLES)
 def test_the_turns_without_a_steady_state_are_the_expected_ones(doors, name):
-    """The thesis's model fails where the ground and its validity say; the shipped vehicle, with
-    its powertrain and steering lock, fails there too, and besides exactly where the thesis's
-    steady state asks more of the powertrain than it gives (written out in
-    tests/thesis_vehicles.py), with that reason; everywhere else it is the same steady state."""
+    """The thesis's model fails where the ground and its validity say; with the shipped suspensions
+    in roll it fails at the same points (the grid stays short of rollover: these vehicles slide
+    before they tip); the shipped vehicle, with its powertrain and steering lock too, fails there,
+    and besides exactly where the roll model's steady state asks more of the powertrain than it
+    gives (written out in tests/thesis_vehicles.py), with that reason; everywhere else it is the
+    same steady state."""
     points, single, *_ = doors[(name, "turns")]
     bare = Trimmer(thesis(name))
     plain = [bare.solve(radius=r, speed=v) for r, v in points]
     assert {p: r.reason for p, r in zip(points, plain) if not r.success} == EXPECTED_TURN_FAILURES[name]
     vehicle = load_vehicle(name)
-    for point, without, with_powertrain in zip(points, plain, single):
+    rolling = Trimmer(vehicle.without_powertrain())
+    rolled = [rolling.solve(radius=r, speed=v) for r, v in points]
+    assert {p: r.reason for p, r in zip(points, rolled) if not r.success} == EXPECTED_TURN_FAILURES[name]
+    for point, without, with_powertrain in zip(points, rolled, single):
         if not without.success:
             assert not with_powertrain.success, point
             continue

@@ -348,7 +348,7 @@ def test_traction_and_terrain_on_the_command_line(tmp_path, capsys):
 def test_a_transient_on_soft_ground_settles_in_the_trim_of_the_same_graph(tmp_path, capsys):
     """``simulate --terrain``: from straight driving into the trimmed inputs of 50 m at 4 m/s on
     sandy loam, the integration (cvodes, a different solver) ends in the rootfinder's steady state —
-    radius, and the sinkage of every contact."""
+    radius, the sinkage of every contact and the roll angle."""
     csv_path = tmp_path / "turn.csv"
     assert main(["simulate", "--vehicle", "8rwtv", "--terrain", "sandy_loam", "--maneuver", "constant-radius",
                  "--radius", "50", "--speed", "4", "--duration", "15", "--json", "--csv", str(csv_path)]) == 0
@@ -359,8 +359,11 @@ def test_a_transient_on_soft_ground_settles_in_the_trim_of_the_same_graph(tmp_pa
     trim = Trimmer(with_terrain("8rwtv", "sandy_loam")).solve(radius=50.0, speed=4.0)
     sinkages = [name for name in header if name.startswith("sinkage_")]
     assert len(sinkages) == 8 and all(final[name] > 0 for name in sinkages)
+    # cvodes tolerance 1e-10; the rigid model settled to 1e-15 by 15 s, the sprung mass's roll (lightly
+    # damped, coupled to the sinkage through the loads) to 4e-9
     for name in sinkages:
-        assert final[name] == pytest.approx(trim.outputs[name], rel=1e-9)  # cvodes tolerance 1e-10; 1e-15 achieved
+        assert final[name] == pytest.approx(trim.outputs[name], rel=1e-8)
+    assert final["roll_angle"] == pytest.approx(trim.outputs["roll_angle"], rel=1e-6)
 
 
 def test_the_report_takes_a_terrain_and_names_its_ground(capsys):

@@ -408,7 +408,15 @@ def _perturbed(vehicle, name, value):
         return dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, **{name: value}))
     if name == "friction":
         return dataclasses.replace(vehicle, ground=dataclasses.replace(vehicle.ground, friction=value))
+    if name == "rolling_radius":
+        return dataclasses.replace(vehicle, axles=dataclasses.replace(vehicle.axles, rolling_radius=value))
+    if name == "roll_inertia":
+        return dataclasses.replace(vehicle, suspension=dataclasses.replace(vehicle.suspension, roll_inertia=value))
     kind, axle = name.rsplit("_", 1)
+    if kind in ("unsprung_mass", "roll_centre_height", "anti_roll_stiffness"):
+        values = list(getattr(vehicle.suspension, kind))
+        values[int(axle) - 1] = value
+        return dataclasses.replace(vehicle, suspension=dataclasses.replace(vehicle.suspension, **{kind: tuple(values)}))
     values = list(getattr(vehicle.ground, kind))
     values[int(axle) - 1] = value
     return dataclasses.replace(vehicle, ground=dataclasses.replace(vehicle.ground, **{kind: tuple(values)}))
@@ -423,7 +431,11 @@ def test_sensitivities_agree_with_finite_differences_of_re_solved_trims(name):
     sens = res.sensitivities
     assert sens.steering_input == pytest.approx(res.trim.steering_input, rel=1e-12)
     assert sens.bayar == pytest.approx(res.linear.S, rel=1e-12)
-    for parameter in ("mass", "cg_height", "track_width", "friction", "shape_1", "peak_3"):
+    # the roll model's parameters too (its unsprung masses and roll centres move the loads, the
+    # wheel centres at the rolling radius; the roll inertia only the transients)
+    rolling = ("rolling_radius", "unsprung_mass_1", "roll_inertia") + (
+        ("roll_centre_height_2", "anti_roll_stiffness_1") if vehicle.contact == "tyre" else ())
+    for parameter in ("mass", "cg_height", "track_width", "friction", "shape_1", "peak_3") + rolling:
         row = sens[parameter]
         h = 1e-5 * row.value
         values = []
@@ -440,7 +452,9 @@ def test_sensitivities_agree_with_finite_differences_of_re_solved_trims(name):
                                                         abs=1e-9)
     top = sens.top(5, "steering")
     assert len(top) == 5 and abs(top[0].steering_elasticity) >= abs(top[-1].steering_elasticity)
-    assert sens["rolling_radius"].steering == 0.0     # the radius only scales torques
+    assert sens["roll_inertia"].steering == 0.0       # the roll inertia only acts in transients
+    rigid = StabilityAnalyser(thesis(name)).at_trim(**spec).sensitivities
+    assert rigid["rolling_radius"].steering == 0.0    # with the thesis's load transfer the radius only scales torques
 
 
 def test_understeer_gradient_is_the_derivative_of_re_solved_trims(tmp_path):
@@ -613,7 +627,7 @@ def test_bayar_three_four_five_axle_statements_are_the_sign_of_S():
 
 # =============================================================================== CLI and report
 def test_stability_cli_json_text_and_errors(capsys):
-    assert main(["stability", "--no-powertrain", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--json"]) == 0
+    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for key in ("classification", "bayar", "stability_factor", "cornering_stiffness", "longitudinal_stiffness",
                 "eigenvalues"):
@@ -624,11 +638,11 @@ def test_stability_cli_json_text_and_errors(capsys):
     assert set(data["longitudinal_stiffness"]) == {"left", "right"}
     assert len(data["eigenvalues"]) == 3 and all(len(pair) == 2 for pair in data["eigenvalues"])
     # same numbers as the library
-    lib = analyser("8rwtv").at_trim(radius=100.0, speed=7.0, sensitivities=False)
+    lib = StabilityAnalyser(thesis("8rwtv")).at_trim(radius=100.0, speed=7.0, sensitivities=False)
     assert data["stability_factor"] == pytest.approx(lib.stability_factor, rel=1e-10)
     assert data["classification"] == lib.classification
 
-    assert main(["stability", "--no-powertrain", "--vehicle", "aswv", "--radius", "100", "--speed", "7"]) == 0
+    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "aswv", "--radius", "100", "--speed", "7"]) == 0
     text = capsys.readouterr().out
     assert "Per axle" in text and "Modes" in text and "UNDERSTEER" in text
 
@@ -641,7 +655,7 @@ def test_stability_cli_json_text_and_errors(capsys):
         err = capsys.readouterr().err
         assert "Traceback" not in err and err.strip()
     # straight driving: strict JSON (no NaN even where an elasticity is undefined)
-    assert main(["stability", "--no-powertrain", "--vehicle", "sswv", "--radius", "inf", "--speed", "5", "--json"]) == 0
+    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "sswv", "--radius", "inf", "--speed", "5", "--json"]) == 0
 
     def no_constants(value):
         raise ValueError(f"non-finite number {value} in the JSON")
@@ -649,7 +663,7 @@ def test_stability_cli_json_text_and_errors(capsys):
     straight = json.loads(capsys.readouterr().out, parse_constant=no_constants)
     assert straight["classification"] == NEUTRAL
     # a turn with no steady state: status 1 and the reason
-    assert main(["stability", "--no-powertrain", "--vehicle", "aswv", "--radius", "15", "--speed", "7"]) == 1
+    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "aswv", "--radius", "15", "--speed", "7"]) == 1
     assert "no steady state" in capsys.readouterr().err
 
 

@@ -1,11 +1,12 @@
 """Steady-state trims: equilibrium, the linear n-axle limit, symmetry, failures."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from handling import SpecificationError, TrimError
+from handling import SpecificationError, TrimError, load_vehicle
 from handling.trim import Trimmer, trim
 from thesis_vehicles import thesis
 
@@ -112,8 +113,17 @@ def test_right_turn_is_the_exact_mirror_of_the_left(trimmers, name):
 
 
 def test_sswv_equals_6rwtv_and_more_road_wheels_need_less_input(trimmers):
-    a = trimmers["sswv"].solve(radius=100.0, speed=7.0).check()
-    b = trimmers["6rwtv"].solve(radius=100.0, speed=7.0).check()
+    """The thesis's SSWV and 6RWTV are the same equations (three axles of the same loads and law);
+    with the 6RWTV's suspension in roll (and its wheel-centre height) the SSWV is the 6RWTV again."""
+    a = Trimmer(thesis("sswv")).solve(radius=100.0, speed=7.0).check()
+    b = Trimmer(thesis("6rwtv")).solve(radius=100.0, speed=7.0).check()
+    tracked = load_vehicle("6rwtv")
+    # the unsprung masses at the same height (the rolling radius: the wheels' and the sprockets' differ)
+    rolling = [Trimmer(dataclasses.replace(thesis(name), suspension=tracked.suspension, axles=dataclasses.replace(
+        thesis(name).axles, rolling_radius=tracked.axles.rolling_radius))).solve(radius=100.0, speed=7.0).check()
+        for name in ("sswv", "6rwtv")]
+    assert rolling[0].steering_input == rolling[1].steering_input
+    assert rolling[0].outputs["roll_angle"] == rolling[1].outputs["roll_angle"] > 0
     assert a.steering_input == b.steering_input and a.inputs["wheel_speed_left"] == b.inputs["track_speed_left"]
     sigma = {n: trimmers[n].solve(radius=100.0, speed=7.0).check().steering_input for n in ("6rwtv", "8rwtv", "10rwtv")}
     assert sigma["10rwtv"] < sigma["8rwtv"] < sigma["6rwtv"]

@@ -1,5 +1,6 @@
 """The shipped vehicles as the thesis models them: without their powertrain and steering lock
-(:meth:`handling.vehicle.Vehicle.without_powertrain`, the CLI's ``--no-powertrain``).
+and with the rigid load transfer
+(:meth:`handling.vehicle.Vehicle.as_thesis`).
 
 The tests that check the thesis's model at its friction and validity limits (where the shipped
 powertrains now limit first) use these; the powertrain's own tests use the shipped vehicles.
@@ -12,7 +13,7 @@ from handling import load_vehicle
 
 def thesis(name):
     """The shipped vehicle ``name`` (or a vehicle) without its powertrain and steering lock."""
-    return load_vehicle(name).without_powertrain()
+    return load_vehicle(name).as_thesis()
 
 
 #: the reason codes of the powertrain and the steering lock (handling.model.powertrain)

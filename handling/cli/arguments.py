@@ -177,13 +177,17 @@ def check_output_paths(args: argparse.Namespace) -> None:
 
 def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     """``--terrain NAME|FILE``: drive on a soft terrain (``handling terrains`` lists them);
-    ``--no-powertrain``: the vehicle without its powertrain and steering lock."""
+    ``--no-powertrain``: the vehicle without its powertrain and steering lock; ``--no-roll``: with
+    the rigid load transfer (without its suspensions in roll)."""
     parser.add_argument("--terrain", metavar="NAME|FILE", default=None,
                         help="drive on a soft terrain instead of the vehicle's ground: a shipped terrain "
                              "(see 'handling terrains') or a terrain TOML file (Bekker-Janosi soil law)")
     parser.add_argument("--no-powertrain", action="store_true",
                         help="leave out the vehicle's [powertrain] and steering lock (the thesis's model: only the "
                              "ground and the model's validity limit a steady state)")
+    parser.add_argument("--no-roll", action="store_true",
+                        help="leave out the vehicle's [suspension]: the thesis's rigid load transfer, no roll angle, "
+                             "and a wheel's lift-off ends the model's validity instead of rollover")
 
 
 def on_grade(vehicle, grade):
@@ -201,10 +205,12 @@ def on_grade(vehicle, grade):
 
 def vehicle_from_args(args, vehicle=None):
     """The vehicle of ``--vehicle`` (or ``vehicle``) loaded, on ``--terrain`` when one is given,
-    without its powertrain with ``--no-powertrain``."""
+    without its powertrain with ``--no-powertrain`` and its suspensions in roll with ``--no-roll``."""
     from ..vehicle import load_vehicle, with_terrain
 
     vehicle = load_vehicle(args.vehicle if vehicle is None else vehicle)
     if args.no_powertrain:
         vehicle = vehicle.without_powertrain()
+    if args.no_roll:
+        vehicle = vehicle.without_suspension()
     return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)

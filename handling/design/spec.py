@@ -6,6 +6,7 @@ where, and what to minimise — read from TOML and checked before anything is so
     vehicle = "8rwtv"                 # a shipped name or a vehicle file (relative to this file)
     terrain = "dry_sand"              # optional: design on a soft terrain
     powertrain = false                # optional: the vehicle without its powertrain and steering lock
+    roll = false                      # optional: without its suspensions in roll (the rigid load transfer)
     [vary]                            # vehicle-file keys with [lower, upper] bounds
     "shape[1]" = [8.0, 14.0]          # one axle's value ...
     cg_height = [0.8, 1.6]
@@ -39,9 +40,10 @@ from ..inputs import as_float, read_toml
 from ..model import VehicleModel
 from ..model.linear import LINEAR_QUANTITIES
 from ..vehicle import Vehicle, load_vehicle, with_terrain
+from ..vehicle.files import part_switches
 
 #: keys of the top level, of a target and of the objective
-TOP_KEYS = ("vehicle", "terrain", "powertrain", "vary", "hold", "targets", "objective", "description")
+TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "vary", "hold", "targets", "objective", "description")
 TARGET_KEYS = ("quantity", "radius", "speed", "value", "min", "max")
 OBJECTIVE_KEYS = ("minimise", "maximise", "minimize", "maximize", "radius", "speed")
 #: most operating points (targets and objective) one design may hold
@@ -217,12 +219,7 @@ def spec_from_dict(data: dict, source: str = "<dict>", base: Path | None = None)
     name = data["vehicle"]
     candidate = (base or Path.cwd()) / name
     vehicle = load_vehicle(candidate if candidate.suffix == ".toml" and candidate.exists() else name)
-    keep = data.get("powertrain", True)
-    if not isinstance(keep, bool):
-        raise _error(source, "powertrain", f"must be true or false (false: the vehicle without its powertrain and "
-                                           f"steering lock), got {keep!r}")
-    if not keep:
-        vehicle = vehicle.without_powertrain()
+    vehicle = vehicle.with_parts(**part_switches(data, lambda key, reason: _error(source, key, reason)))
     if "terrain" in data:
         vehicle = with_terrain(vehicle, data["terrain"], base)
     model = design_model(vehicle)

@@ -299,7 +299,7 @@ def roll_stiffness(spring_rate, anti_roll_stiffness, track_width):
 
     Notes
     -----
-    Two springs of rate k_i at ±t/2 (Gillespie, *Fundamentals of Vehicle Dynamics*, ch. 8, on roll
+    Two springs of rate k_i at ±t/2 (Gillespie, *Fundamentals of Vehicle Dynamics*, ch. 7, on roll
     stiffness; Milliken & Milliken, *Race Car Vehicle Dynamics*, ch. 16) and the anti-roll bar in parallel.
     The same form gives the roll damping from the wheels' dampers, :math:`\tfrac12 c_i t^2`.
     """
@@ -329,7 +329,7 @@ def axle_load_transfer(suspension_moment, transfer_arm, specific_force, track_wi
 
     Notes
     -----
-    The axle's roll moment t ΔF_i = M_i + G_i a_s (Gillespie ch. 8: the elastic transfer of the
+    The axle's roll moment t ΔF_i = M_i + G_i a_s (Gillespie ch. 7: the elastic transfer of the
     roll stiffness, the geometric transfer through the roll centre and the unsprung masses'):
     F_z,L = W_i − ΔF_i, F_z,R = W_i + ΔF_i. An axle whose inner wheel has lifted carries no more
     than its load across: |ΔF_i| ≤ W_i, the inner wheel at zero load (and no force).
@@ -360,7 +360,7 @@ def steady_roll_angle(specific_force, capacities, stiffnesses, arms, rolling_mom
     -----
     Solves :math:`\psi(\varphi) = \sum_i [\mathrm{sat}(K_i\varphi + G_i a_s, W_i t) - G_i a_s] -
     m_s g_n h'\varphi = m_s h' a_s` (the sprung mass's roll balance; with no axle held it is the
-    single roll axis's :math:`\varphi = m_s h' a_s/(K_\varphi - m_s g_n h')`, Gillespie ch. 8).
+    single roll axis's :math:`\varphi = m_s h' a_s/(K_\varphi - m_s g_n h')`, Gillespie ch. 7).
     ψ is piecewise linear and concave on the side of the turn, so Newton steps from φ = 0 increase
     monotonically and land on the root's piece after at most one step per axle; beyond the
     rollover threshold the balance has no root and the angle is held at ±0.5 rad (the

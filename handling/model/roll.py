@@ -16,7 +16,7 @@ Notes
 -----
 The sprung mass m_s = m − Σ m_u,i rolls by φ (ISO 8855: + right side down, so + in a left turn)
 about the roll axis, h' below its centre of gravity (Gillespie, *Fundamentals of Vehicle
-Dynamics*, ch. 8; Segel's yaw-roll model):
+Dynamics*, ch. 7 on suspensions, ch. 9 on rollover; Segel's yaw-roll model):
 
 .. math::
     (I_{xs} + m_s h'^2)\\ddot\\varphi = m_s h'(a_s + g_n\\varphi) - \\sum_i M_i,\\qquad

@@ -27,6 +27,7 @@ from ..inputs import read_toml
 from ..model import shared_model
 from ..trim.spec import Specification
 from ..vehicle import Vehicle, load_vehicle, shipped_vehicles, with_terrain
+from ..vehicle.files import part_switches
 from .variations import (Variation, check_values, spec_error, suggest, terrain_reference, values_of, variants_of,
                          variations_of)
 
@@ -60,7 +61,7 @@ MAX_CHUNK_SIZE = 100_000
 #: Points checked at a time when the point grid is read (through the checks of a trim).
 _CHECK_BLOCK = 1 << 20
 
-_TOP_KEYS = ("vehicle", "terrain", "powertrain", "vary", "points", "outputs", "chunk_size", "description")
+_TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "vary", "points", "outputs", "chunk_size", "description")
 _POINT_QUANTITIES = ("radius", "speed", "curvature", "yaw_rate", "lateral_acceleration",
                      "mean_speed_input")
 
@@ -205,7 +206,7 @@ def show_value(value) -> str:
 
 
 def load_spec(path: str | os.PathLike, *, max_variants: int = MAX_VARIANTS, max_points: int = MAX_POINTS,
-              terrain: str | None = None, powertrain: bool = True) -> SweepSpec:
+              terrain: str | None = None, powertrain: bool = True, roll: bool = True) -> SweepSpec:
     """Read and validate a sweep specification file.
 
     The file (TOML, SI units as in the vehicle files)::
@@ -213,6 +214,7 @@ def load_spec(path: str | os.PathLike, *, max_variants: int = MAX_VARIANTS, max_
         vehicle = "8rwtv"            # a shipped name, or a vehicle file (relative to this file)
         terrain = "dry_sand"         # optional: on a soft terrain (handling terrains), or a terrain file
         powertrain = false           # optional: the vehicle without its powertrain and steering lock
+        roll = false                 # optional: without its suspensions in roll (the rigid load transfer)
         outputs = ["steering_input", "torque_left", "torque_right", "classification", "S", "K"]
         chunk_size = 4096            # points per chunk (optional)
 
@@ -236,12 +238,12 @@ def load_spec(path: str | os.PathLike, *, max_variants: int = MAX_VARIANTS, max_
     path = pathlib.Path(path)
     data = read_toml(path, SpecificationError, "sweep specification")
     return parse_spec(data, source=str(path), base_dir=path.parent, max_variants=max_variants, max_points=max_points,
-                      terrain=terrain, powertrain=powertrain)
+                      terrain=terrain, powertrain=powertrain, roll=roll)
 
 
 def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | os.PathLike | None = None, *,
                max_variants: int = MAX_VARIANTS, max_points: int = MAX_POINTS, terrain: str | None = None,
-               powertrain: bool = True) -> SweepSpec:
+               powertrain: bool = True, roll: bool = True) -> SweepSpec:
     """Validate a parsed sweep specification (the contents of the TOML file as a dict).
 
     Parameters
@@ -261,6 +263,8 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
     powertrain : bool
         False: the vehicle without its powertrain and steering lock (``handling sweep
         --no-powertrain``, or the specification's ``powertrain = false``).
+    roll : bool
+        False: the vehicle without its suspensions in roll (``--no-roll``, ``roll = false``).
 
     Raises
     ------
@@ -276,12 +280,8 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
             hint = suggest(key, _TOP_KEYS)
             raise spec_error(source, key, f"unknown key{hint}; allowed at the top level: {', '.join(_TOP_KEYS)}")
     vehicle = _base_vehicle(data, source, base_dir)
-    keep = data.get("powertrain", True)
-    if not isinstance(keep, bool):
-        raise spec_error(source, "powertrain", f"must be true or false (false: the vehicle without its powertrain and "
-                                               f"steering lock), got {keep!r}")
-    if not (keep and powertrain):
-        vehicle = vehicle.without_powertrain()
+    switches = part_switches(data, lambda key, reason: spec_error(source, key, reason))
+    vehicle = vehicle.with_parts(switches["powertrain"] and powertrain, switches["roll"] and roll)
     ground = terrain if terrain is not None else data.get("terrain")
     if ground is not None:
         if not isinstance(ground, str) or not ground.strip():

@@ -27,6 +27,7 @@ from ..errors import SpecificationError, VehicleError
 from ..inputs import as_float
 from ..vehicle import Environment, Ground, Hull, Vehicle, vehicle_from_dict
 from ..vehicle.parameters import MAX_AXLES
+from ..vehicle.suspension import Suspension
 
 _INTEGER_KEYS = {("axles", "count")}
 #: keys of a section whose values are names: a terrain (shipped name or file) replaces the ground
@@ -44,6 +45,7 @@ def parameter_sections() -> dict[str, tuple[str, ...]]:
                   "contact_length", "wheel_diameter"],
         "ground": [f.name for f in dataclasses.fields(Ground) if f.name != "law"],
         "environment": [f.name for f in dataclasses.fields(Environment)],
+        "suspension": [f.name for f in dataclasses.fields(Suspension)],
     }
     for section, keys in names.items():
         for key in keys:
@@ -340,9 +342,10 @@ def _apply(vehicle: Vehicle, assignment: Sequence[tuple[Variation, float]], sour
             axles = data["axles"]
             axles["suspension_stiffness"] = _uniform(axles["suspension_stiffness"], "axles.suspension_stiffness",
                                                      source, vehicle, why)
-            for name, value in list(data["ground"].items()):
-                if isinstance(value, list):
-                    data["ground"][name] = _uniform(value, f"ground.{name}", source, vehicle, why)
+            for section in ("ground", "suspension"):
+                for name, value in list(data.get(section, {}).items()):
+                    if isinstance(value, list):
+                        data[section][name] = _uniform(value, f"{section}.{name}", source, vehicle, why)
     label = ", ".join(f"{v.key} = {value!r}" for v, value in assignment)
     try:
         return vehicle_from_dict(data, f"{vehicle.source} with {label}")

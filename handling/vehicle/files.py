@@ -157,6 +157,24 @@ def _powertrain(table) -> Powertrain | None:
     return Powertrain(**table)
 
 
+#: the specifications' switches of the parts a vehicle file switches on (sweep and design
+#: specifications: ``powertrain = false``, ``roll = false``), with what false leaves out
+PART_SWITCHES = {"powertrain": "the vehicle without its powertrain and steering lock",
+                 "roll": "the vehicle without its suspensions in roll: the rigid load transfer"}
+
+
+def part_switches(data: dict, error) -> dict:
+    """``{"powertrain": bool, "roll": bool}`` of a specification's :data:`PART_SWITCHES` (true where
+    absent); ``error(key, reason)`` makes the exception for a value that is not true or false."""
+    switches = {}
+    for key, meaning in PART_SWITCHES.items():
+        value = data.get(key, True)
+        if not isinstance(value, bool):
+            raise error(key, f"must be true or false (false: {meaning}), got {value!r}")
+        switches[key] = value
+    return switches
+
+
 def _suspension(table) -> Suspension | None:
     """The ``[suspension]`` table (optional) as a :class:`Suspension`."""
     if table is None:

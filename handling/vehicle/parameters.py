@@ -511,6 +511,18 @@ class Vehicle:
         only the ground and the model's validity limit a steady state (``--no-powertrain``)."""
         return dataclasses.replace(self, powertrain=None, axles=dataclasses.replace(self.axles, max_steer_angle=None))
 
+    def as_thesis(self) -> "Vehicle":
+        """The vehicle as the thesis models it: no powertrain, no steering lock and the rigid load
+        transfer (:meth:`without_powertrain`, :meth:`without_suspension`)."""
+        return dataclasses.replace(self.without_powertrain(), suspension=None)
+
+    def with_parts(self, powertrain: bool = True, roll: bool = True) -> "Vehicle":
+        """The vehicle with or without its powertrain and steering lock, and its suspensions in roll
+        (the specifications' ``powertrain`` and ``roll`` switches, the CLI's ``--no-powertrain`` and
+        ``--no-roll``)."""
+        vehicle = self if powertrain else self.without_powertrain()
+        return vehicle if roll else vehicle.without_suspension()
+
     def without_suspension(self) -> "Vehicle":
         """The vehicle with the thesis's rigid load transfer: no ``[suspension]`` (``--no-roll``)."""
         return dataclasses.replace(self, suspension=None)

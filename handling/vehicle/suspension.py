@@ -30,7 +30,7 @@ def _per_axle(value, key: str, check) -> PerAxle:
 
 @dataclass(frozen=True)
 class Suspension:
-    """The suspensions in roll (Gillespie, *Fundamentals of Vehicle Dynamics*, 1992, ch. 8; Segel's
+    """The suspensions in roll (Gillespie, *Fundamentals of Vehicle Dynamics*, 1992, ch. 7 on suspensions and ch. 9 on rollover; Segel's
     yaw-roll model).
 
     Attributes
@@ -107,9 +107,10 @@ class Suspension:
                                "suspension.unsprung_mass")
         sprung_height = (mass * cg_height - unsprung * wheel_centre) / (mass - unsprung)
         if max(self.roll_centre_height) >= sprung_height:
-            raise VehicleError(f"must be below the sprung mass's centre of gravity ({sprung_height:.3g} m above the "
-                               f"ground), got {max(self.roll_centre_height):g} m: the body would roll into the turn",
-                               "suspension.roll_centre_height")
+            raise VehicleError(f"puts the sprung mass's centre of gravity (the unsprung masses at the wheel centres, "
+                               f"{wheel_centre:g} m up) at {sprung_height:.3g} m, not above the highest roll centre "
+                               f"({max(self.roll_centre_height):g} m, suspension.roll_centre_height): the body would "
+                               "roll into the turn; raise the CG or lower the roll centres", "hull.cg_height")
         if not steers_wheels and any(value != 0.0 for value in self.roll_steer):
             raise VehicleError("is a key of wheeled vehicles whose wheels steer (Ackermann steering): a skid "
                                "steerer's wheels and road wheels do not turn with the body's roll; remove it",

@@ -73,7 +73,8 @@ def vehicle(label: str):
         return dataclasses.replace(vehicle(label[:-len("_open")]), driveline="open")
     shipped = load_vehicle(label)
     # the thesis's model: the golden outputs were recorded before the vehicles had a powertrain
-    return shipped.without_powertrain() if hasattr(shipped, "without_powertrain") else shipped
+    return shipped.as_thesis() if hasattr(shipped, "as_thesis") else (
+        shipped.as_thesis() if hasattr(shipped, "without_powertrain") else shipped)
 
 
 # ----------------------------------------------------------------------------- flattening
@@ -182,7 +183,7 @@ def _equilibria(label, radius, speed):
     return equilibria(vehicle(label), radius, speed).to_dict()
 
 
-SWEEP = {"vehicle": "8rwtv", "powertrain": False, "outputs": ["steering_input", "sideslip", "torque_left", "torque_right", "classification",
+SWEEP = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "outputs": ["steering_input", "sideslip", "torque_left", "torque_right", "classification",
                                          "S", "K"],
          "chunk_size": 4, "vary": {"cg_height": [0.9, 1.3]}, "points": {"radius": [15.0, 100.0], "speed": [3.0, 12.0]}}
 
@@ -196,7 +197,7 @@ def _sweep():
     return {"success": result.success, "rows": rows}
 
 
-DESIGN = {"vehicle": "8rwtv", "powertrain": False, "vary": {"shape[1]": [8.0, 14.0]},
+DESIGN = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "vary": {"shape[1]": [8.0, 14.0]},
           "targets": [{"quantity": "static_margin", "radius": 100.0, "speed": 7.0, "value": 0.0}]}
 
 
