@@ -77,11 +77,16 @@ class Unit:
 #: Angles: degrees at the interface (steer angles, sideslips, slip angles, the heading, grades,
 #: the terrain's friction angle).
 ANGLE = Unit("angle", "rad", "deg", 180.0 / math.pi, math.pi / 180.0, (
-    "angle", "sideslip", "max_sideslip", "slip_angle", "alpha", "steer_angle", "delta", "grade", "friction_angle",
-    "psi", "heading"))
+    "angle", "sideslip", "max_sideslip", "slip_angle", "alpha", "steer_angle", "delta", "grade", "cross_slope",
+    "friction_angle", "psi", "heading", "roll_angle", "max_roll_angle"))
 #: Angular rates: degrees per second (the yaw rate).
 ANGULAR_RATE = Unit("angular rate", "rad/s", "deg/s", 180.0 / math.pi, math.pi / 180.0, (
-    "yaw_rate", "max_yaw_rate"))
+    "yaw_rate", "max_yaw_rate", "roll_rate"))
+#: The roll gradient, roll angle per lateral acceleration: degrees per standard g (9.80665 m/s²), as
+#: roll gradients are quoted.
+STANDARD_GRAVITY = 9.80665
+ROLL_GRADIENT = Unit("roll gradient", "rad s^2/m", "deg/g", 180.0 / math.pi * STANDARD_GRAVITY,
+                     math.pi / 180.0 / STANDARD_GRAVITY, ("roll_gradient",))
 #: Forces: kN (contact forces, drawbar pull, tractive effort).
 FORCE = Unit("force", "N", "kN", 1e-3, 1e3, (
     "force", "normal_force", "longitudinal_force", "lateral_force", "Fz", "Fx", "Fy", "drawbar_pull",
@@ -103,7 +108,7 @@ COHESIVE_MODULUS = Unit("cohesive modulus", "N/m^(n+1)", "kN/m^(n+1)", 1e-3, 1e3
 FRICTIONAL_MODULUS = Unit("frictional modulus", "N/m^(n+2)", "kN/m^(n+2)", 1e-3, 1e3, ("frictional_modulus",))
 
 #: Every kind shown in another unit than SI.
-UNITS: tuple[Unit, ...] = (ANGLE, ANGULAR_RATE, FORCE, TORQUE, POWER, CORNERING_STIFFNESS, SINKAGE, STRESS,
+UNITS: tuple[Unit, ...] = (ANGLE, ANGULAR_RATE, ROLL_GRADIENT, FORCE, TORQUE, POWER, CORNERING_STIFFNESS, SINKAGE, STRESS,
                            COHESIVE_MODULUS, FRICTIONAL_MODULUS)
 #: The kind of each quantity name in the table.
 QUANTITY_UNITS: dict[str, Unit] = {name: unit for unit in UNITS for name in unit.quantities}

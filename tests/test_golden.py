@@ -46,7 +46,10 @@ def _curvature(radius):
 
 #: Keys added to the results after the record, None for its vehicles (the thesis's, without a
 #: powertrain): what a steady state asks of the powertrain (issue 25).
-ADDED = ("engine_power", "engine_power_margin", "steering_drive_power")
+ADDED = ("engine_power", "engine_power_margin", "steering_drive_power",
+         # the roll model's (issue 26)
+         "roll_angle", "roll_gradient", "load_transfer_ratio", "rollover_threshold", "static_stability_factor",
+         "lifted_contacts")
 #: Parameters added to the parameter vector after the record, at its end (the cross slope, issue 26):
 #: their sensitivities are new entries of the lists, not changes.
 ADDED_PARAMETERS = ("cross_slope",)

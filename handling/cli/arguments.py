@@ -185,27 +185,36 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-powertrain", action="store_true",
                         help="leave out the vehicle's [powertrain] and steering lock (the thesis's model: only the "
                              "ground and the model's validity limit a steady state)")
+    parser.add_argument("--cross-slope", type=float, metavar="DEG", default=None,
+                        help="the ground's slope across the vehicle, degrees (+: the left side higher, so gravity "
+                             "pulls to the right; default: the vehicle's environment.cross_slope, level)")
     parser.add_argument("--no-roll", action="store_true",
                         help="leave out the vehicle's [suspension]: the thesis's rigid load transfer, no roll angle, "
                              "and a wheel's lift-off ends the model's validity instead of rollover")
 
 
-def on_grade(vehicle, grade):
-    """The vehicle on the road grade ``grade`` (degrees, ``--grade``; None: the vehicle's own)."""
+def on_slope(vehicle, grade=None, cross_slope=None):
+    """The vehicle on the road grade ``grade`` and the cross slope ``cross_slope`` (degrees,
+    ``--grade`` and ``--cross-slope``; None: the vehicle's own)."""
     from ..errors import SpecificationError
     from ..units import to_si
 
-    if grade is None:
-        return vehicle
-    if not (math.isfinite(grade) and abs(grade) < 45):
-        raise SpecificationError(f"--grade must be a slope in degrees with |grade| < 45, got {grade:g}")
-    return dataclasses.replace(vehicle, environment=dataclasses.replace(vehicle.environment,
-                                                                      grade=float(to_si("grade", grade))))
+    slopes = {}
+    for key, value in (("grade", grade), ("cross_slope", cross_slope)):
+        if value is None:
+            continue
+        option = "--" + key.replace("_", "-")
+        if not (math.isfinite(value) and abs(value) < 45):
+            raise SpecificationError(f"{option} must be a slope in degrees with |{option[2:]}| < 45, got {value:g}")
+        slopes[key] = float(to_si(key, value))
+    return dataclasses.replace(vehicle, environment=dataclasses.replace(vehicle.environment, **slopes)) if slopes \
+        else vehicle
 
 
 def vehicle_from_args(args, vehicle=None):
     """The vehicle of ``--vehicle`` (or ``vehicle``) loaded, on ``--terrain`` when one is given,
-    without its powertrain with ``--no-powertrain`` and its suspensions in roll with ``--no-roll``."""
+    without its powertrain with ``--no-powertrain`` and its suspensions in roll with ``--no-roll``,
+    on ``--grade`` (where the command has it) and ``--cross-slope``."""
     from ..vehicle import load_vehicle, with_terrain
 
     vehicle = load_vehicle(args.vehicle if vehicle is None else vehicle)
@@ -213,4 +222,5 @@ def vehicle_from_args(args, vehicle=None):
         vehicle = vehicle.without_powertrain()
     if args.no_roll:
         vehicle = vehicle.without_suspension()
+    vehicle = on_slope(vehicle, getattr(args, "grade", None), args.cross_slope)
     return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)

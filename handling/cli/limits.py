@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..units import to_shown, to_si
-from .arguments import add_vehicle_options, number_list, on_grade, vehicle_from_args
+from .arguments import add_vehicle_options, number_list, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -92,7 +92,7 @@ def run(args) -> int:
         raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
     speeds = _check(args.speed, "speed") if args.speed is not None else None
     radii = _check(args.radius, "radius", straight=True) if args.radius is not None else None
-    vehicles = [on_grade(vehicle_from_args(args, name), args.grade) for name in names]
+    vehicles = [vehicle_from_args(args, name) for name in names]
     results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args))
                for vehicle in vehicles]
     mode = results[0].mode

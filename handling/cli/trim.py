@@ -21,7 +21,7 @@ from ..trim import TrimBatch, TrimEngine
 from ..trim.engine import compile_for, progress_bar
 from ..units import to_si
 from ..vehicle import ACKERMANN, SKID
-from .arguments import Ordered, add_vehicle_options, count, finite_number, number_list, on_grade, vehicle_from_args
+from .arguments import Ordered, add_vehicle_options, count, finite_number, number_list, vehicle_from_args
 
 #: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
 #: kilobyte of outputs in memory).
@@ -88,7 +88,7 @@ def register(sub) -> None:
 
 
 def _vehicle(args):
-    return on_grade(vehicle_from_args(args), args.grade)
+    return vehicle_from_args(args)
 
 
 def _axes(args, vehicle) -> list[tuple[str, list[float]]]:

@@ -430,7 +430,10 @@ class _Assembly:
                 declared += list(zip(states, ca.vertsplit(value)))
         scalars += [(variable.name, value) for variable, value in declared]
         if self.has_parts:
-            scalars += self._part_outputs(dict(zip(names, values)) | dict(scalars), held)
+            known = dict(zip(names, values)) | dict(scalars)
+            if steady:  # the parts' outputs of a steady state see its accelerations, as its steady states do
+                known.update(longitudinal_acceleration=self.steady_accel[0], lateral_acceleration=self.steady_accel[1])
+            scalars += self._part_outputs(known, held)
         output_units.update(units(variable for variable, _ in declared))
         output_units.update(self.part_output_units)
         return ca.vertcat(*rows), names + [name for name, _ in scalars], values + [value for _, value in scalars], \

@@ -44,8 +44,8 @@ from .declarations import Margin, Reason, Variable
 from .parts import ModelPart
 
 ROLLOVER = Reason("rollover", "the lateral force (the turn's, and the cross slope's share of gravity) reaches the "
-                  "static rollover threshold: every wheel of the inner side would lift off (the vehicle's "
-                  "[suspension] roll model)", "rollover")
+                  "static rollover threshold: every wheel of one side (inside the turn, or uphill) would lift off "
+                  "(the vehicle's [suspension] roll model)", "rollover")
 
 
 @dataclass(frozen=True)

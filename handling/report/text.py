@@ -50,7 +50,7 @@ def tidy_values(values: dict) -> dict:
 
     ``values`` maps names to NumPy arrays (or numbers): ``r`` or ``yaw_rate``, ``speed`` and,
     where present, ``u``, ``v``, ``curvature``, ``radius``, ``sideslip``,
-    ``lateral_acceleration``, ``steering_input``. A yaw rate below :data:`NOISE_YAW_RATE` is
+    ``lateral_acceleration``, ``steering_input``, ``roll_angle``, ``load_transfer_ratio``. A yaw rate below :data:`NOISE_YAW_RATE` is
     straight driving (r = κ = 0, R = ∞, and lateral quantities below :data:`NOISE_LATERAL` are 0);
     a speed below :data:`NOISE_SPEED` is none (V = u = v = 0, R = 0, sideslip undefined, a lateral
     acceleration below :data:`NOISE_LATERAL` 0); a ground position X, Y below
@@ -71,7 +71,7 @@ def tidy_values(values: dict) -> dict:
         set_(yaw, straight, 0.0)
         set_("curvature", straight, 0.0)
         set_("radius", straight, math.inf)
-        for name in ("v", "sideslip", "lateral_acceleration", "steering_input"):
+        for name in ("v", "sideslip", "lateral_acceleration", "steering_input", "roll_angle", "load_transfer_ratio"):
             if name in arrays:
                 arrays[name][straight & (np.abs(arrays[name]) < NOISE_LATERAL)] = 0.0
         if "lateral_acceleration" in arrays:

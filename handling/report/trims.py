@@ -41,6 +41,9 @@ MAIN_OUTPUTS = ("speed", "radius", "lateral_acceleration", "sideslip", "torque_l
 #: What a steady state asks of the powertrain (vehicles with one: handling.model.powertrain), in order.
 POWERTRAIN_OUTPUTS = ("engine_power", "engine_power_margin", "steering_drive_power", "steering_drive_margin",
                       "peripheral_speed_margin_left", "peripheral_speed_margin_right")
+#: The roll model's (vehicles with suspensions in roll: handling.model.roll), in order.
+ROLL_OUTPUTS = ("roll_angle", "load_transfer_ratio", "roll_gradient", "rollover_threshold", "static_stability_factor",
+                "rollover_margin")
 #: Per-contact quantities (``--contacts``), in order.
 CONTACT_OUTPUTS = ("Fz", "Fx", "Fy", "sx", "sy", "alpha", "Vp", "delta")
 
@@ -111,7 +114,8 @@ def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], conta
     on every row), ``success``, ``reason``, then the solved quantities (radius, speed, the steering
     input — :func:`steering_column` —, the mean speed input, yaw rate, lateral acceleration, the
     side speeds), the sideslip, torques, powers, turning moment, μ_t, what the state asks of the
-    powertrain (:data:`POWERTRAIN_OUTPUTS`, where the vehicle has one), the residual and the pass
+    powertrain (:data:`POWERTRAIN_OUTPUTS`, where the vehicle has one), the roll model's
+    (:data:`ROLL_OUTPUTS`, where the vehicle has one), the residual and the pass
     that solved the point, with ``contacts`` every per-contact quantity, and ``message`` last.
     """
     values = tidy(batch)
@@ -132,7 +136,7 @@ def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], conta
     for name in MAIN_OUTPUTS:
         if name not in ("speed", "radius", "lateral_acceleration"):
             add(column_name(name, units[name]), values[name])
-    for name in POWERTRAIN_OUTPUTS:
+    for name in POWERTRAIN_OUTPUTS + ROLL_OUTPUTS:
         if name in values:
             add(column_name(name, units[name]), values[name])
     add("residual", batch.residual)
@@ -197,6 +201,9 @@ def summary_table(batch: TrimBatch, kind: SteeringKind, model=None) -> str:
     engine = "engine_power" in values
     if engine:
         headers += [label("engine_power", "engine"), "power margin [-]"]
+    rolling = "roll_angle" in values
+    if rolling:
+        headers += [label("roll_angle", "roll"), "LTR [-]"]
     headers.append("status")
     rows = []
     for k in range(len(batch)):
@@ -211,11 +218,16 @@ def summary_table(batch: TrimBatch, kind: SteeringKind, model=None) -> str:
             if engine:
                 row += [number(to_shown("engine_power", values["engine_power"][k]), 4),
                         number(values["engine_power_margin"][k], 3)]
-            row.append("ok")
+            lifted = []
+            if rolling:
+                row += [number(to_shown("roll_angle", values["roll_angle"][k]), 3),
+                        number(values["load_transfer_ratio"][k], 3)]
+                lifted = [c for c in batch.contact_names if values[f"Fz_{c}"][k] <= 0.0]
+            row.append(f"ok, {', '.join(lifted)} lifted" if lifted else "ok")
         else:
             code = str(batch.reasons[k])
             short = short_reason(model, code) if model is not None else SHORT_REASONS.get(code, code)
-            row += [UNDEFINED] * (5 if engine else 3) + [f"none: {short}"]
+            row += [UNDEFINED] * (3 + 2 * engine + 2 * rolling) + [f"none: {short}"]
         rows.append(row)
     return table(headers, rows)
 

@@ -41,6 +41,7 @@ from ..numbers import positive
 from .courses import Course
 from .driver import load_driver
 from .options import MAX_DURATION
+from .metrics import roll_metrics
 from .result import SimulationResult
 from .simulator import as_simulator
 
@@ -260,13 +261,20 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
     parameters = np.tile(sim.p[:, None], count)
     applied, error, command, reference = (np.array(v) for v in extras.map(count)(states.T, parameters))
     y = np.array(sim.model.outputs.map(count)(states[:, :n].T, applied, parameters))
+    end = sim.validity_end(y, t)  # the model's load transfer: a lifted wheel (rigid) or rollover (roll model)
+    if end is not None:
+        count = end[0] + 1
+        states, t, applied, error, command, reference, y = (states[:count], t[:count], applied[:, :count],
+                                                            error[..., :count], command[..., :count],
+                                                            reference[..., :count], y[:, :count])
+        success, message = False, f"{course.name} at {speed:g} m/s with the {driver.name} driver: {end[1]}"
     outputs = {name: y[i] for i, name in enumerate(sim.model.output_names)}
     # the steering input is the steering system's output a: the same number as the model's output
     # wherever the mean speed input is positive, and still defined when a skid steerer brakes both
     # sides to a standstill (σ = ΔV/V̄ is 0/0 there)
     outputs.update(steering_input=states[:, n + 1], path_progress=states[:, n], path_error=error.ravel(),
                    steering_command=command.ravel(), speed_reference=reference.ravel())
-    reached = bool(ends.size)
+    reached = bool(ends.size) and end is None
     if success and not reached and not to_end:
         message = (f"drove {t[-1]:.2f} s of {course.name} at {speed:g} m/s with the {driver.name} driver (s = "
                    f"{states[-1, n]:.1f} m)")
@@ -306,7 +314,8 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
     ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (V r, m/s²),
     ``max_sideslip`` (rad), ``steering_effort`` (RMS rate of the steering input, rad/s or 1/s),
     ``powertrain_limited`` (s: how long the engine or the steering drive gave less drive force
-    than the governors asked for; None for a vehicle without a powertrain)."""
+    than the governors asked for; None for a vehicle without a powertrain) and, with a roll model,
+    ``max_ltr``, ``max_roll_angle`` and ``wheel_lift`` (:func:`~handling.simulate.metrics.roll_metrics`)."""
     states, outputs = result.states, result.outputs
     violations = []
     if course.lanes:
@@ -337,7 +346,7 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
             "max_yaw_rate": float(np.max(np.abs(states["r"]))),
             "max_lateral_acceleration": float(np.max(np.abs(outputs["lateral_acceleration"]))),
             "max_sideslip": float(np.max(np.abs(outputs["sideslip"]))), "steering_effort": effort,
-            "powertrain_limited": _limited_time(t, outputs)}
+            "powertrain_limited": _limited_time(t, outputs), **roll_metrics(t, outputs, result.contact_names)}
 
 
 def _limited_time(t, outputs) -> float | None:

@@ -101,3 +101,34 @@ def _peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
             shift = 0.5 * (y[k - 1] - y[k + 1]) / curvature
             return float(t[k] + shift * h0), float(y[k] - 0.25 * (y[k - 1] - y[k + 1]) * shift)
     return float(t[k]), float(y[k])
+
+
+def roll_metrics(t, outputs: dict, contact_names) -> dict:
+    """The roll model's metrics of a run (a vehicle with suspensions in roll, :mod:`handling.model.roll`;
+    empty without one).
+
+    Returns
+    -------
+    dict
+        ``max_ltr`` (the largest |load transfer ratio|, 1 at rollover), ``max_roll_angle`` (rad,
+        the largest |φ|) and ``wheel_lift``: per contact that lifted off, ``contact``, ``time``
+        (first sample at zero load, s) and ``duration`` (s, summed over the samples at zero load,
+        each standing for its interval).
+
+    Notes
+    -----
+    LTR = (ΣF_z,R − ΣF_z,L)/ΣF_z (UMTRI's load transfer ratio; ±1 when every wheel of one side
+    is off the ground).
+    """
+    if "load_transfer_ratio" not in outputs:
+        return {}
+    t = np.asarray(t, dtype=float)
+    step = np.gradient(t) if t.size > 1 else np.zeros_like(t)
+    lifts = []
+    for contact in contact_names:
+        lifted = np.asarray(outputs[f"Fz_{contact}"]) <= 0.0
+        if lifted.any():
+            lifts.append({"contact": contact, "time": float(t[np.argmax(lifted)]),
+                          "duration": float(np.sum(step[lifted]))})
+    return {"max_ltr": float(np.max(np.abs(outputs["load_transfer_ratio"]))),
+            "max_roll_angle": float(np.max(np.abs(outputs["roll_angle"]))), "wheel_lift": lifts}

@@ -28,6 +28,7 @@ from ..trim import Trimmer, TrimResult
 from ..trim.options import TrimOptions
 from ..vehicle import load_vehicle
 from .options import MAX_DURATION, MAX_STEPS, METHODS, SimulationOptions
+from .metrics import roll_metrics
 from .result import SimulationResult
 from .signals import Signal, as_signal
 
@@ -286,7 +287,7 @@ class Simulator:
 
         return self._cached(("sampler", keys, signals, count), build)
 
-    def _validity_end(self, outputs, out_times):
+    def validity_end(self, outputs, out_times):
         """``(k, reason)`` of the first sample past the load transfer's validity, or None: a wheel's
         lift-off with the rigid load transfer; rollover — every wheel of one side lifted, |LTR| = 1 —
         with a roll model (:mod:`handling.model.roll`), which carries single lifted wheels."""
@@ -384,7 +385,7 @@ class Simulator:
             states, out_times = states[:, :cut], out_times[:cut]
             inputs_on_grid, outputs = inputs_on_grid[:, :cut], outputs[:, :cut]
         if stop_on_lift_off and len(out_times):
-            stop = self._validity_end(outputs, out_times)
+            stop = self.validity_end(outputs, out_times)
             if stop is not None:
                 k, reason = stop
                 stop_time = float(out_times[k])
@@ -405,7 +406,9 @@ class Simulator:
             inputs={name: inputs_on_grid[i].copy() for i, name in enumerate(model.input_names)},
             outputs={name: outputs[i].copy() for i, name in enumerate(model.output_names)},
             stop_time=None if success else stop_time, contact_names=list(model.contact_names),
-            steering=self.vehicle.steering)
+            steering=self.vehicle.steering,
+            metrics=roll_metrics(out_times, {name: outputs[i] for i, name in enumerate(model.output_names)},
+                                 model.contact_names))
 
     def _output_times(self, duration, rate, times) -> np.ndarray:
         if times is not None:

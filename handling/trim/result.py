@@ -28,6 +28,16 @@ def _clean(value):
 
 #: The keys of a trim's JSON that say what it asks of the powertrain (handling.model.powertrain)
 POWERTRAIN_KEYS = ("engine_power", "engine_power_margin", "steering_drive_power")
+#: The keys of a trim's JSON from the roll model (handling.model.roll; None without one)
+ROLL_KEYS = ("roll_angle", "roll_gradient", "load_transfer_ratio", "rollover_threshold", "static_stability_factor")
+
+
+def lifted_contacts(outputs: dict, contact_names) -> list | None:
+    """The contacts of a roll model's state that carry no load (lifted off), or None for a vehicle
+    with the rigid load transfer (where a valid state has none)."""
+    if "load_transfer_ratio" not in outputs:
+        return None
+    return [contact for contact in contact_names if outputs[f"Fz_{contact}"] <= 0.0]
 
 @dataclass
 class TrimResult:
@@ -190,13 +200,16 @@ class TrimResult:
                 "lateral_friction_coefficient": out["lateral_friction_coefficient"],
                 # what the state asks of the powertrain (None: the vehicle has none)
                 **{key: _clean(out[key]) if key in out else None for key in POWERTRAIN_KEYS},
+                # the roll model's (None: the rigid load transfer), and the wheels lifted off
+                **{key: _clean(out[key]) if key in out else None for key in ROLL_KEYS},
+                "lifted_contacts": lifted_contacts(out, [f"{c['axle']}{c['side']}" for c in self.contacts]),
                 "wheels": self.contacts,
                 "outputs": {k: _clean(v) for k, v in out.items()},
             })
         else:
             data.update({key: None for key in ("speed", "radius", "steering_input", "yaw_rate", "sideslip",
                                                "lateral_acceleration", "state", "inputs", "wheels",
-                                               *POWERTRAIN_KEYS)})
+                                               *POWERTRAIN_KEYS, *ROLL_KEYS, "lifted_contacts")})
         return data
 
 
