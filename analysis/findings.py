@@ -26,6 +26,7 @@ from handling.report.stability import write_report
 from handling.trim import Trimmer
 
 from . import (common, constant_radius, driveline, exponent, force_laws, gains, lane_change, point_turn, powertrain,
+               rollover,
                soft_ground, sprocket)
 
 ROOT = pathlib.Path(__file__).resolve().parent
@@ -86,6 +87,7 @@ def collect(out: pathlib.Path, quick: bool) -> dict:
         "soft_ground": soft_ground.run(out, quick),
         "lane_change": None if quick else lane_change.run(out, quick),  # minutes: full resolution only
         "powertrain": powertrain.run(out, quick),
+        "rollover": rollover.run(out, quick),
         "stability": _static_and_transitions(quick),
     }
     data["stability_report"] = str(write_report(common.VEHICLES, out, quick=quick).markdown.name)
@@ -333,6 +335,7 @@ def render(data: dict, quick: bool) -> str:
     lines += _soft_ground_lines(data["soft_ground"], data["soft_ground_shear"])
     lines += _lane_change_lines(data.get("lane_change"))
     lines += powertrain_lines(data["powertrain"])
+    lines += rollover_lines(data["rollover"])
     return "\n".join(lines) + "\n"
 
 
@@ -535,3 +538,43 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+def rollover_lines(data: dict) -> list[str]:
+    """The section 'Beyond the thesis: roll and rollover' from the rollover study's summary."""
+    lines = ["## Beyond the thesis: roll on the suspensions and rollover (issue 26)", "",
+             "(figure: `rollover.png`; the shipped suspensions in roll — tracked: torsion-bar road arms, the roll "
+             "centre at the ground; wheeled: double wishbones, roll centres at 0.35 m, a front anti-roll bar — no "
+             "powertrain; tables `rollover_threshold.csv`, `rollover_limits.csv`, `rollover_share.csv`)", ""]
+    ratio = data["threshold_over_ssf"]
+    lines.append("- The static rollover threshold against the rigid vehicle's t/(2h), over CG heights of "
+                 f"{data['heights'][0]:g}–{data['heights'][-1]:g} m: "
+                 + "; ".join(f"{common.LABELS[n]} {100 * lo:.0f}–{100 * hi:.0f} %" for n, (lo, hi) in ratio.items())
+                 + ". The suspensions' roll compliance (the sprung mass's CG moving out over the roll axis) lowers "
+                   "it by a few per cent, most for the softest vehicle in roll and the highest CG.")
+    parts = []
+    for name, cases in data["first"].items():
+        bits = []
+        for label in ("level", "uphill", "downhill"):
+            case = cases[label]
+            bits.append(f"{label} {case['rollover_points']}/{case['points']}"
+                        + (f" (from h = {case['lowest_cg_rolling_over']:g} m)" if case["lowest_cg_rolling_over"] else ""))
+        parts.append(f"{common.LABELS[name]} " + ", ".join(bits))
+    lines.append(f"- Which comes first at the tightest steady turn ({', '.join(f'{v:g}' for v in data['speeds'])} m/s, "
+                 "the CG heights above; level ground, and turning uphill and downhill on a "
+                 f"{100 * math.tan(data['slope']):.0f} % side slope) — the points where rollover, not the ground, ends "
+                 "the turn: " + "; ".join(parts) + ". The skid steerers use friction for the turning moment as well "
+                 "as for the lateral force, so their lateral limit stays below their rollover threshold even at "
+                 "high CG; the wheeled ASWV rolls over at speed once its threshold falls below the ground's 0.75 g, "
+                 "and turning uphill on the slope (the slope's gravity adds to the outward force) sooner.")
+    share = data["share"]
+    lines.append("- The ASWV's 1.2e6 N m/rad of anti-roll stiffness moved from the rear to the front axle changes its "
+                 "stability factor at 60 m and 10 m/s by "
+                 + " and ".join(f"{100 * share[g]['change']:+.1f} % on {g.replace('_', ' ')}" for g in ("firm", "dry_sand")
+                                if share[g]["change"] is not None)
+                 + ". The firm-ground laws are linear in the load, so moving load between the wheels of an axle "
+                   "leaves its lateral force nearly unchanged; the classic tuning effect (more roll stiffness at the "
+                   "front, more understeer) needs a tyre whose grip falls with its load, which the thesis's "
+                   "flexible pad is not. On soft ground the sinkage is nonlinear in the load and the share acts more.")
+    lines.append("")
+    return lines

@@ -1,7 +1,8 @@
 """The powertrain against the thesis's model: envelopes, power-limited speeds, braked against
 regenerative steering, top speeds and gradeability (``python -m analysis.powertrain --out DIR [--quick]``).
 
-For the five vehicles as shipped (with their powertrains and the ASWV's steering lock) and as the
+For the five vehicles with their shipped powertrains and the ASWV's steering lock (and the thesis's
+rigid load transfer, so that the powertrain's effect stands alone: :func:`powered`) and as the
 thesis models them (:func:`analysis.common.thesis`):
 
 1. the tightest steady radius per speed (``handling limits``) and what limits it;
@@ -35,9 +36,15 @@ def speeds(quick: bool) -> list[float]:
     return [1.0, 5.0, 12.0] if quick else [1.0, 2.0, 3.0, 5.0, 7.0, 10.0, 12.0, 15.0, 18.0]
 
 
+def powered(name: str):
+    """The shipped vehicle with its powertrain and steering lock, on the thesis's rigid load transfer
+    (the roll model's own study is :mod:`analysis.rollover`)."""
+    return load_vehicle(name).without_suspension()
+
+
 def braked(name: str):
     """The shipped tracked vehicle with a clutch-and-brake steering drive of the same rating."""
-    vehicle = load_vehicle(name)
+    vehicle = powered(name)
     drive = dataclasses.replace(vehicle.powertrain, steering_drive="braked", steering_efficiency=None)
     return dataclasses.replace(vehicle, name=f"{vehicle.name} braked", powertrain=drive)
 
@@ -46,7 +53,7 @@ def _envelopes(quick: bool) -> tuple[list, dict]:
     rows, summary = [], {}
     for name in common.VEHICLES:
         summary[name] = {}
-        for label, vehicle in (("shipped", load_vehicle(name)), ("thesis", common.thesis(name))):
+        for label, vehicle in (("shipped", powered(name)), ("thesis", common.thesis(name))):
             points = limits(vehicle, speeds=speeds(quick)).points
             summary[name][label] = [{"speed": p.speed, "radius": abs(p.radius), "sideslip": p.sideslip,
                                      "limited_by": p.limited_by} for p in points if p.success]
@@ -64,7 +71,7 @@ def _steering(quick: bool) -> tuple[list, dict]:
     rows, summary = [], {}
     cases = [(15.0, 3.0), (30.0, 5.0)] if quick else [(15.0, 2.0), (15.0, 4.0), (30.0, 3.0), (30.0, 6.0)]
     for name in common.TRACKED:
-        regen, brake = Trimmer(name), Trimmer(braked(name))
+        regen, brake = Trimmer(powered(name)), Trimmer(braked(name))
         for radius, speed in cases:
             a, b = regen.solve(radius=radius, speed=speed), brake.solve(radius=radius, speed=speed)
             if not a.success:
@@ -81,8 +88,8 @@ def _steering(quick: bool) -> tuple[list, dict]:
 def _straight(quick: bool) -> dict:
     out = {}
     for name in common.VEHICLES:
-        top = limits(name, radii=[math.inf]).points[0]
-        result = performance(name, [2.0, 5.0, 10.0], gradeability=True)
+        top = limits(powered(name), radii=[math.inf]).points[0]
+        result = performance(powered(name), [2.0, 5.0, 10.0], gradeability=True)
         out[name] = {"top_speed": top.speed, "top_limited_by": top.limited_by,
                      "gradeability": {f"{v:g}": (None if math.isnan(g) else g)
                                       for v, g in zip(result.speed, result.gradeability)},

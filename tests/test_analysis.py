@@ -209,3 +209,33 @@ def test_powertrain_study_writes_its_tables_and_its_claims_follow(out):
                 assert row["engine_braked"] > row["engine_regenerative"]
     text = "\n".join(findings.powertrain_lines(data))
     assert "the powertrain and the steering lock" in text and "steering drive" in text
+
+
+def test_rollover_study_writes_its_tables_and_its_claims_follow(out):
+    """The rollover study in quick mode: every threshold below the rigid t/(2h) and falling with the
+    CG height; a turn that rollover ends has every wheel of one side lifted (LTR = 1) and one the
+    ground ends less; the share's stability factors are those of the analyser; the findings' section
+    renders from the summary."""
+    from analysis import findings, rollover
+    from handling.stability import StabilityAnalyser
+
+    data = rollover.run(out, quick=True)
+    thresholds = read(out / "rollover_threshold.csv")
+    assert list(thresholds[0]) == rollover.THRESHOLD_COLUMNS
+    for name in common.VEHICLES:
+        rows = [r for r in thresholds if r["vehicle"] == name]
+        values = [float(r["rollover_threshold"]) for r in rows]
+        assert all(float(r["rollover_threshold"]) < float(r["static_stability_factor"]) for r in rows)
+        assert values == sorted(values, reverse=True)
+    limits_rows = read(out / "rollover_limits.csv")
+    ended = [r for r in limits_rows if r["limited_by"] == "rollover"]
+    assert ended and all(float(r["load_transfer_ratio"]) == pytest.approx(1.0, abs=1e-6) for r in ended)
+    assert all(float(r["load_transfer_ratio"]) < 1 - 1e-6 for r in limits_rows
+               if r["limited_by"] in ("friction", "wheel_spin"))
+    share = read(out / "rollover_share.csv")
+    row = next(r for r in share if r["ground"] == "firm" and float(r["front_share"]) == 1.0)
+    again = StabilityAnalyser(rollover.shared(1.0, "firm")).at_trim(radius=60.0, speed=10.0, sensitivities=False)
+    assert float(row["stability_factor"]) == pytest.approx(again.stability_factor, rel=1e-9)
+    text = "\n".join(findings.rollover_lines(data))
+    assert "roll on the suspensions and rollover" in text and f"{100 * data['share']['firm']['change']:+.1f} %" in text
+    assert (out / "rollover.png").stat().st_size > 20_000

@@ -65,6 +65,9 @@ class LimitPoint:
         Turning points passed on the way.
     engine_power : float
         The engine power the state at the limit needs, W (NaN for a vehicle without a powertrain).
+    load_transfer_ratio, rollover_threshold : float
+        The roll model's LTR there (1 at rollover) and its static rollover threshold, in g (NaN
+        for the rigid load transfer): at a limit the ground sets, how far rollover was.
     """
 
     success: bool
@@ -83,6 +86,8 @@ class LimitPoint:
     exact: bool = False
     folds: int = 0
     engine_power: float = math.nan
+    load_transfer_ratio: float = math.nan
+    rollover_threshold: float = math.nan
 
     def to_dict(self, mode: str) -> dict:
         """JSON-ready (SI; None where undefined): per speed (``mode="speed"``) or per radius (``"radius"``)."""
@@ -96,7 +101,8 @@ class LimitPoint:
                 "max_yaw_rate": clean(abs(self.yaw_rate)), "steering_input": clean(self.steering_input),
                 "limited_by": self.limited_by, "saturated_contacts": list(self.saturated_contacts),
                 "sideslip": clean(self.sideslip), "inputs": dict(self.inputs), "utilisation": dict(self.utilisation),
-                "engine_power": clean(self.engine_power), "exact": self.exact, "folds": self.folds}
+                "engine_power": clean(self.engine_power), "load_transfer_ratio": clean(self.load_transfer_ratio),
+                "rollover_threshold": clean(self.rollover_threshold), "exact": self.exact, "folds": self.folds}
 
 
 @dataclass
@@ -262,4 +268,6 @@ def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: 
                       yaw_rate=yaw_rate, steering_input=steering,
                       inputs=inputs, sideslip=float(math.atan2(state["v"], state["u"])), limited_by=limit, saturated_contacts=saturated,
                       utilisation=utilisation, exact=bool(exact), folds=len(end.folds),
-                      engine_power=float(out.get("engine_power", math.nan)))
+                      engine_power=float(out.get("engine_power", math.nan)),
+                      load_transfer_ratio=float(out.get("load_transfer_ratio", math.nan)),
+                      rollover_threshold=float(out.get("rollover_threshold", math.nan)))

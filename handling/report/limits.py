@@ -15,7 +15,7 @@ from .palette import vehicle_colour, vehicle_style
 #: marker of a limit point by what ends the branch
 MARKERS = {"friction": "o", "fold": "s", "lift_off": "^", "steer_limit": "D", "wheel_spin": "v", "too_deep": "x",
            "wrong_direction": "P", "none": ".", "engine_power": "*", "sprocket_speed": ">", "steering_drive": "<",
-           "steer_lock": "d", "max_sideslip": "h", "max_yaw_rate": "H"}
+           "rollover": "X", "steer_lock": "d", "max_sideslip": "h", "max_yaw_rate": "H"}
 
 
 def envelope_figure(results: Sequence, path, title: str | None = None):
