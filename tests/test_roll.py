@@ -268,3 +268,27 @@ def test_the_suspension_table_loads_round_trips_and_names_a_bad_key():
     missing = dict(data, suspension={k: v for k, v in data["suspension"].items() if k != "roll_inertia"})
     with pytest.raises(VehicleError, match="missing"):
         vehicle_from_dict(missing)
+
+
+def test_the_ground_is_a_plane_whose_slope_turns_with_the_heading():
+    """On a 10° grade, heading 90° to the left the vehicle stands across the slope with its right side
+    higher: its model outputs equal those of the vehicle on a −10° cross slope at ψ = 0; the normal
+    weight m g cos θ_b cos θ_c,b is the same at every heading (the plane's normal does not turn)."""
+    from handling.model import physics
+
+    base = rolling("8rwtv")
+    on_grade = dataclasses.replace(base, environment=dataclasses.replace(base.environment, grade=math.radians(10)))
+    across = dataclasses.replace(base, environment=dataclasses.replace(base.environment,
+                                                                         cross_slope=-math.radians(10)))
+    model_a, model_b = VehicleModel(on_grade), VehicleModel(across)
+    x = np.array([5.0, 0.1, 0.05, 0.0, 0.0, math.pi / 2, 0.01, 0.0])
+    u = np.array([4.9, 5.2])
+    turned = model_a.output_dict(model_a.outputs(x, u, model_a.p))
+    level = model_b.output_dict(model_b.outputs(np.r_[x[:5], 0.0, x[6:]], u, model_b.p))
+    for name in ("Fz_1L", "Fz_4R", "lateral_acceleration", "longitudinal_acceleration", "load_transfer_ratio"):
+        assert turned[name] == pytest.approx(level[name], rel=1e-12, abs=1e-9), name
+    grade, slope = math.radians(12), math.radians(7)
+    normal = [math.cos(a) * math.cos(b) for a, b in (map(float, physics.body_slopes(grade, slope, psi))
+                                                    for psi in np.linspace(0, 2 * math.pi, 9))]
+    assert np.allclose(normal, normal[0], rtol=1e-14)
+    assert [float(v) for v in physics.body_slopes(grade, slope, 0.0)] == pytest.approx([grade, slope], rel=1e-15)

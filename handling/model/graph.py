@@ -306,6 +306,8 @@ class _Assembly:
         self.p = ca.SX.sym("p", len(model.parameter_names))
         self.a = ca.SX.sym("a", 2)
         self.par = par = {name: self.p[i] for i, name in enumerate(model.parameter_names)}
+        # the ground a plane: its grade and cross slope under the body at the heading ψ (the file's at ψ = 0)
+        par["grade"], par["cross_slope"] = physics.body_slopes(par["grade"], par["cross_slope"], self.x[5])
         eps = opts.speed_scale
         u, v, r = self.x[0], self.x[1], self.x[2]
         self.positions = [par[f"position_{i + 1}"] for i in range(n)]

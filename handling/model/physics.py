@@ -408,3 +408,36 @@ def rollover_threshold(capacities, stiffnesses, arms, rolling_moment, toppling_m
     for candidate in candidates[1:]:
         threshold = ca.fmin(threshold, candidate)
     return ca.fmax(threshold, 0.0)
+
+
+def body_slopes(grade, cross_slope, heading):
+    r"""The grade and the cross slope in the body frame of a vehicle at ``heading`` on a plane slope.
+
+    Parameters
+    ----------
+    grade, cross_slope : float or casadi symbol
+        θ and θ_c at the heading ψ = 0 (the vehicle file's ``environment.grade`` and
+        ``cross_slope``), rad.
+    heading : float or casadi symbol
+        ψ, rad.
+
+    Returns
+    -------
+    grade, cross_slope
+        θ_b, θ_c,b at ψ, rad (the pitch and the roll of the ground under the body, Z-Y-X).
+
+    Notes
+    -----
+    The ground is a plane: at ψ = 0 its height rises by p₀ = tan θ per metre ahead and by
+    q₀ = tan θ_c/cos θ per metre to the left (so that the roll of the ground under the body there is
+    θ_c). At ψ, p = p₀ cos ψ + q₀ sin ψ and q = −p₀ sin ψ + q₀ cos ψ, and gravity in the body frame is
+    g(−p/√(1+p²), −q/(N√(1+p²)), −1/N) with N = √(1+p²+q²): θ_b = atan p and θ_c,b = atan2(q, √(1+p²))
+    (:func:`normal_weight`, :func:`gravity_along_body`). Turning on a side slope the vehicle faces
+    uphill and downhill in turn.
+    """
+    ahead = ca.tan(grade)
+    left = ca.tan(cross_slope) / ca.cos(grade)
+    c, s = ca.cos(heading), ca.sin(heading)
+    p = ahead * c + left * s
+    q = -ahead * s + left * c
+    return ca.atan(p), ca.atan2(q, ca.sqrt(1.0 + p * p))

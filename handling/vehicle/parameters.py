@@ -322,8 +322,9 @@ class Environment:
     cross_slope : float
         The road's slope across the vehicle, θ_c, rad (+: the left side higher, so that gravity
         pulls the vehicle to its right), |θ_c| < π/4. A file without the key stands on ground level
-        across (0). The slope is in the body frame: a trim is the vehicle at this heading on the
-        slope (docs/design.md §15).
+        across (0). Grade and cross slope are those under the vehicle at the heading ψ = 0 (every
+        trim); the ground is a plane, so at another heading of a transient they turn with the
+        vehicle (docs/design.md §4).
     air_density : float
         Air density ρ, kg/m³.
     gravity : float
