@@ -292,3 +292,28 @@ def test_the_ground_is_a_plane_whose_slope_turns_with_the_heading():
                                                     for psi in np.linspace(0, 2 * math.pi, 9))]
     assert np.allclose(normal, normal[0], rtol=1e-14)
     assert [float(v) for v in physics.body_slopes(grade, slope, 0.0)] == pytest.approx([grade, slope], rel=1e-15)
+
+
+def test_a_leaning_tyre_s_camber_thrust_is_c_gamma_f_z_gamma_and_front_roll_camber_understeers():
+    """With the linear law the camber thrust adds exactly: F_y = −k_y F_z s_y − C_γ F_z κ φ on every
+    wheel of the cambered axle (the lean γ = κ φ, + to the right like the roll), none elsewhere;
+    with the flexible pad, roll camber on the front axle asks for more steer angle in the same turn
+    (it pushes the front outward: understeer), on the rear for less."""
+    linear = dataclasses.replace(rolling("aswv", roll_camber=(0.8, 0.0, 0.0), camber_stiffness=0.7),
+                                 ground=dataclasses.replace(thesis("aswv").ground, law="linear", friction=None,
+                                                            peak=None, shape=None, longitudinal_stiffness=8.0,
+                                                            lateral_stiffness=8.0))
+    out = Trimmer(linear).solve(radius=80.0, speed=8.0).check().outputs
+    for contact in ("1L", "1R", "2L", "3R"):
+        camber = 0.7 * 0.8 * out["roll_angle"] if contact.startswith("1") else 0.0
+        expected = -8.0 * out[f"Fz_{contact}"] * (out[f"sy_{contact}"] + camber / 8.0)
+        assert out[f"Fy_{contact}"] == pytest.approx(expected, rel=1e-12)
+    steer = {}
+    for label, camber in (("none", (0.0, 0.0, 0.0)), ("front", (0.8, 0.0, 0.0)), ("rear", (0.0, 0.0, 0.8))):
+        vehicle = rolling("aswv", roll_camber=camber, camber_stiffness=0.7)
+        steer[label] = Trimmer(vehicle).solve(radius=60.0, speed=12.0).check().steering_input
+    assert steer["front"] > steer["none"] > steer["rear"]
+    with pytest.raises(VehicleError, match="wheeled vehicles") as info:
+        dataclasses.replace(thesis("8rwtv"), suspension=dataclasses.replace(load_vehicle("8rwtv").suspension,
+                                                                           roll_camber=0.5))
+    assert info.value.key == "suspension.roll_camber"

@@ -61,6 +61,10 @@ class ContactKinematics:
         G_i, the axle's load-transfer moment per unit lateral specific force that does not roll the
         body (its share of the sprung mass at the roll centre, its unsprung mass at the wheel
         centres), kg m (with ``suspension_moment``).
+    inclination, camber_stiffness : Value or None
+        The wheel's inclination to the ground, rad (+ leaning to the right: about the x axis, like
+        the body's roll), and its tyre's camber thrust per unit load and inclination, 1/rad (the
+        roll part's roll camber; None: upright).
     """
 
     axle: int
@@ -77,6 +81,8 @@ class ContactKinematics:
     slip_angle: Value
     suspension_moment: Value | None = None
     transfer_arm: Value | None = None
+    inclination: Value | None = None
+    camber_stiffness: Value | None = None
 
     def steered(self, angle, context) -> "ContactKinematics":
         """The contact with its wheel turned to ``angle`` (the velocities in the wheel frame, the
@@ -96,6 +102,11 @@ class ContactKinematics:
         """The contact on an axle whose suspension puts ``moment`` on the rolling sprung mass, with
         the transfer arm ``arm`` (:mod:`handling.model.roll`)."""
         return replace(self, suspension_moment=moment, transfer_arm=arm)
+
+    def with_camber(self, inclination, stiffness) -> "ContactKinematics":
+        """The contact of a wheel leaning by ``inclination`` whose tyre gives ``stiffness`` of camber
+        thrust per unit load and inclination (:mod:`handling.model.roll`)."""
+        return replace(self, inclination=inclination, camber_stiffness=stiffness)
 
     def substituted(self, symbols, values) -> "ContactKinematics":
         """The record with ``symbols`` replaced by ``values`` wherever they enter (the open
@@ -273,7 +284,12 @@ class ContactLoads:
                 f_x, f_y, f_roll, resistance, m_z, sinkage = (ground.f_x, ground.f_y, ground.f_roll,
                                                               ground.resistance, ground.m_z, ground.sinkage)
             else:
-                f_x, f_y = law.function(con.s_x, con.s_y, con.slip_angle, load, self.axle_law[con.axle])
+                s_y, alpha = con.s_y, con.slip_angle
+                if con.inclination is not None:  # camber thrust as the lateral slip that gives it
+                    shift = physics.camber_slip(con.inclination, con.camber_stiffness,
+                                                law.stiffness(self.axle_law[con.axle])[1])
+                    s_y, alpha = s_y + shift, alpha + shift
+                f_x, f_y = law.function(con.s_x, s_y, alpha, load, self.axle_law[con.axle])
                 f_roll = physics.rolling_resistance(load, con.u_w, self.speed_smooth, par["rolling_resistance"],
                                                     par["rolling_resistance_speed"], eps)
                 resistance = load * (par["rolling_resistance"] + par["rolling_resistance_speed"] * self.speed_smooth)

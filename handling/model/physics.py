@@ -441,3 +441,26 @@ def body_slopes(grade, cross_slope, heading):
     p = ahead * c + left * s
     q = -ahead * s + left * c
     return ca.atan(p), ca.atan2(q, ca.sqrt(1.0 + p * p))
+
+
+def camber_slip(inclination, camber_stiffness, lateral_stiffness):
+    r"""The lateral slip that gives a leaning tyre's camber thrust through its force law.
+
+    Parameters
+    ----------
+    inclination : Value
+        γ, the wheel's inclination to the ground, rad (+ leaning to the right).
+    camber_stiffness : Value
+        C_γ, camber thrust per unit load and inclination, 1/rad.
+    lateral_stiffness : Value
+        k_y, the law's small-slip lateral force per unit load and slip (``ForceLaw.stiffness``).
+
+    Notes
+    -----
+    At small slip the law gives F_y = −k_y F_z s_y; with the camber thrust −C_γ F_z γ (a wheel
+    leaning to the right pushes to the right) the total is −k_y F_z (s_y + C_γ γ/k_y), so the law
+    is evaluated at s_y + C_γ γ/k_y (and α likewise): exactly the linear law's sum, and for the
+    saturating laws a thrust that the friction limit bounds with the rest of the force (the
+    equivalent-slip form of camber in the brush model; Pacejka, *Tyre and Vehicle Dynamics*, ch. 3).
+    """
+    return camber_stiffness * inclination / lateral_stiffness

@@ -27,6 +27,9 @@ the suspension's moment (K_φ,i = ½ k_i t² + K_arb,i, C_φ,i = ½ c_i t²) whi
 on the ground, G_i = m_s,i h_rc,i + m_u,i h_u (the axle's static share of the sprung mass at its roll
 centre, its unsprung mass at the wheel centres h_u = the rolling radius). |ΔF_i| ≤ W_i: an axle
 whose inner wheel has lifted carries its whole load on the outer wheel, and M_i = t ΔF_i − G_i a_s.
+An Ackermann vehicle's wheels steer by ε_i φ (roll steer), a wheeled vehicle's lean by γ_i = κ_i φ
+(roll camber) and their tyres push with −C_γ F_z γ (camber thrust, through the force law:
+:func:`~handling.model.physics.camber_slip`; not on soft ground, whose wheel laws have no camber).
 Limits: small roll angles (sin φ ≈ φ), the body's roll acceleration does not react on the lateral
 motion (Segel's m_s h' φ̈ in the lateral balance), the roll axis is the sprung mass's (h' from the
 mass-weighted roll-centre heights), the wheels' own stiffness is rigid.
@@ -41,6 +44,7 @@ import casadi as ca
 from ..vehicle.suspension import Suspension
 from . import physics
 from .declarations import Margin, Reason, Variable
+from .force_laws import LAWS
 from .parts import ModelPart
 
 ROLLOVER = Reason("rollover", "the lateral force (the turn's, and the cross slope's share of gravity) reaches the "
@@ -55,6 +59,7 @@ class RollPart(ModelPart):
     suspension: Suspension
     axle_count: int
     steers_wheels: bool
+    tyres: bool
 
     def states(self, contact_names):
         return (Variable("roll_angle", "rad", "the sprung mass's roll angle, + right side down"),
@@ -64,7 +69,8 @@ class RollPart(ModelPart):
         s = self.suspension
         entries = [(Variable("roll_inertia", "kg m^2", "I_xs of the sprung mass"), s.roll_inertia)]
         for key, unit in (("unsprung_mass", "kg"), ("roll_centre_height", "m"), ("anti_roll_stiffness", "N m/rad"),
-                          ("damping", "N s/m"), ("roll_steer", "rad/rad")):
+                          ("damping", "N s/m"), ("roll_steer", "rad/rad"), ("roll_camber", "rad/rad"),
+                          ("camber_stiffness", "1/rad")):
             name = "suspension_damping" if key == "damping" else key
             entries += [(Variable(f"{name}_{i + 1}", unit, key.replace("_", " ")), value)
                         for i, value in enumerate(getattr(s, key))]
@@ -112,6 +118,9 @@ class RollPart(ModelPart):
             moment = axles["stiffness"][i] * angle + axles["damping"][i] * rate
             if self.steers_wheels:  # roll steer: the axle's wheels turn with the body's roll
                 con = con.steered(con.angle + context.parameters[f"roll_steer_{i + 1}"] * angle, context)
+            if self.tyres:  # roll camber: the wheels lean with the body, and their tyres give camber thrust
+                con = con.with_camber(context.parameters[f"roll_camber_{i + 1}"] * angle,
+                                      context.parameters[f"camber_stiffness_{i + 1}"])
             out.append(con.with_suspension(moment, axles["arms"][i]))
         return out
 
@@ -175,7 +184,8 @@ def roll_part(vehicle) -> tuple:
     """The roll part a vehicle file switches on (its ``[suspension]``), or none."""
     if vehicle.suspension is None:
         return ()
-    return (RollPart(vehicle.suspension, vehicle.axle_count, vehicle.steering_kind.steers_wheels),)
+    return (RollPart(vehicle.suspension, vehicle.axle_count, vehicle.steering_kind.steers_wheels,
+                     vehicle.contact == "tyre" and not LAWS[vehicle.ground.law].geometry),)
 
 
 __all__ = ["ROLLOVER", "RollPart", "roll_part"]

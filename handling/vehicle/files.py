@@ -186,7 +186,7 @@ def _suspension(table) -> Suspension | None:
         if key not in allowed:
             raise VehicleError(f"unknown key; allowed in [suspension]: {', '.join(sorted(allowed))}",
                                f"suspension.{key}")
-    for key in sorted(allowed - {"roll_steer"}):
+    for key in sorted(allowed - set(Suspension.OPTIONAL)):
         if key not in table:
             raise VehicleError("missing", f"suspension.{key}")
     return Suspension(**table)

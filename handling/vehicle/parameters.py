@@ -480,7 +480,7 @@ class Vehicle:
                 raise VehicleError("must be a Suspension", "suspension")
             _set(self, "suspension", self.suspension.for_axles(n))
             self.suspension.check_vehicle(self.hull.mass, self.hull.cg_height, self.axles.rolling_radius,
-                                          self.steering_kind.steers_wheels)
+                                          self.steering_kind.steers_wheels, self.contact == "tyre")
 
     def _check_contact_geometry(self) -> None:
         schema = LAW_SCHEMAS[self.ground.law]

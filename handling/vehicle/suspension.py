@@ -58,6 +58,14 @@ class Suspension:
         ε_i, the steer angle each axle's wheels gain per unit body roll, rad/rad (+: toward the left
         when the body rolls to the right, i.e. into a left turn: oversteering on a front axle).
         Wheeled vehicles only; 0 for none.
+    roll_camber : float or tuple of float
+        The inclination of each axle's wheels to the ground per unit body roll, rad/rad (+: leaning
+        with the body, outward in a turn; 1 for a wheel fixed to the body, 0 for a beam axle whose
+        wheels stay upright, about 0.5-0.8 for double wishbones). Tyres only; 0 for none.
+    camber_stiffness : float or tuple of float
+        C_γ, each axle's tyres' camber thrust per unit load and per radian of inclination, 1/rad
+        (F_y = −C_γ F_z γ for a wheel leaning to the right; 0.3-1 /rad for heavy tyres, about a
+        tenth to a twentieth of their cornering stiffness per unit load). Tyres only; 0 for none.
     """
 
     roll_inertia: float
@@ -66,9 +74,14 @@ class Suspension:
     anti_roll_stiffness: PerAxle
     damping: PerAxle
     roll_steer: PerAxle = 0.0
+    roll_camber: PerAxle = 0.0
+    camber_stiffness: PerAxle = 0.0
 
     #: the per-axle keys, in the order of the file
-    PER_AXLE = ("unsprung_mass", "roll_centre_height", "anti_roll_stiffness", "damping", "roll_steer")
+    PER_AXLE = ("unsprung_mass", "roll_centre_height", "anti_roll_stiffness", "damping", "roll_steer", "roll_camber",
+                "camber_stiffness")
+    #: the keys a file may leave out (0: none)
+    OPTIONAL = ("roll_steer", "roll_camber", "camber_stiffness")
 
     def __post_init__(self):
         _set(self, "roll_inertia", positive(self.roll_inertia, "suspension.roll_inertia"))
@@ -85,6 +98,16 @@ class Suspension:
              _per_axle(self.roll_steer, "suspension.roll_steer",
                        lambda value, key: within(value, key, -1.0, 1.0, "a wheel steers by a fraction of the body's "
                                                  "roll (0.05-0.25 rad/rad on trucks)", "rad/rad")))
+        _set(self, "roll_camber",
+             _per_axle(self.roll_camber, "suspension.roll_camber",
+                       lambda value, key: within(value, key, -1.5, 1.5, "a wheel leans with the body by up to about "
+                                                 "its roll (1: fixed to the body; swing axles a little more)",
+                                                 "rad/rad")))
+        _set(self, "camber_stiffness",
+             _per_axle(self.camber_stiffness, "suspension.camber_stiffness",
+                       lambda value, key: within(value, key, 0.0, 5.0, "a tyre's camber thrust per unit load is "
+                                                 "well under its cornering stiffness (0.3-1 /rad for heavy tyres)",
+                                                 "1/rad")))
 
     def for_axles(self, count: int) -> "Suspension":
         """The suspension with every per-axle key one value per axle (``count`` axles), checked."""
@@ -96,10 +119,11 @@ class Suspension:
             values[key] = per_axle(value, count)
         return Suspension(roll_inertia=self.roll_inertia, **values)
 
-    def check_vehicle(self, mass: float, cg_height: float, wheel_centre: float, steers_wheels: bool) -> None:
+    def check_vehicle(self, mass: float, cg_height: float, wheel_centre: float, steers_wheels: bool,
+                      tyres: bool) -> None:
         """The suspension (expanded per axle, :meth:`for_axles`) fits the vehicle: the unsprung
         masses well under the vehicle's mass, the sprung mass's centre of gravity above every roll
-        centre, roll steer only where the wheels steer."""
+        centre, roll steer only where the wheels steer, roll camber and camber thrust only on tyres."""
         unsprung = sum(self.unsprung_mass)
         if unsprung >= 0.5 * mass:
             raise VehicleError(f"sum to {unsprung:g} kg of the vehicle's {mass:g} kg: the unsprung masses are the "
@@ -111,6 +135,10 @@ class Suspension:
                                f"{wheel_centre:g} m up) at {sprung_height:.3g} m, not above the highest roll centre "
                                f"({max(self.roll_centre_height):g} m, suspension.roll_centre_height): the body would "
                                "roll into the turn; raise the CG or lower the roll centres", "hull.cg_height")
+        if not tyres and any(value != 0.0 for value in self.roll_camber + self.camber_stiffness):
+            key = "roll_camber" if any(self.roll_camber) else "camber_stiffness"
+            raise VehicleError("is a key of wheeled vehicles (tyres lean with the body and give camber thrust; a "
+                               "track's road wheels do not): remove it", f"suspension.{key}")
         if not steers_wheels and any(value != 0.0 for value in self.roll_steer):
             raise VehicleError("is a key of wheeled vehicles whose wheels steer (Ackermann steering): a skid "
                                "steerer's wheels and road wheels do not turn with the body's roll; remove it",
