@@ -53,12 +53,14 @@ ADDED = ("engine_power", "engine_power_margin", "steering_drive_power",
 #: Parameters added to the parameter vector after the record, at its end (the cross slope, issue 26):
 #: their sensitivities are new entries of the lists, not changes.
 ADDED_PARAMETERS = ("cross_slope",)
+#: Keys added to every parameter's sensitivity after the record (the static margin's, issue 26)
+ADDED_SENSITIVITY_KEYS = ("static_margin",)
 
 
 def _added_parameter(key: str, actual: dict) -> bool:
     """Whether ``key`` belongs to a sensitivity entry of a parameter of :data:`ADDED_PARAMETERS`."""
-    head, _, _ = key.rpartition(".")
-    return actual.get(f"{head}.name") in ADDED_PARAMETERS
+    head, _, tail = key.rpartition(".")
+    return actual.get(f"{head}.name") in ADDED_PARAMETERS or (".parameters." in key and tail in ADDED_SENSITIVITY_KEYS)
 
 
 def differences(expected: dict, actual: dict) -> list[str]:

@@ -317,3 +317,26 @@ def test_a_leaning_tyre_s_camber_thrust_is_c_gamma_f_z_gamma_and_front_roll_camb
         dataclasses.replace(thesis("8rwtv"), suspension=dataclasses.replace(load_vehicle("8rwtv").suspension,
                                                                            roll_camber=0.5))
     assert info.value.key == "suspension.roll_camber"
+
+
+@pytest.mark.parametrize("ground", ["firm", "dry_sand"])
+def test_the_roll_stiffness_share_s_effect_on_the_static_margin_is_that_of_re_solved_analyses(ground):
+    """The stability analysis's static-margin change per unit of roll stiffness moved from the last
+    axle to the first (exact sensitivities) against central differences of re-solved analyses with
+    0.1 % of ΣK_φ moved between the ASWV's front and rear anti-roll bars; on dry sand (sinkage
+    nonlinear in the load) the share acts several times more than on firm ground."""
+    from handling.stability import StabilityAnalyser
+    from handling.vehicle import with_terrain
+
+    def vehicle(moved):
+        v = rolling("aswv", anti_roll_stiffness=(6e5 + moved, 0.0, 6e5 - moved))
+        return v if ground == "firm" else with_terrain(v, ground)
+
+    roll = StabilityAnalyser(vehicle(0.0)).at_trim(radius=60.0, speed=10.0).roll
+    total = sum(roll["roll_stiffness"])
+    assert roll["front_share"] == pytest.approx(roll["roll_stiffness"][0] / total, rel=1e-15)
+    step = 1e-3 * total
+    margins = [StabilityAnalyser(vehicle(sign * step)).at_trim(radius=60.0, speed=10.0, sensitivities=False)
+               .linear.static_margin for sign in (1, -1)]
+    assert roll["static_margin_per_share"] == pytest.approx((margins[0] - margins[1]) / (2 * step) * total, rel=1e-6)
+    assert abs(roll["static_margin_per_share"]) > 0

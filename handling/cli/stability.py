@@ -69,6 +69,24 @@ def _powertrain_text(out: dict) -> str:
     return text
 
 
+def _roll_lines(result: StabilityResult) -> list[str]:
+    """The roll model's numbers at the trim, and what the roll-stiffness distribution does to the
+    static margin (none for the rigid load transfer)."""
+    roll = result.roll
+    if roll is None:
+        return []
+    lines = ["", f"Roll: angle {to_shown('roll_angle', roll['roll_angle']):.4g} deg, gradient "
+                 f"{to_shown('roll_gradient', roll['roll_gradient']):.4g} deg/g, load transfer ratio "
+                 f"{roll['load_transfer_ratio']:.4g}; rollover threshold {roll['rollover_threshold']:.4g} g "
+                 f"(rigid t/(2h) {roll['static_stability_factor']:.4g})"]
+    if "front_share" in roll:
+        lines.append(f"  roll stiffness per axle [kN m/rad]: "
+                     + ", ".join(f"{k / 1e3:.5g}" for k in roll["roll_stiffness"])
+                     + f"; front share {roll['front_share']:.3g}; static margin {roll['static_margin_per_share']:+.3g} "
+                       "per unit share moved from the last axle to the first")
+    return lines
+
+
 def format_result(result: StabilityResult, top: int = 5) -> str:
     """The plain-text stability report of one trim (SI; angles in degrees, labelled)."""
     out = tidy_values({**result.trim.outputs, "r": result.trim.state["r"]})
@@ -113,7 +131,9 @@ def format_result(result: StabilityResult, top: int = 5) -> str:
     lines.append(table(["contact", "Fz [kN]", "slip [-]", "slip angle [deg]", "C [kN/rad]", "C_eff [kN/rad]",
                         "C_s [kN]"], rows))
     lin_model = result.linearisation
-    lines += ["", f"Modes of the exact Jacobian in (u, v, r): {'stable' if lin_model.stable else 'UNSTABLE'}"]
+    lines += _roll_lines(result)
+    lines += ["", f"Modes of the exact Jacobian in ({', '.join(lin_model.state_names)}): "
+                  f"{'stable' if lin_model.stable else 'UNSTABLE'}"]
     rows = [[f"{m.eigenvalue.real:.4g}{m.eigenvalue.imag:+.4g}j", f"{m.natural_frequency:.4g}",
              f"{m.damping_ratio:.4g}", "inf" if math.isinf(m.time_constant) else f"{m.time_constant:.4g}"]
             for m in lin_model.modes]

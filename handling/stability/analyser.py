@@ -231,11 +231,12 @@ class StabilityAnalyser(SteadyStateSweeps):
         rows = []
         for k, name in enumerate(self.model.parameter_names):
             value = float(self.p[k])
-            d_steer, d_bayar = dh_dq[0, len(keys) + k], dh_dq[4, len(keys) + k]
+            d_steer, d_bayar, d_normaliser = dh_dq[0, len(keys) + k], dh_dq[4, len(keys) + k], dh_dq[5, len(keys) + k]
             rows.append(ParameterSensitivity(
                 name=name, value=value, steering=float(d_steer),
                 steering_elasticity=float(d_steer * value / steering) if steering != 0 else math.nan,
-                bayar=float(d_bayar), bayar_normalised=float(d_bayar * value / normaliser)))
+                bayar=float(d_bayar), bayar_normalised=float(d_bayar * value / normaliser),
+                static_margin=float(-(d_bayar * normaliser - bayar * d_normaliser) / normaliser ** 2)))
         return Sensitivities(steering_input=float(steering), bayar=float(bayar), normaliser=float(normaliser),
                              parameters=rows)
 

@@ -99,6 +99,30 @@ class StabilityResult:
     def stability_factor(self) -> float:
         return self.linear.stability_factor
 
+    @property
+    def roll(self) -> dict[str, Any] | None:
+        """The roll model's numbers at the trim (None for the rigid load transfer): ``roll_angle``
+        (rad), ``roll_gradient`` (rad per m/s²), ``load_transfer_ratio``, ``rollover_threshold`` (g),
+        ``static_stability_factor`` and, with sensitivities, each axle's ``roll_stiffness``
+        K_φ,i = ½ k_i t² + K_arb,i (N m/rad), the ``front_share`` K_φ,1/ΣK_φ and
+        ``static_margin_per_share``: the static margin's change per unit of the total roll stiffness
+        moved from the last axle to the first, (∂SM/∂K_1 − ∂SM/∂K_n) ΣK_φ (the anti-roll
+        stiffnesses' exact sensitivities of the static margin SM = −S/(C L))."""
+        if not self.success or self.trim is None or "roll_angle" not in self.trim.outputs:
+            return None
+        out = self.trim.outputs
+        data = {key: out[key] for key in ("roll_angle", "roll_gradient", "load_transfer_ratio", "rollover_threshold",
+                                          "static_stability_factor")}
+        if self.sensitivities is not None:
+            value = {row.name: row.value for row in self.sensitivities.parameters}
+            n = len(self.linear.positions)
+            stiffness = [0.5 * value[f"suspension_stiffness_{i + 1}"] * value["track_width"] ** 2
+                         + value[f"anti_roll_stiffness_{i + 1}"] for i in range(n)]
+            first, last = self.sensitivities["anti_roll_stiffness_1"], self.sensitivities[f"anti_roll_stiffness_{n}"]
+            data.update(roll_stiffness=stiffness, front_share=stiffness[0] / sum(stiffness),
+                        static_margin_per_share=(first.static_margin - last.static_margin) * sum(stiffness))
+        return data
+
     def check(self) -> "StabilityResult":
         if not self.success:
             raise TrimError(self.message)
@@ -139,6 +163,8 @@ class StabilityResult:
                 "speed": out["speed"], "radius": finite_or_none(out["radius"]), "yaw_rate": self.trim.state["r"],
                 "sideslip": out["sideslip"], "lateral_acceleration": out["lateral_acceleration"],
                 "steering_input": out["steering_input"], "inputs": dict(self.trim.inputs)}
+        if self.roll is not None:
+            data["roll"] = {key: finite_or_none(v) if isinstance(v, float) else v for key, v in self.roll.items()}
         if self.sensitivities is not None:
             data["sensitivities"] = self.sensitivities.to_dict()
         return data
@@ -162,7 +188,10 @@ class ParameterSensitivity:
     bayar : float
         dS/dp (N m/rad per unit of p), the trim re-solved.
     bayar_normalised : float
-        (dS/dp)·p/(C·L): change of S/(C L) — minus the static margin — per relative change of p.
+        (dS/dp)·p/(C·L): change of S/(C L) — minus the static margin — per relative change of p,
+        C·L held.
+    static_margin : float
+        d(−S/(C L))/dp, per unit of p: the static margin's exact derivative, C·L following.
     """
 
     name: str
@@ -171,6 +200,7 @@ class ParameterSensitivity:
     steering_elasticity: float
     bayar: float
     bayar_normalised: float
+    static_margin: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
