@@ -340,3 +340,24 @@ def test_the_roll_stiffness_share_s_effect_on_the_static_margin_is_that_of_re_so
                .linear.static_margin for sign in (1, -1)]
     assert roll["static_margin_per_share"] == pytest.approx((margins[0] - margins[1]) / (2 * step) * total, rel=1e-6)
     assert abs(roll["static_margin_per_share"]) > 0
+
+
+def test_the_command_line_takes_a_cross_slope_and_the_rigid_transfer(capsys):
+    """``--cross-slope`` in degrees on every command (a nonsense slope: exit 2, the option named);
+    ``--no-roll``: the thesis's transfer, no roll columns; a simulation prints the roll metrics."""
+    assert main(["trim", "--vehicle", "8rwtv", "--radius", "inf", "--speed", "2", "--cross-slope", "20", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["load_transfer_ratio"] > 0.2 and record["roll_angle"] > 0 and record["lifted_contacts"] == []
+    vehicle = dataclasses.replace(load_vehicle("8rwtv"), environment=dataclasses.replace(
+        load_vehicle("8rwtv").environment, cross_slope=math.radians(20)))
+    same = Trimmer(vehicle).solve(radius=math.inf, speed=2.0)
+    assert record["roll_angle"] == pytest.approx(same.outputs["roll_angle"], rel=1e-12)
+    for bad in ("60", "nan"):
+        assert main(["trim", "--vehicle", "8rwtv", "--radius", "inf", "--speed", "2", "--cross-slope", bad]) == 2
+        assert "--cross-slope must be a slope in degrees" in capsys.readouterr().err
+    assert main(["trim", "--vehicle", "aswv", "--radius", "60", "--speed", "8", "--no-roll", "--json"]) == 0
+    rigid = json.loads(capsys.readouterr().out)
+    assert rigid["roll_angle"] is None and rigid["lifted_contacts"] is None
+    assert main(["simulate", "--vehicle", "aswv", "--maneuver", "step-steer", "--speed", "10", "--step-angle", "2",
+                 "--duration", "3"]) == 0
+    assert "max load transfer ratio" in capsys.readouterr().out

@@ -349,6 +349,8 @@ def _closed_loop(args, vehicle) -> int:
               f"max path error {metrics['max_path_error']:.3g} m, max a_y {metrics['max_lateral_acceleration']:.3g} "
               f"m/s^2, max yaw rate {to_shown('max_yaw_rate', metrics['max_yaw_rate']):.3g} deg/s, max sideslip "
               f"{to_shown('max_sideslip', metrics['max_sideslip']):.3g} deg")
+        if "max_ltr" in metrics:
+            print("  " + roll_summary(metrics))
     for label, value in (("time histories", args.csv), ("course figure", args.plot)):
         if value:
             print(f"{label}: {value}", file=sys.stderr if args.json else sys.stdout)
@@ -356,6 +358,15 @@ def _closed_loop(args, vehicle) -> int:
         print(f"handling simulate: {result.message}", file=sys.stderr)
         return 1
     return 0
+
+
+def roll_summary(metrics: dict) -> str:
+    """The roll model's metrics of a run in a line: the largest LTR and roll angle, the wheels that
+    lifted (when first, for how long)."""
+    lifts = ", ".join(f"{lift['contact']} at {lift['time']:.2f} s for {lift['duration']:.2f} s"
+                      for lift in metrics["wheel_lift"]) or "none"
+    return (f"max load transfer ratio {metrics['max_ltr']:.3g}, max roll angle "
+            f"{to_shown('max_roll_angle', metrics['max_roll_angle']):.3g} deg; wheels lifted: {lifts}")
 
 
 def _print_summary(result, summary) -> None:
@@ -380,6 +391,8 @@ def _print_summary(result, summary) -> None:
                   f"response time (90 %) {metrics['response_time']:.4g} s, rise time {metrics['rise_time']:.4g} s, "
                   f"peak response time {metrics['peak_response_time']:.4g} s, overshoot "
                   f"{100 * metrics['overshoot']:.3g} %")
+    if "max_ltr" in result.metrics:
+        print("  " + roll_summary(result.metrics))
     for key in ("final_radius", "radius_error"):
         if key in result.metrics and key == "radius_error":
             print(f"  radius vs the trim of {result.metrics['target_radius']:g} m: "
