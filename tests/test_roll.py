@@ -361,3 +361,22 @@ def test_the_command_line_takes_a_cross_slope_and_the_rigid_transfer(capsys):
     assert main(["simulate", "--vehicle", "aswv", "--maneuver", "step-steer", "--speed", "10", "--step-angle", "2",
                  "--duration", "3"]) == 0
     assert "max load transfer ratio" in capsys.readouterr().out
+
+
+def test_a_design_reaches_the_roll_parameters_and_a_sweep_varies_them(tmp_path):
+    """The design problem varies the front anti-roll bar (most roll: no bar, at its bound, verified on
+    the designed vehicle); a sweep varies the roll-centre height and its rows carry the roll angle,
+    which falls as the roll centre rises toward the CG (less roll moment arm h')."""
+    from handling.design import design, spec_from_dict
+
+    result = design(spec_from_dict({"vehicle": "aswv", "powertrain": False,
+                                    "vary": {"anti_roll_stiffness[1]": [0.0, 3e6]},
+                                    "hold": [{"radius": 60.0, "speed": 12.0}],
+                                    "objective": {"maximise": "roll_angle", "radius": 60.0, "speed": 12.0}}))
+    assert result.success and result.parameters["anti_roll_stiffness[1]"]["after"] == pytest.approx(0.0, abs=1e-3)
+    sweep.run_sweep({"vehicle": "aswv", "powertrain": False, "vary": {"roll_centre_height": [0.1, 0.35, 0.6]},
+                     "points": {"radius": [60.0], "speed": [10.0]}, "outputs": ["roll_angle", "load_transfer_ratio"]},
+                    tmp_path / "out", progress=False)
+    rows = sweep.read_results(tmp_path / "out").to_pylist()
+    angles = [r["roll_angle"] for r in rows]
+    assert len(angles) == 3 and angles[0] > angles[1] > angles[2] > 0

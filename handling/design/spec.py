@@ -54,7 +54,11 @@ SECTIONS = {
     "drag_coefficient": "hull", "positions": "axles", "suspension_stiffness": "axles", "rolling_radius": "axles",
     "ackermann": "axles", "contact_width": "axles", "contact_length": "axles", "wheel_diameter": "axles",
     "rolling_resistance": "ground", "rolling_resistance_speed": "ground", "grade": "environment",
-    "air_density": "environment",
+    "air_density": "environment", "cross_slope": "environment",
+    # the suspensions in roll (a vehicle with a [suspension] table; the roll damping acts in transients only)
+    "roll_inertia": "suspension", "unsprung_mass": "suspension", "roll_centre_height": "suspension",
+    "anti_roll_stiffness": "suspension", "roll_steer": "suspension", "roll_camber": "suspension",
+    "camber_stiffness": "suspension",
 }
 
 
@@ -165,7 +169,7 @@ def _point(table, key, source) -> Point:
 
 
 def _free(key, bounds, vehicle: Vehicle, model: VehicleModel, source) -> Free:
-    match = re.fullmatch(r"\s*(?:(hull|axles|ground|environment)\.)?([a-z_]+)\s*(?:\[\s*(\d+)\s*\])?\s*", key)
+    match = re.fullmatch(r"\s*(?:(hull|axles|ground|environment|suspension)\.)?([a-z_]+)\s*(?:\[\s*(\d+)\s*\])?\s*", key)
     if match is None:
         raise _error(source, f"vary.{key}", "is not a vehicle-file key (e.g. cg_height, shape[1], positions[2])")
     name, axle = match.group(2), int(match.group(3)) if match.group(3) else None
