@@ -78,7 +78,7 @@ class Unit:
 #: the terrain's friction angle).
 ANGLE = Unit("angle", "rad", "deg", 180.0 / math.pi, math.pi / 180.0, (
     "angle", "sideslip", "max_sideslip", "slip_angle", "alpha", "steer_angle", "delta", "grade", "cross_slope",
-    "friction_angle", "psi", "heading", "roll_angle", "max_roll_angle"))
+    "friction_angle", "psi", "heading", "roll_angle", "max_roll_angle", "phase"))
 #: Angular rates: degrees per second (the yaw rate).
 ANGULAR_RATE = Unit("angular rate", "rad/s", "deg/s", 180.0 / math.pi, math.pi / 180.0, (
     "yaw_rate", "max_yaw_rate", "roll_rate"))

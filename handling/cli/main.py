@@ -10,10 +10,11 @@ import traceback
 
 from .. import __version__, interrupts, notices
 from ..errors import HandlingError
-from . import design, equilibria, limits, performance, report, simulate, stability, sweep, terrains, traction, trim, vehicles
+from . import (design, equilibria, frequency, limits, performance, report, simulate, stability, sweep, terrains,
+               traction, trim, vehicles)
 from .arguments import attach_negative_values, check_output_paths, value_options
 
-COMMANDS = [vehicles, terrains, trim, simulate, stability, limits, performance, equilibria, design, report, sweep,
+COMMANDS = [vehicles, terrains, trim, simulate, stability, frequency, limits, performance, equilibria, design, report, sweep,
             traction]
 
 #: Exit statuses (see :mod:`handling.cli`).

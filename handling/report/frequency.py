@@ -1,0 +1,47 @@
+"""Bode figures of the handling's frequency response (:mod:`handling.stability.frequency`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from ..stability.frequency import shown_gain
+from .figures import save_figure
+from .palette import vehicle_colour, vehicle_style
+
+
+def bode_figure(results, path):
+    """Gain (top) and phase (bottom) of each response against frequency, one column per response,
+    every vehicle of ``results`` (FrequencyResponse) in its colour; a resonance marked. Saved atomically."""
+    results = [r for r in results if r.success]
+    names = [name for name in ("yaw_rate", "lateral_acceleration", "sideslip", "roll_angle")
+             if any(name in r.responses for r in results)]
+    figure = Figure(figsize=(3.6 * max(len(names), 1), 6.0))
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(2, max(len(names), 1), squeeze=False, sharex=True)
+    for column, name in enumerate(names):
+        top, bottom = axes[0][column], axes[1][column]
+        for index, result in enumerate(results):
+            if name not in result.responses:
+                continue
+            response = result.responses[name]
+            factor, _ = shown_gain(name, result.steering_unit)
+            colour, style = vehicle_colour(result.vehicle, index), vehicle_style(result.vehicle)
+            top.loglog(result.frequency_hz, factor * response.gain, color=colour, linestyle=style, label=result.vehicle)
+            bottom.semilogx(result.frequency_hz, response.phase_deg, color=colour, linestyle=style)
+            if math.isfinite(response.resonance_frequency):
+                k = int(np.argmin(np.abs(result.frequency_hz - response.resonance_frequency)))
+                top.plot(result.frequency_hz[k], factor * response.gain[k], "o", color=colour, markersize=4)
+        units = {shown_gain(name, r.steering_unit)[1] for r in results if name in r.responses}
+        top.set(title=name.replace("_", " "), ylabel=f"gain [{' or '.join(sorted(units))}]")
+        bottom.set(xlabel="frequency [Hz]", ylabel="phase [deg]")
+        for ax in (top, bottom):
+            ax.grid(True, which="both", alpha=0.3)
+    if names:
+        axes[0][0].legend(fontsize=8)
+    figure.tight_layout()
+    save_figure(figure, path)
+    return figure
