@@ -313,7 +313,7 @@ def cli_grid(quick: bool, repeat: int) -> dict:
     radius_text, speed_text = CLI_GRID_QUICK if quick else CLI_GRID
     radii, speeds = number_list(radius_text), number_list(speed_text)
     points = len(radii) * len(speeds)
-    argv = ["trim", "--no-powertrain", "--no-roll", "--vehicle", VEHICLE, "--radius", radius_text, "--speed", speed_text, "--quiet", "--no-progress"]
+    argv = ["trim", "--thesis", "--vehicle", VEHICLE, "--radius", radius_text, "--speed", speed_text, "--quiet", "--no-progress"]
     with tempfile.TemporaryDirectory() as folder:
         csv_path = os.path.join(folder, "grid.csv")
         agree(cli_main(argv + ["--csv", csv_path]) == 0, "handling trim failed on the grid")
@@ -331,7 +331,7 @@ def cli_grid(quick: bool, repeat: int) -> dict:
                 "cli_csv": _median_time(lambda: cli_main(argv + ["--csv", csv_path]), runs),
                 "points": points}
     code = ("import time; t = time.perf_counter(); from handling.cli import main; "
-            f"main(['trim', '--no-powertrain', '--no-roll', '--vehicle', '{VEHICLE}', '--radius', '100', '--speed', '7', '--quiet']); "
+            f"main(['trim', '--thesis', '--vehicle', '{VEHICLE}', '--radius', '100', '--speed', '7', '--quiet']); "
             "print(time.perf_counter() - t)")
     subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)  # warm the cache
     data["startup"] = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -67,7 +67,7 @@ def test_the_one_step_certificate_is_the_root_the_homotopy_arrives_at(name):
 def test_every_door_says_connected_the_same(capsys):
     name, radius, speed = ISOLATED
     trimmer = Trimmer(thesis(name))
-    assert main(["trim", "--no-powertrain", "--no-roll", "--vehicle", name, "--radius", f"{radius!r},100", "--speed", str(speed), "--json"]) == 1
+    assert main(["trim", "--thesis", "--vehicle", name, "--radius", f"{radius!r},100", "--speed", str(speed), "--json"]) == 1
     records = json.loads(capsys.readouterr().out)
     batch = trimmer.grid(radius=[radius, 100.0], speed=[speed])
     for k, r in enumerate((radius, 100.0)):
@@ -93,7 +93,7 @@ def test_the_trim_json_says_whether_each_steady_state_is_stable(capsys):
     from handling.model.linearise import linearise_trim
 
     radii, speeds = [30.0, 100.0, -50.0, 40.0], [5.0, 12.0, 16.0]
-    assert main(["trim", "--no-powertrain", "--no-roll", "--vehicle", "aswv", "--radius", ",".join(map(str, radii)),
+    assert main(["trim", "--thesis", "--vehicle", "aswv", "--radius", ",".join(map(str, radii)),
                  "--speed", ",".join(map(str, speeds)), "--json"]) in (0, 1)
     records = json.loads(capsys.readouterr().out)
     trimmer = Trimmer(thesis("aswv"))

@@ -18,7 +18,7 @@ from handling.trim import Trimmer
 
 NEUTRAL = {"vehicle": "8rwtv", "vary": {"shape[1]": [8.0, 14.0]},
            "targets": [{"quantity": "static_margin", "radius": 100.0, "speed": 7.0, "value": 0.0}]}
-LIFT = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "vary": {"cg_height": [0.5, 3.0]}, "hold": [{"radius": 15.0, "speed": 10.0}],
+LIFT = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "lag": False, "vary": {"cg_height": [0.5, 3.0]}, "hold": [{"radius": 15.0, "speed": 10.0}],
         "objective": {"maximise": "cg_height"}}
 POWER = {"vehicle": "6rwtv", "vary": {"positions[1]": [1.2, 2.6], "positions[2]": [-0.7, 0.7],
                                       "positions[3]": [-2.6, -1.2]},

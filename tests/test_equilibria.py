@@ -78,21 +78,21 @@ def test_mirror_turns_have_mirror_roots(near_fold):
 
 def test_equilibria_and_trim_branch_check_on_the_command_line(capsys):
     name, radius, speed = ISOLATED
-    assert main(["equilibria", "--no-powertrain", "--no-roll", "--vehicle", name, "--radius", str(radius), "--speed", str(speed), "--json"]) == 0
+    assert main(["equilibria", "--thesis", "--vehicle", name, "--radius", str(radius), "--speed", str(speed), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for key in ("steering_input", "sideslip", "stable", "connected", "eigenvalues", "inputs"):
         assert key in data["equilibria"][0]
     assert data["equilibria"][0]["connected"] is False
-    assert main(["trim", "--no-powertrain", "--no-roll", "--vehicle", name, "--radius", str(radius), "--speed", str(speed), "--equilibria",
+    assert main(["trim", "--thesis", "--vehicle", name, "--radius", str(radius), "--speed", str(speed), "--equilibria",
                  "--json"]) == 1
     record = json.loads(capsys.readouterr().out)
     assert record["reason"] == "not_connected" and record["stable"] is None
-    assert main(["trim", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--radius", "50", "--speed", "10", "--equilibria", "--json"]) == 0
+    assert main(["trim", "--thesis", "--vehicle", "8rwtv", "--radius", "50", "--speed", "10", "--equilibria", "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
     assert record["stable"] is True and record["connected"] is True and record["other_steady_states"] == []
-    assert main(["trim", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--sigma", "0.1", "--speed", "10", "--equilibria"]) == 2
+    assert main(["trim", "--thesis", "--vehicle", "8rwtv", "--sigma", "0.1", "--speed", "10", "--equilibria"]) == 2
     assert "--radius and --speed" in capsys.readouterr().err
-    assert main(["equilibria", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--radius", "0", "--speed", "5"]) == 2
+    assert main(["equilibria", "--thesis", "--vehicle", "8rwtv", "--radius", "0", "--speed", "5"]) == 2
     assert "non-zero" in capsys.readouterr().err
 
 

@@ -169,7 +169,7 @@ def test_a_saturated_branch_ends_at_its_asymptote():
 
 
 def test_limits_on_the_command_line(tmp_path, capsys):
-    assert main(["limits", "--no-powertrain", "--no-roll", "--vehicle", "aswv,8rwtv", "--speed", "3,10", "--json"]) == 0
+    assert main(["limits", "--thesis", "--vehicle", "aswv,8rwtv", "--speed", "3,10", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     rows = data["limits"]
     assert [r["vehicle"] for r in rows] == ["ASWV", "ASWV", "8RWTV", "8RWTV"]
@@ -179,14 +179,14 @@ def test_limits_on_the_command_line(tmp_path, capsys):
     api = limits(thesis("8rwtv"), speeds=[10.0]).points[0]
     assert rows[3]["tightest_radius"] == api.radius and rows[3]["limited_by"] == api.limited_by
     csv_path, plot = tmp_path / "limits.csv", tmp_path / "envelope.png"
-    assert main(["limits", "--no-powertrain", "--no-roll", "--vehicle", "6rwtv", "--radius", "15,100", "--csv", str(csv_path), "--plot",
+    assert main(["limits", "--thesis", "--vehicle", "6rwtv", "--radius", "15,100", "--csv", str(csv_path), "--plot",
                  str(plot)]) == 0
     with open(csv_path, newline="") as handle:
         table = list(csv.DictReader(handle))
     assert [float(r["radius_m"]) for r in table] == [15.0, 100.0] and all(r["success"] == "true" for r in table)
     assert plot.stat().st_size > 20_000
     capsys.readouterr()
-    assert main(["limits", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--speed", "5"]) == 0
+    assert main(["limits", "--thesis", "--vehicle", "8rwtv", "--speed", "5"]) == 0
     assert "tightest R [m]" in capsys.readouterr().out
 
 
@@ -228,7 +228,7 @@ def test_a_speed_without_a_steady_state_is_a_failed_row_in_valid_json(capsys):
     def no_constants(value):
         raise ValueError(f"non-finite number {value} in the JSON")
 
-    assert main(["limits", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--speed", "1e9,5", "--json"]) == 1
+    assert main(["limits", "--thesis", "--vehicle", "8rwtv", "--speed", "1e9,5", "--json"]) == 1
     rows = json.loads(capsys.readouterr().out, parse_constant=no_constants)["limits"]
     assert [r["speed"] for r in rows] == [1e9, 5.0]
     assert not rows[0]["success"] and rows[0]["tightest_radius"] is None and "straight driving" in rows[0]["message"]

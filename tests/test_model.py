@@ -220,7 +220,8 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
         drive = (["peripheral_speed_left", "peripheral_speed_right"] if vehicle.powertrain.steering_drive
                  else ["peripheral_speed"])
         roll = ["roll_angle", "roll_rate"]
-        assert model.state_names == [v.name for v in hull.STATES] + roll + drive
+        lag = [f"lateral_slip_{c}" for c in model.contact_names]  # the contacts' relaxation (axles.relaxation_length)
+        assert model.state_names == [v.name for v in hull.STATES] + roll + lag + drive
         per_contact = [f"{v.name}_{c}" for c in model.contact_names for v in contacts.OUTPUTS
                        if f"{v.name}_{c}" in model.output_names]
         declared = per_contact + [v.name for v in hull.OUTPUTS] + [v.name for v in model.trim_form.unknowns]
@@ -233,13 +234,13 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
                       "peripheral_speed_margin_right", "drive_power_fraction"]
         powertrain += ["steering_drive_power", "steering_drive_margin"] if vehicle.powertrain.steering_drive else []
         lock = [f"steer_lock_margin_1{side}" for side in "LR"] if vehicle.axles.max_steer_angle else []
-        assert model.output_names == declared + roll + drive + rolling + powertrain + lock
+        assert model.output_names == declared + roll + lag + drive + rolling + powertrain + lock
         part_units = {"engine_power": "W", "steering_drive_power": "W", **{name: "rad" for name in lock},
                       **{name: "m/s" for name in drive}, "roll_angle": "rad", "roll_rate": "rad/s",
-                      "roll_gradient": "rad s^2/m", "rollover_threshold": "g"}
+                      "roll_gradient": "rad s^2/m", "rollover_threshold": "g", **{name: "-" for name in lag}}
         for name, unit in model.output_units.items():
             label, _, contact = name.rpartition("_")
-            if name in roll + drive + rolling + powertrain + lock:
+            if name in roll + lag + drive + rolling + powertrain + lock:
                 assert unit == part_units.get(name, "-"), name
             elif contact in model.contact_names:
                 assert unit == next(v.unit for v in contacts.OUTPUTS if v.name == label)

@@ -145,7 +145,7 @@ def test_each_limit_of_the_powertrain_ends_the_envelope_at_its_value():
 def test_with_a_sideslip_cap_no_limit_has_more_sideslip(capsys):
     """The 6RWTV's ground limit at low speed lies beyond 70° of sideslip (the thesis's model);
     capped at 10°, every limit has at most 10°, and those the cap ends have exactly 10°."""
-    argv = ["limits", "--vehicle", "6rwtv", "--speed", "1,3,10,18", "--no-powertrain", "--no-roll", "--json"]
+    argv = ["limits", "--vehicle", "6rwtv", "--speed", "1,3,10,18", "--thesis", "--json"]
     assert main(argv) == 0
     free = json.loads(capsys.readouterr().out)["limits"]
     assert max(abs(math.degrees(p["sideslip"])) for p in free) > 60
@@ -160,7 +160,7 @@ def test_with_a_sideslip_cap_no_limit_has_more_sideslip(capsys):
 
 
 def test_a_vehicle_without_a_powertrain_says_so_and_keeps_the_thesis_s_answers(capsys):
-    assert main(["trim", "--vehicle", "8rwtv", "--radius", "15", "--speed", "10", "--no-powertrain", "--no-roll"]) == 0
+    assert main(["trim", "--vehicle", "8rwtv", "--radius", "15", "--speed", "10", "--thesis"]) == 0
     out = capsys.readouterr().out
     assert "no powertrain" in out and "not checked" in out
     assert main(["trim", "--vehicle", "8rwtv", "--radius", "15", "--speed", "10"]) == 1
@@ -258,7 +258,7 @@ def test_the_performance_command_writes_json_csv_and_a_figure(tmp_path, capsys):
     header = (tmp_path / "p.csv").read_text().splitlines()[0]
     assert header.startswith("speed_m_s,adhesion_effort_N,engine_effort_N") and (tmp_path / "p.png").stat().st_size > 10_000
     capsys.readouterr()
-    assert main(["performance", "--vehicle", "8rwtv", "--speed", "5", "--no-powertrain", "--no-roll"]) == 0
+    assert main(["performance", "--vehicle", "8rwtv", "--speed", "5", "--thesis"]) == 0
     assert "no powertrain" in capsys.readouterr().out
     assert main(["performance", "--vehicle", "8rwtv", "--speed", "0"]) == 2
     assert "speeds > 0" in capsys.readouterr().err
@@ -355,7 +355,7 @@ def test_the_top_speed_on_a_grade_is_where_the_gradeability_reaches_that_grade(c
     assert "|grade| < 45" in capsys.readouterr().err
     assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7"]) == 0
     assert "Powertrain: engine" in capsys.readouterr().out
-    assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--no-powertrain", "--no-roll"]) == 0
+    assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--thesis"]) == 0
     assert "Powertrain: none" in capsys.readouterr().out
 
 

@@ -390,7 +390,7 @@ def test_result_gives_dict_like_access_and_writes_the_csv(simulators, tmp_path):
 
 def test_cli_simulates_writes_csv_and_plot(tmp_path, capsys):
     csv_path, png_path = tmp_path / "out.csv", tmp_path / "out.png"
-    status = main(["simulate", "--no-powertrain", "--no-roll", "--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed", "7",
+    status = main(["simulate", "--thesis", "--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed", "7",
                    "--duration", "3", "--csv", str(csv_path), "--plot", str(png_path)])
     assert status == 0
     header = csv_path.read_text().splitlines()[0].split(",")

@@ -627,7 +627,7 @@ def test_bayar_three_four_five_axle_statements_are_the_sign_of_S():
 
 # =============================================================================== CLI and report
 def test_stability_cli_json_text_and_errors(capsys):
-    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--json"]) == 0
+    assert main(["stability", "--thesis", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for key in ("classification", "bayar", "stability_factor", "cornering_stiffness", "longitudinal_stiffness",
                 "eigenvalues"):
@@ -642,7 +642,7 @@ def test_stability_cli_json_text_and_errors(capsys):
     assert data["stability_factor"] == pytest.approx(lib.stability_factor, rel=1e-10)
     assert data["classification"] == lib.classification
 
-    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "aswv", "--radius", "100", "--speed", "7"]) == 0
+    assert main(["stability", "--thesis", "--vehicle", "aswv", "--radius", "100", "--speed", "7"]) == 0
     text = capsys.readouterr().out
     assert "Per axle" in text and "Modes" in text and "UNDERSTEER" in text
 
@@ -655,7 +655,7 @@ def test_stability_cli_json_text_and_errors(capsys):
         err = capsys.readouterr().err
         assert "Traceback" not in err and err.strip()
     # straight driving: strict JSON (no NaN even where an elasticity is undefined)
-    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "sswv", "--radius", "inf", "--speed", "5", "--json"]) == 0
+    assert main(["stability", "--thesis", "--vehicle", "sswv", "--radius", "inf", "--speed", "5", "--json"]) == 0
 
     def no_constants(value):
         raise ValueError(f"non-finite number {value} in the JSON")
@@ -663,7 +663,7 @@ def test_stability_cli_json_text_and_errors(capsys):
     straight = json.loads(capsys.readouterr().out, parse_constant=no_constants)
     assert straight["classification"] == NEUTRAL
     # a turn with no steady state: status 1 and the reason
-    assert main(["stability", "--no-powertrain", "--no-roll", "--vehicle", "aswv", "--radius", "15", "--speed", "7"]) == 1
+    assert main(["stability", "--thesis", "--vehicle", "aswv", "--radius", "15", "--speed", "7"]) == 1
     assert "no steady state" in capsys.readouterr().err
 
 

@@ -104,12 +104,14 @@ def test_step_steer_metrics_match_the_linear_two_axle_closed_form(ramp_time):
                 # crossings interpolated between 1 ms samples against a 0.1 ms grid (achieved 5e-6 s)
                 assert mine[key] == pytest.approx(theirs[key], abs=5e-5), (name, key, mine[key], theirs[key])
         assert mine["overshoot"] == pytest.approx(theirs["overshoot"], abs=1e-5), name  # achieved 8e-7
-    # the lateral acceleration jumps with an ideal step (no tyre lag in this model): the peak is at
-    # the step itself and the initial value is the one before it, not the jumped one
+    # the lateral acceleration jumps with an ideal step (no tyre lag in this model): its times are
+    # not a response's (null, with the reason), and the initial value is the one before the step
     if ramp_time == 0.0:
         jump = exact[1][np.searchsorted(t, START)]
         assert jump > 0.5 * SPEED * steady[1]
-        assert result.metrics["lateral_acceleration"]["peak_response_time"] == pytest.approx(0.0, abs=1e-9)
+        metrics = result.metrics["lateral_acceleration"]
+        assert math.isnan(metrics["peak_response_time"]) and "jumps" in metrics["reasons"]["peak_response_time"]
+        assert not result.metrics["yaw_rate"]["reasons"]  # the yaw rate builds up: its times stand
 
 
 def test_the_default_ideal_step_of_the_aswv_gives_a_positive_lateral_acceleration_gain():

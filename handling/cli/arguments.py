@@ -178,13 +178,19 @@ def check_output_paths(args: argparse.Namespace) -> None:
 def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     """``--terrain NAME|FILE``: drive on a soft terrain (``handling terrains`` lists them);
     ``--no-powertrain``: the vehicle without its powertrain and steering lock; ``--no-roll``: with
-    the rigid load transfer (without its suspensions in roll)."""
+    the rigid load transfer (without its suspensions in roll); ``--no-lag``: without its contacts'
+    relaxation lengths; ``--thesis``: all three, the thesis's model; ``--cross-slope``."""
     parser.add_argument("--terrain", metavar="NAME|FILE", default=None,
                         help="drive on a soft terrain instead of the vehicle's ground: a shipped terrain "
                              "(see 'handling terrains') or a terrain TOML file (Bekker-Janosi soil law)")
     parser.add_argument("--no-powertrain", action="store_true",
                         help="leave out the vehicle's [powertrain] and steering lock (the thesis's model: only the "
                              "ground and the model's validity limit a steady state)")
+    parser.add_argument("--no-lag", action="store_true",
+                        help="leave out the contacts' relaxation lengths (axles.relaxation_length): the forces follow "
+                             "the slips at once, as in the thesis (trims are the same either way)")
+    parser.add_argument("--thesis", action="store_true",
+                        help="the thesis's model: --no-powertrain --no-roll --no-lag together")
     parser.add_argument("--cross-slope", type=float, metavar="DEG", default=None,
                         help="the ground's slope across the vehicle, degrees (+: the left side higher, so gravity "
                              "pulls to the right; default: the vehicle's environment.cross_slope, level)")
@@ -213,14 +219,13 @@ def on_slope(vehicle, grade=None, cross_slope=None):
 
 def vehicle_from_args(args, vehicle=None):
     """The vehicle of ``--vehicle`` (or ``vehicle``) loaded, on ``--terrain`` when one is given,
-    without its powertrain with ``--no-powertrain`` and its suspensions in roll with ``--no-roll``,
+    without its powertrain with ``--no-powertrain``, its suspensions in roll with ``--no-roll``, its
+    contacts' relaxation lengths with ``--no-lag`` (all three: ``--thesis``),
     on ``--grade`` (where the command has it) and ``--cross-slope``."""
     from ..vehicle import load_vehicle, with_terrain
 
     vehicle = load_vehicle(args.vehicle if vehicle is None else vehicle)
-    if args.no_powertrain:
-        vehicle = vehicle.without_powertrain()
-    if args.no_roll:
-        vehicle = vehicle.without_suspension()
+    vehicle = vehicle.with_parts(powertrain=not (args.no_powertrain or args.thesis),
+                                 roll=not (args.no_roll or args.thesis), lag=not (args.no_lag or args.thesis))
     vehicle = on_slope(vehicle, getattr(args, "grade", None), args.cross_slope)
     return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)

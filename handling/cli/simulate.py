@@ -387,10 +387,16 @@ def _print_summary(result, summary) -> None:
         if isinstance(metrics, dict):
             unit = "rad/s" if name == "yaw_rate" else "m/s^2"
             per = steering_kind(result.steering).gain_unit
+            def seconds(key):
+                value = metrics[key]
+                return f"{value:.4g} s" if math.isfinite(value) else ("— (no lag)" if key in metrics.get("reasons", {})
+                                                                       else "—")
             print(f"  {name.replace('_', ' ')} step response: gain {metrics['gain']:.4g} {unit} per {per}, "
-                  f"response time (90 %) {metrics['response_time']:.4g} s, rise time {metrics['rise_time']:.4g} s, "
-                  f"peak response time {metrics['peak_response_time']:.4g} s, overshoot "
+                  f"response time (90 %) {seconds('response_time')}, rise time {seconds('rise_time')}, "
+                  f"peak response time {seconds('peak_response_time')}, overshoot "
                   f"{100 * metrics['overshoot']:.3g} %")
+            if metrics.get("reasons"):
+                print(f"    {next(iter(metrics['reasons'].values()))}")
     if "max_ltr" in result.metrics:
         print("  " + roll_summary(result.metrics))
     for key in ("final_radius", "radius_error"):

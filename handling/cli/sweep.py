@@ -42,7 +42,8 @@ def run(args) -> int:
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
     spec = load_spec(args.spec, max_variants=args.max_variants, max_points=args.max_points, terrain=args.terrain,
-                     powertrain=not args.no_powertrain, roll=not args.no_roll)
+                     powertrain=not (args.no_powertrain or args.thesis), roll=not (args.no_roll or args.thesis),
+                     lag=not (args.no_lag or args.thesis))
     print(spec.describe())
     if spec.variations:
         print("varied: " + "; ".join(f"{v.key} ({v.dotted}) = {', '.join(show_value(x) for x in v.values)}"

@@ -43,7 +43,7 @@ from ..vehicle import Vehicle, load_vehicle, with_terrain
 from ..vehicle.files import part_switches
 
 #: keys of the top level, of a target and of the objective
-TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "vary", "hold", "targets", "objective", "description")
+TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "lag", "vary", "hold", "targets", "objective", "description")
 TARGET_KEYS = ("quantity", "radius", "speed", "value", "min", "max")
 OBJECTIVE_KEYS = ("minimise", "maximise", "minimize", "maximize", "radius", "speed")
 #: most operating points (targets and objective) one design may hold

@@ -20,6 +20,7 @@ import casadi as ca
 from ..vehicle.powertrain import Powertrain
 from .declarations import Margin, Reason, Variable
 from .parts import ModelPart
+from .relaxation import relaxation_part
 from .roll import roll_part
 
 ENGINE_POWER = Reason("engine_power", "the state needs more power than the engine gives (the powertrain's "
@@ -251,8 +252,9 @@ class SteeringLock(ModelPart):
 
 def vehicle_parts(vehicle) -> tuple:
     """The parts a vehicle file switches on: its suspensions in roll (:mod:`handling.model.roll`),
-    its powertrain and its steering lock."""
-    parts = list(roll_part(vehicle))
+    its contacts' relaxation lengths (:mod:`handling.model.relaxation`), its powertrain and its
+    steering lock."""
+    parts = [*roll_part(vehicle), *relaxation_part(vehicle)]
     if vehicle.powertrain is not None:
         parts.append(PowertrainPart(vehicle.powertrain))
     if vehicle.axles.max_steer_angle is not None:

@@ -37,7 +37,9 @@ def step_response_metrics(t, y, reference_time: float, input_change: float, *, s
         ``time_to_63_percent`` (t_ref to 63.2 %: the time constant of a first-order lag),
         ``peak_response_time`` (t_ref to the peak; NaN if the response does not overshoot),
         ``peak`` (peak value), ``overshoot`` ((peak − y_ss)/(y_ss − y_0), ≥ 0) and
-        ``settled`` (1.0 if y changed by less than 1 % of the change over the final window).
+        ``settled`` (1.0 if y changed by less than 1 % of the change over the final window) and
+        ``reasons``: for a time metric that is NaN because the response has no lag — it jumps with
+        the input, or crosses a level before the input's 50 % point — why (:func:`_honest`).
 
     Notes
     -----
@@ -87,6 +89,34 @@ def step_response_metrics(t, y, reference_time: float, input_change: float, *, s
         result["overshoot"] = 0.0
     window = y[final]
     result["settled"] = float(abs(window[-1] - window[0]) < 0.01 * abs(change))
+    return _honest(result, fraction[0] if fraction.size else 0.0)
+
+
+#: The share of its change a response may have at the very instant its input starts to change
+#: before its times are not a response's times (it follows the input without lag)
+INSTANT = 0.1
+
+
+def _honest(result: dict, at_start: float) -> dict:
+    """The time metrics NaN, with the reason under ``reasons``, where they are not a response's: the
+    response jumps by more than :data:`INSTANT` of its change at the instant the input starts (a
+    contact that builds its force at once: no relaxation length), or a crossing comes before the
+    input's 50 % point (the response follows a ramp with no lag)."""
+    reasons = {}
+    names = ("response_time", "rise_time", "time_to_63_percent", "peak_response_time")
+    if at_start >= INSTANT:
+        for name in names:
+            if math.isfinite(result[name]):
+                result[name] = math.nan
+                reasons[name] = (f"the response jumps by {100 * at_start:.0f} % of its change at the instant the input "
+                                 "does: it follows the input without lag (the contacts build their forces at once; "
+                                 "give the vehicle a relaxation length, axles.relaxation_length)")
+    for name in ("response_time", "time_to_63_percent", "peak_response_time"):
+        if math.isfinite(result[name]) and result[name] < 0:
+            result[name] = math.nan
+            reasons[name] = ("reached before the input's 50 % point: the response follows the input without lag "
+                             "(the contacts build their forces at once; axles.relaxation_length)")
+    result["reasons"] = reasons
     return result
 
 

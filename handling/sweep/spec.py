@@ -61,7 +61,7 @@ MAX_CHUNK_SIZE = 100_000
 #: Points checked at a time when the point grid is read (through the checks of a trim).
 _CHECK_BLOCK = 1 << 20
 
-_TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "vary", "points", "outputs", "chunk_size", "description")
+_TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "lag", "vary", "points", "outputs", "chunk_size", "description")
 _POINT_QUANTITIES = ("radius", "speed", "curvature", "yaw_rate", "lateral_acceleration",
                      "mean_speed_input")
 
@@ -206,7 +206,7 @@ def show_value(value) -> str:
 
 
 def load_spec(path: str | os.PathLike, *, max_variants: int = MAX_VARIANTS, max_points: int = MAX_POINTS,
-              terrain: str | None = None, powertrain: bool = True, roll: bool = True) -> SweepSpec:
+              terrain: str | None = None, powertrain: bool = True, roll: bool = True, lag: bool = True) -> SweepSpec:
     """Read and validate a sweep specification file.
 
     The file (TOML, SI units as in the vehicle files)::
@@ -215,6 +215,7 @@ def load_spec(path: str | os.PathLike, *, max_variants: int = MAX_VARIANTS, max_
         terrain = "dry_sand"         # optional: on a soft terrain (handling terrains), or a terrain file
         powertrain = false           # optional: the vehicle without its powertrain and steering lock
         roll = false                 # optional: without its suspensions in roll (the rigid load transfer)
+        lag = false                  # optional: without its contacts' relaxation lengths
         outputs = ["steering_input", "torque_left", "torque_right", "classification", "S", "K"]
         chunk_size = 4096            # points per chunk (optional)
 
@@ -238,12 +239,12 @@ def load_spec(path: str | os.PathLike, *, max_variants: int = MAX_VARIANTS, max_
     path = pathlib.Path(path)
     data = read_toml(path, SpecificationError, "sweep specification")
     return parse_spec(data, source=str(path), base_dir=path.parent, max_variants=max_variants, max_points=max_points,
-                      terrain=terrain, powertrain=powertrain, roll=roll)
+                      terrain=terrain, powertrain=powertrain, roll=roll, lag=lag)
 
 
 def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | os.PathLike | None = None, *,
                max_variants: int = MAX_VARIANTS, max_points: int = MAX_POINTS, terrain: str | None = None,
-               powertrain: bool = True, roll: bool = True) -> SweepSpec:
+               powertrain: bool = True, roll: bool = True, lag: bool = True) -> SweepSpec:
     """Validate a parsed sweep specification (the contents of the TOML file as a dict).
 
     Parameters
@@ -265,6 +266,8 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
         --no-powertrain``, or the specification's ``powertrain = false``).
     roll : bool
         False: the vehicle without its suspensions in roll (``--no-roll``, ``roll = false``).
+    lag : bool
+        False: without its contacts' relaxation lengths (``--no-lag``, ``lag = false``).
 
     Raises
     ------
@@ -281,7 +284,8 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
             raise spec_error(source, key, f"unknown key{hint}; allowed at the top level: {', '.join(_TOP_KEYS)}")
     vehicle = _base_vehicle(data, source, base_dir)
     switches = part_switches(data, lambda key, reason: spec_error(source, key, reason))
-    vehicle = vehicle.with_parts(switches["powertrain"] and powertrain, switches["roll"] and roll)
+    vehicle = vehicle.with_parts(switches["powertrain"] and powertrain, switches["roll"] and roll,
+                                 switches["lag"] and lag)
     ground = terrain if terrain is not None else data.get("terrain")
     if ground is not None:
         if not isinstance(ground, str) or not ground.strip():

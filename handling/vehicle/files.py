@@ -29,13 +29,13 @@ _TOP_KEYS = {"name", "steering", "contact", "driveline", "description", "hull", 
 _SECTION_KEYS = {
     "hull": {f.name for f in dataclasses.fields(Hull)},
     "axles": {"positions", "count", "span", "suspension_stiffness", "rolling_radius", "steered", "ackermann",
-              "contact_width", "contact_length", "wheel_diameter", "max_steer_angle"},
+              "contact_width", "contact_length", "wheel_diameter", "max_steer_angle", "relaxation_length"},
     "ground": {f.name for f in dataclasses.fields(Ground)},
     "environment": {f.name for f in dataclasses.fields(Environment)},
 }
 _OPTIONAL = {"hull": {"overall_length", "overall_width", "ground_clearance"},
              "axles": {"positions", "count", "span", "steered", "ackermann", "contact_width", "contact_length",
-                       "wheel_diameter", "max_steer_angle"},
+                       "wheel_diameter", "max_steer_angle", "relaxation_length"},
              "ground": set(LAW_PARAMETERS) | {"terrain"},
              "environment": {"cross_slope"}}
 #: the order in which the shipped vehicles are listed (the thesis's)
@@ -120,7 +120,8 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
                       contact_width=axles_table.get("contact_width"),
                       contact_length=axles_table.get("contact_length"),
                       wheel_diameter=axles_table.get("wheel_diameter"),
-                      max_steer_angle=axles_table.get("max_steer_angle"))
+                      max_steer_angle=axles_table.get("max_steer_angle"),
+                      relaxation_length=axles_table.get("relaxation_length"))
         ground_table = dict(sections["ground"])
         if not isinstance(ground_table["law"], str):
             raise VehicleError(f"must be a string, got {ground_table['law']!r}", "ground.law")
@@ -160,11 +161,12 @@ def _powertrain(table) -> Powertrain | None:
 #: the specifications' switches of the parts a vehicle file switches on (sweep and design
 #: specifications: ``powertrain = false``, ``roll = false``), with what false leaves out
 PART_SWITCHES = {"powertrain": "the vehicle without its powertrain and steering lock",
-                 "roll": "the vehicle without its suspensions in roll: the rigid load transfer"}
+                 "roll": "the vehicle without its suspensions in roll: the rigid load transfer",
+                 "lag": "the vehicle without its contacts' relaxation lengths: forces that follow the slips at once"}
 
 
 def part_switches(data: dict, error) -> dict:
-    """``{"powertrain": bool, "roll": bool}`` of a specification's :data:`PART_SWITCHES` (true where
+    """``{"powertrain": bool, "roll": bool, "lag": bool}`` of a specification's :data:`PART_SWITCHES` (true where
     absent); ``error(key, reason)`` makes the exception for a value that is not true or false."""
     switches = {}
     for key, meaning in PART_SWITCHES.items():

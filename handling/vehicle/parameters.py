@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import VehicleError
-from .checks import PerAxle, bounded, law_positive, non_negative, number, per_axle, per_axle_value, positive
+from .checks import (PerAxle, bounded, law_positive, non_negative, number, per_axle, per_axle_value, positive,
+                     within)
 from .laws import CONTACT_GEOMETRY, FORCE_LAWS, LAW_PARAMETERS, LAW_SCHEMAS
 from .powertrain import Powertrain
 from .steering import STEERING_KINDS, SteeringKind
@@ -122,6 +123,13 @@ class Axles:
         turns to, a property of the vehicle's steering gear (heavy 6x6 vehicles lock at about
         30-40°), distinct from the model's validity bound on the steer angle (60°,
         ``TrimOptions.max_steer_angle``). Without it no lock is checked.
+    relaxation_length : float, tuple of float or None
+        σ_i, the distance a contact rolls while its lateral force builds up to the slip's (the
+        single-point contact with relaxation length; Pacejka, *Tyre and Vehicle Dynamics*, ch. 7), m,
+        one value or one per axle: heavy tyres 0.5-1 m, a track's share about its length on the
+        ground per road wheel. Without it the forces follow the slips at once (the thesis's model);
+        trims are the same either way, transients and the linearisation gain a state per contact
+        (:mod:`handling.model.relaxation`).
     """
 
     positions: tuple[float, ...]
@@ -133,6 +141,7 @@ class Axles:
     contact_length: float | None = None
     wheel_diameter: float | None = None
     max_steer_angle: float | None = None
+    relaxation_length: PerAxle | None = None
 
     def __post_init__(self):
         if not isinstance(self.positions, (list, tuple)):
@@ -193,6 +202,11 @@ class Axles:
                 raise VehicleError(f"must be a steering lock in radians in (0, pi/2), got {lock:g} (heavy 6x6 "
                                    "vehicles lock at about 0.52-0.70 rad, 30-40 degrees)", "axles.max_steer_angle")
             _set(self, "max_steer_angle", lock)
+        if self.relaxation_length is not None:
+            _set(self, "relaxation_length", per_axle_value(
+                self.relaxation_length, "axles.relaxation_length",
+                lambda value, key: within(value, key, 1e-3, 20.0, "a contact builds its force over millimetres "
+                                          "to metres of rolling (heavy tyres 0.5-1 m)", "m")))
 
     @property
     def count(self) -> int:
@@ -430,8 +444,12 @@ class Vehicle:
                 raise VehicleError(f"has {len(value)} values for {n} axles", f"ground.{name}")
             expanded[name] = per_axle(value, n)
         # per-axle values are stored one per axle, so that equal vehicles compare equal
+        relaxation = self.axles.relaxation_length
+        if isinstance(relaxation, tuple) and len(relaxation) != n:
+            raise VehicleError(f"has {len(relaxation)} values for {n} axles", "axles.relaxation_length")
         _set(self, "axles", dataclasses.replace(
-            self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n)))
+            self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n),
+            relaxation_length=None if relaxation is None else per_axle(relaxation, n)))
         _set(self, "ground", dataclasses.replace(self.ground, **expanded))
         self._check_contact_geometry()
         if self.steering_kind.steers_wheels:  # a driveline to choose for the wheel-speed input
@@ -513,16 +531,19 @@ class Vehicle:
         return dataclasses.replace(self, powertrain=None, axles=dataclasses.replace(self.axles, max_steer_angle=None))
 
     def as_thesis(self) -> "Vehicle":
-        """The vehicle as the thesis models it: no powertrain, no steering lock and the rigid load
-        transfer (:meth:`without_powertrain`, :meth:`without_suspension`)."""
-        return dataclasses.replace(self.without_powertrain(), suspension=None)
+        """The vehicle as the thesis models it: no powertrain, no steering lock, the rigid load
+        transfer and forces that follow the slips at once (:meth:`without_powertrain`,
+        :meth:`without_suspension`, no relaxation length)."""
+        return self.with_parts(powertrain=False, roll=False, lag=False)
 
-    def with_parts(self, powertrain: bool = True, roll: bool = True) -> "Vehicle":
-        """The vehicle with or without its powertrain and steering lock, and its suspensions in roll
-        (the specifications' ``powertrain`` and ``roll`` switches, the CLI's ``--no-powertrain`` and
-        ``--no-roll``)."""
+    def with_parts(self, powertrain: bool = True, roll: bool = True, lag: bool = True) -> "Vehicle":
+        """The vehicle with or without its powertrain and steering lock, its suspensions in roll and its
+        contacts' relaxation lengths (the specifications' ``powertrain``, ``roll`` and ``lag``
+        switches, the CLI's ``--no-powertrain``, ``--no-roll`` and ``--no-lag``)."""
         vehicle = self if powertrain else self.without_powertrain()
-        return vehicle if roll else vehicle.without_suspension()
+        vehicle = vehicle if roll else vehicle.without_suspension()
+        return vehicle if lag else dataclasses.replace(vehicle, axles=dataclasses.replace(vehicle.axles,
+                                                                                          relaxation_length=None))
 
     def without_suspension(self) -> "Vehicle":
         """The vehicle with the thesis's rigid load transfer: no ``[suspension]`` (``--no-roll``)."""
@@ -557,8 +578,9 @@ class Vehicle:
         drive = None if self.powertrain is None else ("powertrain", self.powertrain.steering_drive)
         lock = None if self.axles.max_steer_angle is None else "steering_lock"
         roll = None if self.suspension is None else "roll"
+        lag = None if self.axles.relaxation_length is None else "relaxation"
         return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,
-                drive, lock, roll)
+                drive, lock, roll, lag)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved parameters, keyed exactly as in a vehicle file (per-axle lists expanded)."""
@@ -574,6 +596,8 @@ class Vehicle:
         for key in ("contact_width", "contact_length", "wheel_diameter", "max_steer_angle"):
             if getattr(self.axles, key) is not None:
                 axles[key] = getattr(self.axles, key)
+        if self.axles.relaxation_length is not None:
+            axles["relaxation_length"] = list(per_axle(self.axles.relaxation_length, n))
         ground: dict[str, Any] = {"law": self.ground.law}
         if self.ground.terrain is not None and self.ground.terrain.lower() in shipped_terrains():
             ground["terrain"] = self.ground.terrain  # a terrain of another file: its parameters stand alone

@@ -183,7 +183,7 @@ def _equilibria(label, radius, speed):
     return equilibria(vehicle(label), radius, speed).to_dict()
 
 
-SWEEP = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "outputs": ["steering_input", "sideslip", "torque_left", "torque_right", "classification",
+SWEEP = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "lag": False, "outputs": ["steering_input", "sideslip", "torque_left", "torque_right", "classification",
                                          "S", "K"],
          "chunk_size": 4, "vary": {"cg_height": [0.9, 1.3]}, "points": {"radius": [15.0, 100.0], "speed": [3.0, 12.0]}}
 
@@ -197,7 +197,7 @@ def _sweep():
     return {"success": result.success, "rows": rows}
 
 
-DESIGN = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "vary": {"shape[1]": [8.0, 14.0]},
+DESIGN = {"vehicle": "8rwtv", "powertrain": False, "roll": False, "lag": False, "vary": {"shape[1]": [8.0, 14.0]},
           "targets": [{"quantity": "static_margin", "radius": 100.0, "speed": 7.0, "value": 0.0}]}
 
 

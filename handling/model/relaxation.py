@@ -1,0 +1,78 @@
+"""The contacts' force build-up as a part of the model: each contact's lateral slip relaxes toward
+the kinematic one over a relaxation length (a vehicle file's ``axles.relaxation_length``).
+
+:class:`Relaxation` is switched on by the vehicle file (:func:`handling.model.powertrain.vehicle_parts`).
+Its states are the lateral slips the force laws see, one per contact (``lateral_slip_<contact>``);
+in a steady state they equal the kinematic slips, so every trim is the model's without the part,
+while the transients and the linearisation gain one first-order lag per contact.
+
+Notes
+-----
+The single-point contact with relaxation length (Pacejka, *Tyre and Vehicle Dynamics*, 3rd ed. 2012,
+§7.2): the contact's lateral deflection builds up as the contact rolls, so the lateral slip the
+force law sees, s_y', follows the kinematic one, s_y = v_w/|V_p|, over the relaxation length σ_i of
+the axle:
+
+.. math:: \\dot s_y' = \\frac{|u_w|_\\varepsilon}{\\sigma_i}\\,(s_y - s_y'),
+
+a time constant σ_i/|u_w| (0.07 s for a 0.7 m tyre at 10 m/s); the force law sees s_y' and the slip
+angle α' = atan2(s_y' |V_p|_ε, |u_w|_ε) that goes with it (with the thesis's slips, whose s_y is
+tan α, α' = atan s_y'). The longitudinal slip is not lagged (a
+driven wheel's or a track's longitudinal slip is set by its speed, whose own lag is the drive's).
+On soft ground (the laws along the contact, :mod:`handling.model.soft_ground`) the shear is
+computed from the motion of the contact along its length, and this part is not switched on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import casadi as ca
+
+from .declarations import Variable
+from .force_laws import LAWS
+from .parts import ModelPart
+from .physics import smooth_abs
+
+
+@dataclass(frozen=True)
+class Relaxation(ModelPart):
+    """First-order build-up of every contact's lateral slip over its axle's ``lengths`` (m)."""
+
+    lengths: tuple
+
+    def states(self, contact_names):
+        return tuple(Variable(f"lateral_slip_{c}", "-", f"the lateral slip the force law sees at {c} (relaxed)")
+                     for c in contact_names)
+
+    def parameters(self):
+        return tuple((Variable(f"relaxation_length_{i + 1}", "m", f"axle {i + 1}'s relaxation length"), length)
+                     for i, length in enumerate(self.lengths))
+
+    def contacts(self, contacts, states, context):
+        eps = context.speed_scale
+        if context.slip != "sliding":  # the thesis's slips: s_y is the tangent of the slip angle
+            return [replace(con, s_y=states[k], slip_angle=ca.atan(states[k])) for k, con in enumerate(contacts)]
+        return [replace(con, s_y=states[k], slip_angle=ca.atan2(states[k] * smooth_abs(con.peripheral, eps),
+                                                                 smooth_abs(con.u_w, eps)))
+                for k, con in enumerate(contacts)]
+
+    def derivatives(self, contacts, states, context):
+        par, eps = context.parameters, context.speed_scale
+        return [smooth_abs(con.u_w, eps) / par[f"relaxation_length_{con.axle + 1}"] * (con.s_y - states[k])
+                for k, con in enumerate(contacts)]
+
+    def steady_states(self, contacts, context):
+        return [con.s_y for con in contacts]
+
+
+def relaxation_part(vehicle) -> tuple:
+    """The relaxation part a vehicle file switches on (``axles.relaxation_length``, on firm ground),
+    or none."""
+    lengths = vehicle.axles.relaxation_length
+    if lengths is None or LAWS[vehicle.ground.law].geometry:
+        return ()
+    return (Relaxation(tuple(lengths)),)
+
+
+__all__ = ["Relaxation", "relaxation_part"]

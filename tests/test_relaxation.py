@@ -1,0 +1,100 @@
+"""The contacts' relaxation (handling.model.relaxation, ``axles.relaxation_length``): trims unchanged
+through every door, the lag's rows of the exact Jacobian, a step steer whose lateral acceleration
+builds up instead of jumping (and honest step metrics without it), and the frequency response's
+high-frequency roll-off."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from handling import ModelOptions, VehicleModel, load_vehicle
+from handling.batch import batch_trim
+from handling.cli import main
+from handling.errors import VehicleError
+from handling.model.linearise import linearise
+from handling.simulate import step_steer
+from handling.stability.frequency import frequency_response
+from handling.trim import Trimmer
+from handling.vehicle import vehicle_from_dict
+
+
+def lagged(name, length=None):
+    """The shipped vehicle without its powertrain, with its relaxation length (or ``length``)."""
+    vehicle = load_vehicle(name).without_powertrain()
+    return vehicle if length is None else dataclasses.replace(
+        vehicle, axles=dataclasses.replace(vehicle.axles, relaxation_length=length))
+
+
+@pytest.mark.parametrize("name", ["aswv", "8rwtv"])
+def test_trims_are_the_same_with_and_without_the_lag(name):
+    """In a steady state the relaxed slips are the kinematic ones: the single trim and the batch
+    give the same inputs and outputs to rounding, with the lag's states at the kinematic slips."""
+    with_lag, without = lagged(name), lagged(name).with_parts(lag=False)
+    assert with_lag.axles.relaxation_length is not None
+    one, two = (Trimmer(v).solve(radius=60.0, speed=10.0).check() for v in (with_lag, without))
+    assert one.steering_input == pytest.approx(two.steering_input, rel=1e-13)
+    for contact in ("1L", "1R", "2R"):
+        assert one.outputs[f"lateral_slip_{contact}"] == pytest.approx(one.outputs[f"sy_{contact}"], rel=1e-13)
+        assert one.outputs[f"Fy_{contact}"] == pytest.approx(two.outputs[f"Fy_{contact}"], rel=1e-11)
+    batch = batch_trim(with_lag, radius=[60.0], speed=[10.0])
+    assert batch.steering_input[0] == pytest.approx(one.steering_input, rel=1e-13)
+
+
+def test_the_lag_rows_of_the_jacobian_are_minus_the_rolling_speed_over_the_length():
+    """∂ṡ'_k/∂s'_k = −|u_w,k|_ε/σ_i exactly, nothing between the contacts (each lags on its own)."""
+    vehicle = lagged("aswv", (0.6, 0.8, 0.8))
+    model = VehicleModel(vehicle)
+    trim = Trimmer(vehicle).solve(radius=60.0, speed=10.0).check()
+    lin = linearise(model, trim.x, trim.u)
+    rows = [lin.state_names.index(f"lateral_slip_{c}") for c in model.contact_names]
+    out = trim.outputs
+    for k, (row, contact) in enumerate(zip(rows, model.contact_names)):
+        axle = int(contact[0])
+        u_c = out["speed"] * math.cos(out["sideslip"]) - trim.state["r"] * (1.36 if contact.endswith("L") else -1.36)
+        u_w = u_c * math.cos(out[f"delta_{contact}"]) + (out["speed"] * math.sin(out["sideslip"]) + trim.state["r"]
+                                                         * vehicle.axles.positions[axle - 1]) * math.sin(out[f"delta_{contact}"])
+        rolling = math.hypot(u_w, ModelOptions().speed_scale)  # the graph's smoothed |u_w|
+        assert lin.A[row, row] == pytest.approx(-rolling / (0.6, 0.8, 0.8)[axle - 1], rel=1e-9)
+        assert all(lin.A[row, other] == 0.0 for other in rows if other != row)
+
+
+def test_a_step_steer_builds_the_lateral_acceleration_over_the_relaxation_length(capsys):
+    """ASWV, 2° at 10 m/s: with 0.7 m the lateral acceleration rises (rise time positive, about the
+    front tyres' σ/V = 0.07 s); without a relaxation length it jumps with the input and the time
+    metrics are null with the reason, in the result and in the command's JSON."""
+    lag = step_steer(lagged("aswv"), speed=10.0, step=math.radians(2.0), duration=6.0)
+    metrics = lag.metrics["lateral_acceleration"]
+    assert 0.02 < metrics["rise_time"] < 0.2 and metrics["response_time"] > 0 and not metrics["reasons"]
+    instant = step_steer(lagged("aswv").as_thesis(), speed=10.0, step=math.radians(2.0), duration=6.0)
+    metrics = instant.metrics["lateral_acceleration"]
+    assert math.isnan(metrics["rise_time"]) and "without lag" in metrics["reasons"]["rise_time"]
+    assert metrics["gain"] == pytest.approx(lag.metrics["lateral_acceleration"]["gain"], rel=1e-3)  # same steady state
+    assert main(["simulate", "--vehicle", "aswv", "--thesis", "--maneuver", "step-steer", "--speed", "10",
+                 "--step-angle", "2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out.split("\ntime histories")[0])
+    assert data["metrics"]["lateral_acceleration"]["time_to_63_percent"] is None
+    assert "relaxation_length" in data["metrics"]["lateral_acceleration"]["reasons"]["time_to_63_percent"]
+
+
+def test_the_lag_rolls_the_lateral_acceleration_off_at_high_frequency():
+    """Without a relaxation length the ASWV's lateral acceleration has a direct feed-through of the
+    steer angle (its gain at 5 Hz above the steady state's); with 0.7 m it falls below, and the
+    phase at 1 Hz lags by more."""
+    instant, lag = (frequency_response(v, speed=10.0) for v in (lagged("aswv").with_parts(lag=False), lagged("aswv")))
+    a, b = instant.responses["lateral_acceleration"], lag.responses["lateral_acceleration"]
+    assert a.gain[-1] > abs(a.steady_state_gain) and b.gain[-1] < abs(b.steady_state_gain)
+    assert b.phase_1hz_deg < a.phase_1hz_deg
+    assert b.steady_state_gain == pytest.approx(a.steady_state_gain, rel=1e-9)
+
+
+def test_the_key_loads_round_trips_and_names_a_bad_value():
+    data = load_vehicle("8rwtv").to_dict()
+    assert data["axles"]["relaxation_length"] == [1.0] * 4 and vehicle_from_dict(data) == load_vehicle("8rwtv")
+    for value, needle in ((0.0, "millimetres"), ([1.0, 1.0], "has 2 values for 4 axles"), ("long", "number")):
+        with pytest.raises(VehicleError, match=needle) as info:
+            vehicle_from_dict(dict(data, axles={**data["axles"], "relaxation_length": value}), "bad.toml")
+        assert info.value.key.startswith("axles.relaxation_length")
+    assert np.all(np.array(load_vehicle("aswv").axles.relaxation_length) == 0.7)
