@@ -9,7 +9,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 from handling import VehicleModel, load_vehicle, sweep
 from handling.batch import batch_trim
