@@ -24,9 +24,11 @@ _USES = {
     "inner-track-slowdown": {"speed", "start", "slowdown_time", "fraction", "direction"},
     "ramp": {"track_speed", "wheel_speed", "speed", "steer_angle", "sigma", "speed_ramp", "steering_ramp"},
     "step-steer": {"speed", "step_angle", "step_sigma", "start", "ramp_time"},
+    "sine-sweep": {"speed", "amplitude", "frequency", "start"},
     "table": {"table", "speed"},
 }
 _OPTIONAL = ("radius", "speed", "track_speed", "wheel_speed", "step_angle", "step_sigma", "steer_angle", "sigma",
+             "amplitude", "frequency",
              "start", "transition", "ramp_time", "slowdown_time", "fraction", "direction", "speed_ramp",
              "steering_ramp", "table")
 #: closed-loop maneuvers and the options they use
@@ -70,6 +72,11 @@ def register(sub) -> None:
     parser.add_argument("--find-max-speed", action="store_true",
                         help="lane-change, path: the highest entry speed at which the course is passed (bisection)")
     parser.add_argument("--duration", type=positive_number, help="simulated time, s (default: the maneuver's)")
+    parser.add_argument("--amplitude", type=finite_number,
+                        help="sine-sweep: the steering input's amplitude, degrees of steer angle (Ackermann) or sigma "
+                             "(skid steerers; default 0.005 rad, or 0.005)")
+    parser.add_argument("--frequency", metavar="LOW:HIGH",
+                        help="sine-sweep: the sweep's frequencies, Hz (default 0.1:3)")
     parser.add_argument("--rate", type=positive_number, default=100.0, help="output sample rate, Hz (default 100)")
     parser.add_argument("--radius", type=finite_number, help="constant-radius: turn radius, m (+ left, - right)")
     parser.add_argument("--speed", type=positive_number,
@@ -182,6 +189,16 @@ def _maneuver_arguments(args, vehicle) -> dict:
         step = args.step_angle if args.step_angle is not None else args.step_sigma
         if step is not None:
             kwargs["step"] = kind.from_display(step)
+    elif maneuver == "sine-sweep":
+        if args.amplitude is not None:
+            kwargs["amplitude"] = kind.from_display(args.amplitude)
+        if args.frequency is not None:
+            pieces = args.frequency.split(":")
+            try:
+                kwargs["low"], kwargs["high"] = (float(p) for p in pieces)
+            except ValueError:
+                raise SpecificationError(f"--frequency {args.frequency!r}: give the sweep as LOW:HIGH in Hz "
+                                         "(e.g. 0.1:3)") from None
     elif maneuver == "table":
         if args.table is None:
             raise SpecificationError("the table maneuver needs --table FILE")
@@ -384,7 +401,7 @@ def _print_summary(result, summary) -> None:
               f"{number(summary['torque_right'], 5)} N m")
     for name in ("yaw_rate", "lateral_acceleration"):
         metrics = result.metrics.get(name)
-        if isinstance(metrics, dict):
+        if isinstance(metrics, dict) and "rise_time" in metrics:  # a step response's
             unit = "rad/s" if name == "yaw_rate" else "m/s^2"
             per = steering_kind(result.steering).gain_unit
             def seconds(key):
@@ -399,6 +416,13 @@ def _print_summary(result, summary) -> None:
                 print(f"    {next(iter(metrics['reasons'].values()))}")
     if "max_ltr" in result.metrics:
         print("  " + roll_summary(result.metrics))
+    if "amplitude" in result.metrics and "yaw_rate" in result.metrics:  # a sine sweep's estimate
+        estimate = result.metrics["yaw_rate"]
+        frequencies, gains = estimate["frequency_hz"], estimate["gain"]
+        picks = sorted({0, len(frequencies) // 2, len(frequencies) - 1}) if frequencies else []
+        print("  yaw-rate gain estimated from the sweep (H1, per unit steering input): "
+              + ", ".join(f"{gains[k]:.4g} at {frequencies[k]:.3g} Hz" for k in picks)
+              + (f"; coherence at least {min(estimate['coherence']):.3g}" if frequencies else ""))
     for key in ("final_radius", "radius_error"):
         if key in result.metrics and key == "radius_error":
             print(f"  radius vs the trim of {result.metrics['target_radius']:g} m: "

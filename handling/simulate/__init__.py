@@ -13,16 +13,17 @@
 from .closed_loop import course_metrics, find_max_speed, follow
 from .courses import Course, iso3888_1, iso3888_2, read_path
 from .driver import PreviewDriver, load_driver
-from .maneuvers import (MANEUVERS, constant_radius, inner_track_slowdown, point_turn, speed_and_steering_ramp,
-                        step_steer, table_inputs)
+from .maneuvers import (MANEUVERS, constant_radius, inner_track_slowdown, point_turn, sine_sweep,
+                        speed_and_steering_ramp, step_steer, table_inputs)
+
 from .metrics import step_response_metrics
 from .options import MAX_STEPS, METHODS, SimulationOptions
 from .result import SimulationResult
-from .signals import Constant, Ramp, Signal, Sine, Step, Table, as_signal, read_input_table
+from .signals import Chirp, Constant, Ramp, Signal, Sine, Step, Table, as_signal, read_input_table
 from .simulator import DEFAULT_RATE, HANDLING_INPUTS, Simulator, as_simulator, simulate, simulator
 
 __all__ = ["Course", "PreviewDriver", "course_metrics", "find_max_speed", "follow", "iso3888_1", "iso3888_2",
-           "load_driver", "read_path", "DEFAULT_RATE", "HANDLING_INPUTS", "MANEUVERS", "MAX_STEPS", "METHODS", "Constant", "Ramp", "Signal",
+           "load_driver", "read_path", "DEFAULT_RATE", "HANDLING_INPUTS", "MANEUVERS", "MAX_STEPS", "METHODS", "Chirp", "Constant", "Ramp", "Signal",
            "SimulationOptions", "SimulationResult", "Simulator", "Sine", "Step", "Table", "as_signal", "as_simulator",
            "constant_radius", "inner_track_slowdown", "point_turn", "read_input_table", "simulate", "simulator",
-           "speed_and_steering_ramp", "step_response_metrics", "step_steer", "table_inputs"]
+           "sine_sweep", "speed_and_steering_ramp", "step_response_metrics", "step_steer", "table_inputs"]

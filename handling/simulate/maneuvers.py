@@ -25,12 +25,12 @@ import numpy as np
 from ..errors import SpecificationError
 from ..model import ModelOptions
 from ..numbers import finite, non_negative, positive
-from .metrics import step_response_metrics
+from .metrics import step_response_metrics, transfer_estimate
 from .result import SimulationResult
-from .signals import Constant, Ramp, Table, read_input_table
+from .signals import Chirp, Constant, Ramp, Table, read_input_table
 from .simulator import HANDLING_INPUTS, Simulator, as_simulator
 
-__all__ = ["point_turn", "constant_radius", "inner_track_slowdown", "speed_and_steering_ramp", "step_steer",
+__all__ = ["point_turn", "constant_radius", "inner_track_slowdown", "speed_and_steering_ramp", "sine_sweep", "step_steer",
            "step_response_metrics", "table_inputs", "MANEUVERS"]
 
 
@@ -342,6 +342,77 @@ def step_steer(vehicle, speed: float = 10.0, step: float | None = None, duration
     return result
 
 
+def sine_sweep(vehicle, speed: float = 10.0, amplitude: float | None = None, duration: float = 43.0, *,
+               low: float = 0.1, high: float = 3.0, start: float = 1.0, rate: float = 50.0,
+               model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+    """A logarithmic sine sweep of the steering input about straight running, at constant speed
+    input, and the transfer functions estimated from it (ISO 7401's frequency response, simulated).
+
+    Parameters
+    ----------
+    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    speed : float
+        m/s; the speed input stays at its straight-driving trim value.
+    amplitude : float, optional
+        Of the steering input: δ in rad (default 0.005) or σ (default 0.005).
+    duration : float
+        s: the sweep lasts from ``start`` to 2 s before the end.
+    low, high : float
+        The sweep's frequencies, Hz.
+    start : float
+        s.
+    rate : float
+        Output samples per second, Hz (at least 10 × ``high``).
+    model_options : ModelOptions, optional
+    **run_options
+        See :meth:`Simulator.run`.
+
+    Returns
+    -------
+    SimulationResult
+        ``metrics``: ``amplitude``, ``low``, ``high`` and, per response (``yaw_rate``,
+        ``lateral_acceleration``, ``sideslip``, ``roll_angle`` where the model has it),
+        :func:`~handling.simulate.metrics.transfer_estimate` per unit steering input over the
+        sweep. At a small amplitude it is the exact linearisation's frequency response
+        (:func:`handling.stability.frequency.frequency_response`); at a larger one the
+        nonlinearity shows as a gain that differs and a coherence below 1.
+    """
+    sim = as_simulator(vehicle, model_options)
+    speed = positive(speed, "speed")
+    amplitude = finite(0.005 if amplitude is None else amplitude, "amplitude")
+    if amplitude == 0:
+        raise SpecificationError("amplitude must be non-zero")
+    low, high, rate = (positive(v, name) for v, name in ((low, "low"), (high, "high"), (rate, "rate")))
+    start = non_negative(start, "start")
+    sweep_time = positive(duration, "duration") - start - 2.0
+    if sweep_time < 4.0 / low:
+        raise SpecificationError(f"a sweep from {low:g} Hz needs at least {4.0 / low + start + 2.0:g} s (four periods "
+                                 f"of its lowest frequency, the start and 2 s to settle), got a duration of {duration:g} s")
+    if not low < high:
+        raise SpecificationError(f"the sweep needs low < high, got {low:g} and {high:g} Hz")
+    if rate < 10 * high:
+        raise SpecificationError(f"the rate {rate:g} Hz must be at least ten times the highest frequency {high:g} Hz")
+    straight = sim.trim(radius=math.inf, speed=speed)
+    kind = sim.vehicle.steering_kind
+    mean, initial = float(kind.mean_speed_input(*straight.u)), float(kind.steering_input(*straight.u))
+    inputs = {"steering_input": Chirp(amplitude, low, high, sweep_time, offset=initial, start=start),
+              "mean_speed_input": Constant(mean)}
+    result = sim.run(inputs, start + sweep_time + 2.0, straight, rate=rate,
+                     maneuver=f"sine sweep of {_steering_text(sim, amplitude)}, {low:g}-{high:g} Hz at {speed:g} m/s",
+                     **run_options)
+    result.metrics.update({"amplitude": amplitude, "low": low, "high": high})
+    if result.success:
+        during = (result.t >= start) & (result.t <= start + sweep_time)
+        steering = result["steering_input"][during]
+        for name, key in (("yaw_rate", "r"), ("lateral_acceleration", "lateral_acceleration"), ("sideslip", "sideslip"),
+                          ("roll_angle", "roll_angle")):
+            if key == "roll_angle" and key not in result.outputs:
+                continue
+            result.metrics[name] = {k: v.tolist() for k, v in transfer_estimate(
+                result.t[during], steering, result[key][during], low, high, segment=sweep_time / 4).items()}
+    return result
+
+
 def table_inputs(vehicle, table, duration: float | None = None, *, speed: float | None = None,
                  model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
     """Inputs from a table (a CSV file or a mapping of names to :class:`Table`).
@@ -395,5 +466,6 @@ MANEUVERS: dict[str, Callable[..., SimulationResult]] = {
     "inner-track-slowdown": inner_track_slowdown,
     "ramp": speed_and_steering_ramp,
     "step-steer": step_steer,
+    "sine-sweep": sine_sweep,
     "table": table_inputs,
 }

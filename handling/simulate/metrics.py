@@ -162,3 +162,46 @@ def roll_metrics(t, outputs: dict, contact_names) -> dict:
                           "duration": float(np.sum(step[lifted]))})
     return {"max_ltr": float(np.max(np.abs(outputs["load_transfer_ratio"]))),
             "max_roll_angle": float(np.max(np.abs(outputs["roll_angle"]))), "wheel_lift": lifts}
+
+
+def transfer_estimate(t, x, y, low: float, high: float, segment: float | None = None) -> dict:
+    """The transfer function from ``x`` to ``y`` estimated from their time histories, within
+    ``low``–``high`` Hz.
+
+    Parameters
+    ----------
+    t, x, y : array_like
+        Equally spaced times (s), the input and the response.
+    low, high : float
+        The band of frequencies kept, Hz.
+    segment : float, optional
+        Welch segment length, s (default: a quarter of the record, at least 4/low).
+
+    Returns
+    -------
+    dict
+        ``frequency_hz``, ``gain`` (|H|), ``phase_deg`` (arg H, unwrapped) and ``coherence``
+        (γ², 1 where y is a linear response to x alone) at the Welch frequencies within the band.
+
+    Notes
+    -----
+    The H1 estimator H = P_xy/P_xx of the cross and auto spectral densities (SciPy's
+    ``signal.csd`` and ``signal.welch``, Hann windows, half-overlapping segments; Bendat & Piersol,
+    *Random Data*, ch. 9), the means removed; γ² = |P_xy|²/(P_xx P_yy).
+    """
+    from scipy import signal
+
+    from ..units import to_shown
+
+    t, x, y = (np.asarray(v, dtype=float) for v in (t, x, y))
+    rate = 1.0 / float(np.mean(np.diff(t)))
+    length = segment if segment is not None else max(0.25 * (t[-1] - t[0]), 4.0 / low)
+    nperseg = int(min(len(t), max(16, round(length * rate))))
+    x, y = x - x.mean(), y - y.mean()
+    f, p_xy = signal.csd(x, y, fs=rate, nperseg=nperseg)
+    _, p_xx = signal.welch(x, fs=rate, nperseg=nperseg)
+    _, p_yy = signal.welch(y, fs=rate, nperseg=nperseg)
+    band = (f >= low) & (f <= high) & (p_xx > 0)
+    h = p_xy[band] / p_xx[band]
+    return {"frequency_hz": f[band], "gain": np.abs(h), "phase_deg": to_shown("phase", np.unwrap(np.angle(h))),
+            "coherence": np.abs(p_xy[band]) ** 2 / (p_xx[band] * p_yy[band])}

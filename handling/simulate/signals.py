@@ -32,7 +32,7 @@ from ..numbers import finite
 MAX_TABLE_ROWS = 100_000
 MAX_TABLE_BYTES = 50_000_000
 
-__all__ = ["Signal", "Constant", "Step", "Ramp", "Sine", "Table", "as_signal", "read_input_table"]
+__all__ = ["Signal", "Constant", "Step", "Ramp", "Sine", "Chirp", "Table", "as_signal", "read_input_table"]
 
 
 # ============================================================================ input signals
@@ -249,6 +249,64 @@ class Sine(Signal):
         """See :meth:`Signal.expression`."""
         wave = self.offset + self.amplitude * ca.sin(2 * math.pi * self.frequency * (t - self.start) + self.phase)
         return ca.if_else(segment_time < self.start, self.offset + self.amplitude * math.sin(self.phase), wave)
+
+
+@dataclass(frozen=True)
+class Chirp(Signal):
+    """A logarithmic sine sweep (a chirp) from ``low`` to ``high`` Hz over ``sweep_time`` s.
+
+    Parameters
+    ----------
+    amplitude : float
+        A.
+    low, high : float
+        The frequencies at the start and the end of the sweep, Hz (0 < low < high).
+    sweep_time : float
+        T, s.
+    offset : float
+        Mean value u_0 (the value before and after the sweep).
+    start : float
+        Time t_0 at which the sweep starts, s.
+
+    Notes
+    -----
+    :math:`u = u_0 + A\\sin\\phi(t)`, :math:`\\phi = 2\\pi f_0 T (k^{(t-t_0)/T} - 1)/\\ln k`,
+    k = f_1/f_0, so that the instantaneous frequency φ'/2π rises exponentially from f_0 to f_1
+    (equal time per octave; ISO 7401 §6.2's random or swept input); u_0 outside [t_0, t_0 + T].
+    """
+
+    amplitude: float
+    low: float
+    high: float
+    sweep_time: float
+    offset: float = 0.0
+    start: float = 0.0
+
+    def __post_init__(self):
+        for name in ("amplitude", "low", "high", "sweep_time", "offset", "start"):
+            object.__setattr__(self, name, finite(getattr(self, name), f"Chirp.{name}"))
+        if not 0 < self.low < self.high:
+            raise SpecificationError(f"Chirp needs 0 < low < high, got {self.low:g} and {self.high:g} Hz")
+        if not self.sweep_time > 0:
+            raise SpecificationError(f"Chirp.sweep_time must be > 0 s, got {self.sweep_time:g}")
+
+    @property
+    def breakpoints(self):
+        """The start and the end of the sweep."""
+        return (self.start, self.start + self.sweep_time)
+
+    @property
+    def bounds(self):
+        """See :attr:`Signal.bounds`."""
+        return (self.offset - abs(self.amplitude), self.offset + abs(self.amplitude))
+
+    def expression(self, t, segment_time):
+        """See :meth:`Signal.expression`."""
+        ratio = self.high / self.low
+        phase = (2 * math.pi * self.low * self.sweep_time / math.log(ratio)
+                 * (ca.power(ratio, (t - self.start) / self.sweep_time) - 1.0))
+        inside = ca.logic_and(segment_time >= self.start, segment_time < self.start + self.sweep_time)
+        return ca.if_else(inside, self.offset + self.amplitude * ca.sin(phase), self.offset)
 
 
 @dataclass(frozen=True)
