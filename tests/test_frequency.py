@@ -106,3 +106,15 @@ def test_a_small_sine_sweep_estimates_the_linearisation_s_response(capsys):
     assert main(["simulate", "--vehicle", "aswv", "--maneuver", "sine-sweep", "--speed", "10",
                  "--frequency", "2:1"]) == 2
     assert "low < high" in capsys.readouterr().err
+
+
+def test_the_report_has_the_frequency_response_of_each_vehicle(tmp_path):
+    """``handling report`` adds the Bode figure and a table whose numbers are frequency_response's."""
+    from handling.report.stability import write_report
+
+    write_report(["aswv", "8rwtv"], tmp_path, quick=True, variant=False)
+    text = (tmp_path / "stability_report.md").read_text()
+    assert "## Frequency response (ISO 7401, straight running)" in text
+    assert (tmp_path / "frequency_response.png").stat().st_size > 20_000
+    direct = frequency_response("8rwtv", speed=10.0).responses["yaw_rate"]
+    assert f"| 8RWTV | 10 | " in text and f"| {direct.bandwidth:.3g} | {direct.phase_1hz_deg:.3g} |" in text

@@ -45,3 +45,35 @@ def bode_figure(results, path):
     figure.tight_layout()
     save_figure(figure, path)
     return figure
+
+
+#: The speeds of the report's frequency-response section, m/s (straight running)
+REPORT_SPEEDS = (5.0, 10.0, 15.0)
+
+
+def frequency_section(results, name: str, md_table) -> str:
+    """The report's section on the frequency response (ISO 7401, straight running): the Bode figure
+    ``name`` (at the middle speed) and, per vehicle and speed, the yaw rate's steady-state gain,
+    −3 dB bandwidth and phase at 1 Hz, the lateral acceleration's peak ratio and resonance, and its
+    lag behind the yaw rate at 1 Hz; ``results`` maps (vehicle, speed) to a FrequencyResponse."""
+    rows = []
+    for (vehicle, speed), result in results.items():
+        if not result.success:
+            rows.append([vehicle, f"{speed:g}", *(["—"] * 6), result.message])
+            continue
+        yaw, lateral = result.responses["yaw_rate"], result.responses["lateral_acceleration"]
+        factor, unit = shown_gain("yaw_rate", result.steering_unit)
+
+        def f(value, digits=3):
+            return f"{value:.{digits}g}" if math.isfinite(value) else "—"
+        rows.append([vehicle, f"{speed:g}", f"{factor * yaw.steady_state_gain:.4g} {unit}", f(yaw.bandwidth),
+                     f(yaw.phase_1hz_deg), f(lateral.resonance_frequency), f(lateral.peak_ratio),
+                     f(result.yaw_to_lateral_lag), ""])
+    return "\n".join([
+        "", "## Frequency response (ISO 7401, straight running)", "",
+        "From the exact linearisation at each speed's straight-running trim (`handling frequency-response`): "
+        "gain and phase per unit steering input (per degree of steer angle, or per unit σ). Every part of the "
+        "vehicles as given is in it: their drives' speeds, the roll and the contacts' relaxation where they "
+        "have them.", "", f"![frequency response]({name})", "",
+        md_table(["vehicle", "V [m/s]", "yaw-rate gain", "yaw bandwidth −3 dB [Hz]", "yaw phase at 1 Hz [deg]",
+                  "a_y resonance [Hz]", "a_y peak ratio", "a_y lag behind r at 1 Hz [s]", "note"], rows), ""])

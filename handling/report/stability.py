@@ -38,7 +38,9 @@ from ..stability import (GAIN_STEERING_INPUT, NEUTRAL, NEUTRAL_TOLERANCE, OVERST
                         ConstantInputSweep, ConstantRadiusSweep, StabilityAnalyser, StabilityResult)
 from ..vehicle import ACKERMANN, SKID, SteeringKind, Vehicle, load_vehicle, steering_kind
 from ..limits import steady_state_diagram
+from ..stability.frequency import frequency_response
 from .diagram import diagram_figure, diagram_section
+from .frequency import REPORT_SPEEDS, bode_figure, frequency_section
 from .figures import save_figure
 from .palette import CLASS_COLOURS, SPARE_COLOURS, VEHICLE_COLOURS, vehicle_style
 from .stability_text import first_change, markdown, md_table, number_text
@@ -491,8 +493,15 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
     names["diagram"] = figure("steady_states.png", diagram_figure, diagrams)
     thesis = [s for s in studies if s.vehicle in _THESIS_VEHICLES]
     claims = _claims(thesis, variant_study if base in thesis else None, grid) if thesis else []
+    speeds = REPORT_SPEEDS[1:2] if quick else REPORT_SPEEDS
+    responses = {(s.label, speed): frequency_response(s.vehicle, speed=speed, trimmer=s.analyser.trimmer)
+                 for s in studies for speed in speeds}
+    middle = speeds[len(speeds) // 2]
+    names["frequency"] = figure("frequency_response.png", bode_figure,
+                                [r for (_, speed), r in responses.items() if speed == middle])
     text = markdown(studies, variant_study, grid, tolerance, quick, names, claims) + diagram_section(
-        diagrams, names["diagram"], DIAGRAM_SPEED, md_table)
+        diagrams, names["diagram"], DIAGRAM_SPEED, md_table) + frequency_section(responses, names["frequency"],
+                                                                                md_table)
     report_path = out / "stability_report.md"
     with atomic_write(report_path, "w", "Markdown file") as handle:
         handle.write(text)

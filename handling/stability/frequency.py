@@ -32,6 +32,8 @@ RESPONSES = ("yaw_rate", "lateral_acceleration", "sideslip", "roll_angle")
 DEFAULT_FREQUENCIES = (0.05, 5.0)
 #: Points of the default logarithmic grid.
 DEFAULT_POINTS = 121
+#: The least peak ratio |G|max/|G(0)| that is a resonance (1 % above the steady state)
+RESONANCE = 1.01
 
 
 @dataclass
@@ -47,8 +49,8 @@ class Response:
     steady_state_gain : float
         G(0), signed.
     resonance_frequency, peak_ratio : float
-        Where |G| is largest over the range, Hz, and that gain over |G(0)| (NaN for no peak above the
-        steady state: a response that only falls).
+        Where |G| is largest over the range, Hz, and that gain over |G(0)| (NaN for no peak at least
+        :data:`RESONANCE` above the steady state: a response that only falls).
     bandwidth : float
         The lowest frequency at which |G| has fallen to |G(0)|/√2 (−3 dB), Hz; NaN if it stays above.
     phase_1hz_deg, time_lag_1hz : float
@@ -162,7 +164,7 @@ def characteristics(name: str, frequency_hz: np.ndarray, values: np.ndarray, sta
     top = int(np.argmax(gain))
     steady = abs(static)
     peak = gain[top] / steady if steady > 0 else math.inf
-    resonance = float(frequency_hz[top]) if top > 0 and peak > 1.0 + 1e-9 else math.nan
+    resonance = float(frequency_hz[top]) if top > 0 and peak > RESONANCE else math.nan
     below = np.flatnonzero(gain < steady / math.sqrt(2.0))
     bandwidth = math.nan
     if below.size and below[0] > 0:
