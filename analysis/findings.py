@@ -516,30 +516,6 @@ def _lane_change_lines(lc) -> list[str]:
     return lines + [""]
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--out", required=True, type=pathlib.Path, help="folder for every study's output")
-    parser.add_argument("--quick", action="store_true", help="coarse grids (for CI); the numbers are not the findings")
-    parser.add_argument("--update-findings", action="store_true",
-                        help="also rewrite the committed analysis/FINDINGS.md (full resolution only)")
-    args = parser.parse_args(argv)
-    if args.update_findings and args.quick:
-        parser.error("--update-findings needs the full resolution: leave out --quick")
-    args.out.mkdir(parents=True, exist_ok=True)
-    data = collect(args.out, args.quick)
-    common.write_summary(args.out, "findings", data)
-    text = render(data, args.quick)
-    targets = [args.out / "FINDINGS.md"] + ([ROOT / "FINDINGS.md"] if args.update_findings else [])
-    for target in targets:
-        target.write_text(text, encoding="utf-8")
-        print(f"wrote {target}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
-
-
 def rollover_lines(data: dict) -> list[str]:
     """The section 'Beyond the thesis: roll and rollover' from the rollover study's summary."""
     lines = ["## Beyond the thesis: roll on the suspensions and rollover (issue 26)", "",
@@ -578,3 +554,28 @@ def rollover_lines(data: dict) -> list[str]:
                    "flexible pad is not. On soft ground the sinkage is nonlinear in the load and the share acts more.")
     lines.append("")
     return lines
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", required=True, type=pathlib.Path, help="folder for every study's output")
+    parser.add_argument("--quick", action="store_true", help="coarse grids (for CI); the numbers are not the findings")
+    parser.add_argument("--update-findings", action="store_true",
+                        help="also rewrite the committed analysis/FINDINGS.md (full resolution only)")
+    args = parser.parse_args(argv)
+    if args.update_findings and args.quick:
+        parser.error("--update-findings needs the full resolution: leave out --quick")
+    args.out.mkdir(parents=True, exist_ok=True)
+    data = collect(args.out, args.quick)
+    common.write_summary(args.out, "findings", data)
+    text = render(data, args.quick)
+    targets = [args.out / "FINDINGS.md"] + ([ROOT / "FINDINGS.md"] if args.update_findings else [])
+    for target in targets:
+        target.write_text(text, encoding="utf-8")
+        print(f"wrote {target}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+
