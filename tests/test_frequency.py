@@ -84,22 +84,22 @@ def test_the_command_writes_json_csv_and_a_bode_figure(tmp_path, capsys):
 
 
 def test_a_small_sine_sweep_estimates_the_linearisation_s_response(capsys):
-    """A logarithmic sweep of 0.002 rad, 0.2–2 Hz over 40 s, about straight running at 10 m/s: the H1
-    estimate of the yaw rate's transfer function (SciPy's csd/welch) is the exact linearisation's
-    within 5 % in gain and 4° in phase over 0.3–1.5 Hz (Welch's estimate of a swept record is
-    biased by a few per cent), with a coherence near 1: the response is linear at this amplitude."""
+    """A logarithmic sweep of 0.002 rad, 0.05–4 Hz over 80 s, about straight running at 10 m/s: the
+    estimate of the yaw rate's transfer function from the record's spectra is the exact
+    linearisation's within 2 % in gain and 2° in phase over 0.1–2 Hz, with a coherence near 1 (the
+    response is linear at this amplitude)."""
     from handling.simulate import sine_sweep
 
     vehicle = load_vehicle("aswv").without_powertrain()
-    run = sine_sweep(vehicle, speed=10.0, amplitude=0.002, low=0.2, high=2.0, duration=43.0)
+    run = sine_sweep(vehicle, speed=10.0, amplitude=0.002, low=0.05, high=4.0, duration=83.0)
     assert run.success
     estimate = run.metrics["yaw_rate"]
     f = np.array(estimate["frequency_hz"])
-    linear = frequency_response(vehicle, speed=10.0, frequency_hz=f).responses["yaw_rate"]
-    band = (f >= 0.3) & (f <= 1.5)
-    assert band.sum() >= 10 and min(estimate["coherence"]) > 0.98
-    assert np.allclose(np.array(estimate["gain"])[band], linear.gain[band], rtol=0.05)
-    assert np.allclose(np.array(estimate["phase_deg"])[band], linear.phase_deg[band], atol=4.0)
+    band = (f >= 0.1) & (f <= 2.0)
+    linear = frequency_response(vehicle, speed=10.0, frequency_hz=f[band]).responses["yaw_rate"]
+    assert band.sum() >= 100 and min(np.array(estimate["coherence"])[band]) > 0.95
+    assert np.allclose(np.array(estimate["gain"])[band], linear.gain, rtol=0.02)
+    assert np.allclose(np.array(estimate["phase_deg"])[band], linear.phase_deg, atol=2.0)
     assert main(["simulate", "--vehicle", "aswv", "--no-powertrain", "--maneuver", "sine-sweep", "--speed", "10",
                  "--amplitude", "0.1", "--frequency", "0.2:2", "--duration", "30"]) == 0
     assert "estimated from the sweep" in capsys.readouterr().out

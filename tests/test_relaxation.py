@@ -93,8 +93,67 @@ def test_the_lag_rolls_the_lateral_acceleration_off_at_high_frequency():
 def test_the_key_loads_round_trips_and_names_a_bad_value():
     data = load_vehicle("8rwtv").to_dict()
     assert data["axles"]["relaxation_length"] == [1.0] * 4 and vehicle_from_dict(data) == load_vehicle("8rwtv")
-    for value, needle in ((0.0, "millimetres"), ([1.0, 1.0], "has 2 values for 4 axles"), ("long", "number")):
+    for value, needle in ((-0.1, "millimetres"), (1e-5, "millimetres"), ([1.0, 1.0], "has 2 values for 4 axles"),
+                          ("long", "number")):
         with pytest.raises(VehicleError, match=needle) as info:
             vehicle_from_dict(dict(data, axles={**data["axles"], "relaxation_length": value}), "bad.toml")
         assert info.value.key.startswith("axles.relaxation_length")
     assert np.all(np.array(load_vehicle("aswv").axles.relaxation_length) == 0.7)
+
+
+def _bicycle(lengths=None):
+    from test_step_response import BICYCLE
+
+    data = {**BICYCLE, "axles": {**BICYCLE["axles"], **({} if lengths is None else {"relaxation_length": lengths})}}
+    return vehicle_from_dict(data, "bicycle")
+
+
+def _bicycle_transfer(frequency_hz, speed, lengths=None):
+    """The yaw rate per steer angle of the linear two-axle model, written out (tests/test_step_response.py's
+    A and b), with a first-order lag of each axle's slip angle over σ_i when ``lengths`` are given:
+    ẏ_i = (u/σ_i)(α_i − y_i), α_1 = (v + x_1 r)/u − δ, α_2 = (v + x_2 r)/u, the forces −C_i y_i."""
+    from test_step_response import INERTIA, MASS, TRACK, X1, X2, linear_model
+
+    a, b = linear_model(speed)
+    if lengths is not None:
+        c1 = b[0] * MASS                                # C_1 from b, C_2 from the v-row of A
+        c2 = -(a[0, 0] * MASS * speed) - c1
+        cx_term = -a[1, 1] * INERTIA - (c1 * X1 ** 2 + c2 * X2 ** 2) / speed   # C_x t²/(2u), the drive's damping
+        s1, s2 = lengths
+        k1, k2 = speed / s1, speed / s2
+        a = np.array([[0.0, -speed, -c1 / MASS, -c2 / MASS],
+                      [0.0, -cx_term / INERTIA, -X1 * c1 / INERTIA, -X2 * c2 / INERTIA],
+                      [k1 / speed, k1 * X1 / speed, -k1, 0.0],
+                      [k2 / speed, k2 * X2 / speed, 0.0, -k2]])
+        b = np.array([0.0, 0.0, -k1, 0.0])
+    gains = [np.linalg.solve(2j * math.pi * f * np.eye(len(b)) - a, b)[1] for f in frequency_hz]
+    return np.array(gains)
+
+
+@pytest.mark.parametrize("lengths", [None, (0.6, 0.9)])
+def test_the_bicycle_model_s_yaw_rate_transfer_function_is_the_package_s(lengths):
+    """The linear two-axle model (linear law, no load transfer, no resistances) at 15 m/s straight: the
+    package's frequency response of the yaw rate equals the closed form's within 1e-6 in gain and
+    phase, without and with relaxation lengths (the lag's sign convention: the force follows the slip)."""
+    from test_step_response import SPEED
+
+    frequencies = np.geomspace(0.05, 5.0, 25)
+    response = frequency_response(_bicycle(lengths), speed=SPEED, frequency_hz=frequencies)
+    exact = _bicycle_transfer(frequencies, SPEED, lengths)
+    yaw = response.responses["yaw_rate"]
+    assert np.allclose(yaw.gain, np.abs(exact), rtol=1e-6)
+    phase = np.degrees(np.unwrap(np.angle(exact)))
+    assert np.allclose(yaw.phase_deg, phase, atol=1e-6 * 57.3)
+
+
+def test_a_relaxation_length_of_zero_is_the_model_without_the_lag():
+    """σ = 0 on every axle: no states, and a step steer's time histories are those without the key,
+    sample for sample; σ = 0 on one axle lags only the other's contacts."""
+    off, none = _bicycle((0.0, 0.0)), _bicycle()
+    assert VehicleModel(off).state_names == VehicleModel(none).state_names
+    runs = [step_steer(v, speed=15.0, step=0.002, duration=3.0) for v in (off, none)]
+    assert np.array_equal(runs[0].states["r"], runs[1].states["r"])
+    assert np.array_equal(runs[0].outputs["lateral_acceleration"], runs[1].outputs["lateral_acceleration"])
+    assert [n for n in VehicleModel(_bicycle((0.0, 0.8))).state_names if n.startswith("lateral_slip")] == \
+        ["lateral_slip_2L", "lateral_slip_2R"]
+

@@ -37,40 +37,50 @@ from .physics import smooth_abs
 
 @dataclass(frozen=True)
 class Relaxation(ModelPart):
-    """First-order build-up of every contact's lateral slip over its axle's ``lengths`` (m)."""
+    """First-order build-up of every contact's lateral slip over its axle's ``lengths`` (m; an axle
+    of length 0 keeps its kinematic slips and has no states)."""
 
     lengths: tuple
 
+    def _lagged(self, contacts) -> list:
+        """The contacts of the axles with a relaxation length (> 0), in order."""
+        return [con for con in contacts if self.lengths[con.axle] > 0]
+
     def states(self, contact_names):
         return tuple(Variable(f"lateral_slip_{c}", "-", f"the lateral slip the force law sees at {c} (relaxed)")
-                     for c in contact_names)
+                     for c in contact_names if self.lengths[int(c[:-1]) - 1] > 0)
 
     def parameters(self):
         return tuple((Variable(f"relaxation_length_{i + 1}", "m", f"axle {i + 1}'s relaxation length"), length)
-                     for i, length in enumerate(self.lengths))
+                     for i, length in enumerate(self.lengths) if length > 0)
 
     def contacts(self, contacts, states, context):
-        eps = context.speed_scale
-        if context.slip != "sliding":  # the thesis's slips: s_y is the tangent of the slip angle
-            return [replace(con, s_y=states[k], slip_angle=ca.atan(states[k])) for k, con in enumerate(contacts)]
-        return [replace(con, s_y=states[k], slip_angle=ca.atan2(states[k] * smooth_abs(con.peripheral, eps),
-                                                                 smooth_abs(con.u_w, eps)))
-                for k, con in enumerate(contacts)]
+        eps, out, k = context.speed_scale, [], 0
+        for con in contacts:
+            if self.lengths[con.axle] > 0:
+                if context.slip != "sliding":  # the thesis's slips: s_y is the tangent of the slip angle
+                    con = replace(con, s_y=states[k], slip_angle=ca.atan(states[k]))
+                else:
+                    con = replace(con, s_y=states[k], slip_angle=ca.atan2(states[k] * smooth_abs(con.peripheral, eps),
+                                                                           smooth_abs(con.u_w, eps)))
+                k += 1
+            out.append(con)
+        return out
 
     def derivatives(self, contacts, states, context):
         par, eps = context.parameters, context.speed_scale
         return [smooth_abs(con.u_w, eps) / par[f"relaxation_length_{con.axle + 1}"] * (con.s_y - states[k])
-                for k, con in enumerate(contacts)]
+                for k, con in enumerate(self._lagged(contacts))]
 
     def steady_states(self, contacts, context):
-        return [con.s_y for con in contacts]
+        return [con.s_y for con in self._lagged(contacts)]
 
 
 def relaxation_part(vehicle) -> tuple:
     """The relaxation part a vehicle file switches on (``axles.relaxation_length``, on firm ground),
     or none."""
     lengths = vehicle.axles.relaxation_length
-    if lengths is None or LAWS[vehicle.ground.law].geometry:
+    if lengths is None or not any(lengths) or LAWS[vehicle.ground.law].geometry:
         return ()
     return (Relaxation(tuple(lengths)),)
 

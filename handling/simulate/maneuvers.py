@@ -372,8 +372,8 @@ def sine_sweep(vehicle, speed: float = 10.0, amplitude: float | None = None, dur
     SimulationResult
         ``metrics``: ``amplitude``, ``low``, ``high`` and, per response (``yaw_rate``,
         ``lateral_acceleration``, ``sideslip``, ``roll_angle`` where the model has it),
-        :func:`~handling.simulate.metrics.transfer_estimate` per unit steering input over the
-        sweep. At a small amplitude it is the exact linearisation's frequency response
+        :func:`~handling.simulate.metrics.transfer_estimate` per unit steering input from the
+        whole record (the spectra's ratio). At a small amplitude it is the exact linearisation's frequency response
         (:func:`handling.stability.frequency.frequency_response`); at a larger one the
         nonlinearity shows as a gain that differs and a coherence below 1.
     """
@@ -401,15 +401,13 @@ def sine_sweep(vehicle, speed: float = 10.0, amplitude: float | None = None, dur
                      maneuver=f"sine sweep of {_steering_text(sim, amplitude)}, {low:g}-{high:g} Hz at {speed:g} m/s",
                      **run_options)
     result.metrics.update({"amplitude": amplitude, "low": low, "high": high})
-    if result.success:
-        during = (result.t >= start) & (result.t <= start + sweep_time)
-        steering = result["steering_input"][during]
+    if result.success:  # the whole record: at the trim before the sweep, settled 2 s after it
         for name, key in (("yaw_rate", "r"), ("lateral_acceleration", "lateral_acceleration"), ("sideslip", "sideslip"),
                           ("roll_angle", "roll_angle")):
             if key == "roll_angle" and key not in result.outputs:
                 continue
             result.metrics[name] = {k: v.tolist() for k, v in transfer_estimate(
-                result.t[during], steering, result[key][during], low, high, segment=sweep_time / 4).items()}
+                result.t, result["steering_input"], result[key], low, high).items()}
     return result
 
 

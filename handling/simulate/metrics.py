@@ -164,44 +164,43 @@ def roll_metrics(t, outputs: dict, contact_names) -> dict:
             "max_roll_angle": float(np.max(np.abs(outputs["roll_angle"]))), "wheel_lift": lifts}
 
 
-def transfer_estimate(t, x, y, low: float, high: float, segment: float | None = None) -> dict:
+def transfer_estimate(t, x, y, low: float, high: float) -> dict:
     """The transfer function from ``x`` to ``y`` estimated from their time histories, within
     ``low``–``high`` Hz.
 
     Parameters
     ----------
     t, x, y : array_like
-        Equally spaced times (s), the input and the response.
+        Equally spaced times (s), the input and the response: a transient test, both at rest (their
+        first values) before the input changes, and settled again at the end of the record.
     low, high : float
         The band of frequencies kept, Hz.
-    segment : float, optional
-        Welch segment length, s (default: a quarter of the record, at least 4/low).
 
     Returns
     -------
     dict
-        ``frequency_hz``, ``gain`` (|H|), ``phase_deg`` (arg H, unwrapped) and ``coherence``
-        (γ², 1 where y is a linear response to x alone) at the Welch frequencies within the band.
+        ``frequency_hz``, ``gain`` (|H|), ``phase_deg`` (arg H, unwrapped) at the frequencies of the
+        record's discrete Fourier transform within the band, and ``coherence`` there (γ² of Welch's
+        spectra over quarter-record segments, interpolated: 1 where y is a linear response to x).
 
     Notes
     -----
-    The H1 estimator H = P_xy/P_xx of the cross and auto spectral densities (SciPy's
-    ``signal.csd`` and ``signal.welch``, Hann windows, half-overlapping segments; Bendat & Piersol,
-    *Random Data*, ch. 9), the means removed; γ² = |P_xy|²/(P_xx P_yy).
+    H(f) = Y(f)/X(f), the ratio of the Fourier transforms of the whole record's departures from
+    their initial values (the transient-input method of ISO 7401 §6.2 and Bendat & Piersol,
+    *Random Data*, ch. 6: exact for a linear response that has settled by the end of the record);
+    γ² = |P_xy|²/(P_xx P_yy) from SciPy's ``signal.coherence`` (Hann windows, half overlap).
     """
     from scipy import signal
 
     from ..units import to_shown
 
     t, x, y = (np.asarray(v, dtype=float) for v in (t, x, y))
-    rate = 1.0 / float(np.mean(np.diff(t)))
-    length = segment if segment is not None else max(0.25 * (t[-1] - t[0]), 4.0 / low)
-    nperseg = int(min(len(t), max(16, round(length * rate))))
-    x, y = x - x.mean(), y - y.mean()
-    f, p_xy = signal.csd(x, y, fs=rate, nperseg=nperseg)
-    _, p_xx = signal.welch(x, fs=rate, nperseg=nperseg)
-    _, p_yy = signal.welch(y, fs=rate, nperseg=nperseg)
-    band = (f >= low) & (f <= high) & (p_xx > 0)
-    h = p_xy[band] / p_xx[band]
-    return {"frequency_hz": f[band], "gain": np.abs(h), "phase_deg": to_shown("phase", np.unwrap(np.angle(h))),
-            "coherence": np.abs(p_xy[band]) ** 2 / (p_xx[band] * p_yy[band])}
+    step = float(np.mean(np.diff(t)))
+    dx, dy = x - x[0], y - y[0]
+    frequency = np.fft.rfftfreq(t.size, step)
+    spectrum_x, spectrum_y = np.fft.rfft(dx), np.fft.rfft(dy)
+    band = (frequency >= low) & (frequency <= high) & (np.abs(spectrum_x) > 0)
+    h = spectrum_y[band] / spectrum_x[band]
+    f_welch, coherence = signal.coherence(dx, dy, fs=1.0 / step, nperseg=max(16, t.size // 4))
+    return {"frequency_hz": frequency[band], "gain": np.abs(h), "phase_deg": to_shown("phase", np.unwrap(np.angle(h))),
+            "coherence": np.interp(frequency[band], f_welch, coherence)}

@@ -127,7 +127,8 @@ class Axles:
         σ_i, the distance a contact rolls while its lateral force builds up to the slip's (the
         single-point contact with relaxation length; Pacejka, *Tyre and Vehicle Dynamics*, ch. 7), m,
         one value or one per axle: heavy tyres 0.5-1 m, a track's share about its length on the
-        ground per road wheel. Without it the forces follow the slips at once (the thesis's model);
+        ground per road wheel; 0 on an axle whose forces follow its slips at once. Without it (or
+        with every value 0) the forces follow the slips at once, exactly the thesis's model;
         trims are the same either way, transients and the linearisation gain a state per contact
         (:mod:`handling.model.relaxation`).
     """
@@ -203,10 +204,12 @@ class Axles:
                                    "vehicles lock at about 0.52-0.70 rad, 30-40 degrees)", "axles.max_steer_angle")
             _set(self, "max_steer_angle", lock)
         if self.relaxation_length is not None:
-            _set(self, "relaxation_length", per_axle_value(
-                self.relaxation_length, "axles.relaxation_length",
-                lambda value, key: within(value, key, 1e-3, 20.0, "a contact builds its force over millimetres "
-                                          "to metres of rolling (heavy tyres 0.5-1 m)", "m")))
+            def length(value, key):  # 0: that axle's forces follow its slips at once
+                value = number(value, key)
+                return value if value == 0.0 else within(value, key, 1e-3, 20.0, "a contact builds its force over "
+                                                         "millimetres to metres of rolling (heavy tyres 0.5-1 m; "
+                                                         "0 for none)", "m")
+            _set(self, "relaxation_length", per_axle_value(self.relaxation_length, "axles.relaxation_length", length))
 
     @property
     def count(self) -> int:
@@ -578,7 +581,8 @@ class Vehicle:
         drive = None if self.powertrain is None else ("powertrain", self.powertrain.steering_drive)
         lock = None if self.axles.max_steer_angle is None else "steering_lock"
         roll = None if self.suspension is None else "roll"
-        lag = None if self.axles.relaxation_length is None else "relaxation"
+        lengths = self.axles.relaxation_length
+        lag = None if lengths is None or not any(lengths) else ("relaxation", tuple(v > 0 for v in lengths))
         return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,
                 drive, lock, roll, lag)
 
