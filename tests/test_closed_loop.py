@@ -150,11 +150,11 @@ def test_the_optimal_driver_passes_where_the_preview_driver_no_longer_does():
     course = courses.iso3888_1(thesis("8rwtv").hull.overall_width)
     top = find_max_speed(thesis("8rwtv"), course)["max_speed"]
     faster = top + 1.0
-    assert not follow("8rwtv", course, faster).metrics["passed"]
+    assert not follow(thesis("8rwtv"), course, faster).metrics["passed"]
     # as a user asks it: from the preview driver's highest passing run, one rung up (a single
     # optimisation from the failing preview run is not robust: a 1e-14 change of that first guess
     # turned Solve_Succeeded into Restoration_Failed)
-    run = optimal_run("8rwtv", course, faster)
+    run = optimal_run(thesis("8rwtv"), course, faster)
     assert [rung["speed"] for rung in run.metrics["continuation"]][-1] == faster
     assert run.success and run.metrics["passed"] and not run.metrics["boundary_violations"]
     assert run.metrics["optimiser"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
