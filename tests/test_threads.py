@@ -228,3 +228,30 @@ def test_an_aswv_sweep_on_a_dask_worker_with_four_threads_gives_the_local_rows(t
             np.testing.assert_allclose(np.array(a, dtype=float), np.array(b, dtype=float), rtol=0, atol=1e-12)
         else:
             assert a == b
+
+
+def test_frequency_responses_sine_sweeps_and_rollover_trims_from_four_threads():
+    """The frequency response, a sine sweep (with the roll model and the contacts' lags of the shipped
+    ASWV) and a trim beyond rollover give the serial answers from four threads."""
+    import dataclasses
+
+    from handling import load_vehicle
+    from handling.simulate import sine_sweep
+    from handling.stability.frequency import frequency_grid, frequency_response
+    from handling.trim import Trimmer
+
+    vehicle = load_vehicle("aswv").without_powertrain()
+    high = dataclasses.replace(vehicle, hull=dataclasses.replace(vehicle.hull, cg_height=1.9),
+                               ground=dataclasses.replace(vehicle.ground, friction=1.2))
+    grid = frequency_grid(0.1, 3.0, 21)
+
+    def calls():
+        return [lambda: frequency_response(vehicle, speed=10.0, frequency_hz=grid).to_dict(),
+                lambda: sine_sweep(vehicle, speed=10.0, amplitude=0.002, low=0.2, high=2.0, duration=24.0).metrics,
+                lambda: Trimmer(high).solve(radius=30.0, speed=16.0).to_dict(),
+                lambda: Trimmer(high).solve(radius=30.0, speed=10.0).to_dict()]
+
+    serial = [call() for call in calls()]
+    assert serial[2]["reason"] == "rollover" and serial[3]["success"]
+    for result, expected in zip(in_threads(calls()), serial):
+        assert repr(result) == repr(expected)
