@@ -157,3 +157,23 @@ def test_a_relaxation_length_of_zero_is_the_model_without_the_lag():
     assert [n for n in VehicleModel(_bicycle((0.0, 0.8))).state_names if n.startswith("lateral_slip")] == \
         ["lateral_slip_2L", "lateral_slip_2R"]
 
+
+
+@pytest.mark.parametrize("name", ["8rwtv", "aswv"])
+def test_on_soft_ground_the_lag_leaves_the_trims_and_lags_each_contact(name):
+    """On sandy loam a wheel's law sees the relaxed slip and a track share's law along the contact the
+    relaxed lateral velocity at its centre: the trims are those without the lag, and the lag's rows
+    of the Jacobian are −|u_w|_ε/σ on the diagonal, nothing between contacts."""
+    from handling.vehicle import with_terrain
+
+    vehicle = with_terrain(lagged(name), "sandy_loam")
+    one, two = (Trimmer(v).solve(radius=60.0, speed=5.0).check() for v in (vehicle, vehicle.with_parts(lag=False)))
+    assert one.steering_input == pytest.approx(two.steering_input, rel=1e-12)
+    model = VehicleModel(vehicle)
+    lin = linearise(model, one.x, one.u)
+    rows = [k for k, n in enumerate(lin.state_names) if n.startswith("lateral_slip_")]
+    sigma = vehicle.axles.relaxation_length[0]
+    assert len(rows) == 2 * vehicle.axle_count
+    for row in rows:
+        assert -lin.A[row, row] * sigma == pytest.approx(5.0, rel=0.1)  # |u_w| about the speed, inner and outer
+        assert all(lin.A[row, other] == 0.0 for other in rows if other != row)

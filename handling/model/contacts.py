@@ -65,6 +65,10 @@ class ContactKinematics:
         The wheel's inclination to the ground, rad (+ leaning to the right: about the x axis, like
         the body's roll), and its tyre's camber thrust per unit load and inclination, 1/rad (the
         roll part's roll camber; None: upright).
+    lateral_velocity : Value or None
+        The lateral velocity at the contact's centre that the laws along a track's contact see
+        (soft ground), m/s: the relaxed one of :mod:`handling.model.relaxation` (None: the
+        kinematic v + r x).
     """
 
     axle: int
@@ -83,6 +87,7 @@ class ContactKinematics:
     transfer_arm: Value | None = None
     inclination: Value | None = None
     camber_stiffness: Value | None = None
+    lateral_velocity: Value | None = None
 
     def steered(self, angle, context) -> "ContactKinematics":
         """The contact with its wheel turned to ``angle`` (the velocities in the wheel frame, the

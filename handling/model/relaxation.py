@@ -19,8 +19,11 @@ a time constant σ_i/|u_w| (0.07 s for a 0.7 m tyre at 10 m/s); the force law se
 angle α' = atan2(s_y' |V_p|_ε, |u_w|_ε) that goes with it (with the thesis's slips, whose s_y is
 tan α, α' = atan s_y'). The longitudinal slip is not lagged (a
 driven wheel's or a track's longitudinal slip is set by its speed, whose own lag is the drive's).
-On soft ground (the laws along the contact, :mod:`handling.model.soft_ground`) the shear is
-computed from the motion of the contact along its length, and this part is not switched on.
+On soft ground a wheel's law sees the relaxed slip as on firm ground, and the laws along a track's
+contact (:mod:`handling.model.soft_ground`) see the relaxed lateral velocity at the share's centre
+(``ContactKinematics.lateral_velocity``, s_y'|V_p|_ε), the yaw rate's part along the share as it is;
+the relaxation length is the file's on every ground (the soil's shear deformation modulus does not
+set it).
 """
 
 from __future__ import annotations
@@ -30,7 +33,6 @@ from dataclasses import dataclass, replace
 import casadi as ca
 
 from .declarations import Variable
-from .force_laws import LAWS
 from .parts import ModelPart
 from .physics import smooth_abs
 
@@ -61,8 +63,9 @@ class Relaxation(ModelPart):
                 if context.slip != "sliding":  # the thesis's slips: s_y is the tangent of the slip angle
                     con = replace(con, s_y=states[k], slip_angle=ca.atan(states[k]))
                 else:
-                    con = replace(con, s_y=states[k], slip_angle=ca.atan2(states[k] * smooth_abs(con.peripheral, eps),
-                                                                           smooth_abs(con.u_w, eps)))
+                    lateral = states[k] * smooth_abs(con.peripheral, eps)  # the relaxed v_w
+                    con = replace(con, s_y=states[k], slip_angle=ca.atan2(lateral, smooth_abs(con.u_w, eps)),
+                                  lateral_velocity=lateral)
                 k += 1
             out.append(con)
         return out
@@ -77,10 +80,9 @@ class Relaxation(ModelPart):
 
 
 def relaxation_part(vehicle) -> tuple:
-    """The relaxation part a vehicle file switches on (``axles.relaxation_length``, on firm ground),
-    or none."""
+    """The relaxation part a vehicle file switches on (``axles.relaxation_length``), or none."""
     lengths = vehicle.axles.relaxation_length
-    if lengths is None or not any(lengths) or LAWS[vehicle.ground.law].geometry:
+    if lengths is None or not any(lengths):
         return ()
     return (Relaxation(tuple(lengths)),)
 

@@ -88,7 +88,9 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
     if contact_kind == "track":
         for con, load in zip(contacts, loads):
             sliding = u - r * con.y - con.peripheral
-            f_x, f_y, m_z = segment_forces(law_name, con.axle, load, sliding, v, r, con.peripheral, con.x,
+            # the lateral speed at x = 0 the share's elements see: v, or the relaxed one at its centre less r x
+            lateral = v if con.lateral_velocity is None else con.lateral_velocity - r * con.x
+            f_x, f_y, m_z = segment_forces(law_name, con.axle, load, sliding, lateral, r, con.peripheral, con.x,
                                            par, positions, points, speed_scale, slip_scale)
             sinkage = (terramechanics.plate_sinkage(load / (width * par["contact_length"] / n), width, *soil)
                        if law_name == "bekker_janosi" else None)
