@@ -118,3 +118,22 @@ def test_the_report_has_the_frequency_response_of_each_vehicle(tmp_path):
     assert (tmp_path / "frequency_response.png").stat().st_size > 20_000
     direct = frequency_response("8rwtv", speed=10.0).responses["yaw_rate"]
     assert f"| 8RWTV | 10 | " in text and f"| {direct.bandwidth:.3g} | {direct.phase_1hz_deg:.3g} |" in text
+
+
+def test_a_large_sine_sweep_shows_where_the_response_is_no_longer_linear():
+    """The 8RWTV at 10 m/s: a sweep of σ = 0.002 is the linearisation's (within 2 % in gain over
+    0.1–2 Hz), one of σ = 0.1 — a lateral acceleration near the skid steerer's limit — is not (the
+    saturating tracks: its gain falls short by more than 5 % over most of the band)."""
+    from handling.simulate import sine_sweep
+
+    vehicle = load_vehicle("8rwtv").without_powertrain()
+    errors = {}
+    for amplitude in (0.002, 0.1):
+        run = sine_sweep(vehicle, speed=10.0, amplitude=amplitude, low=0.05, high=4.0, duration=83.0)
+        assert run.success
+        estimate = run.metrics["yaw_rate"]
+        f = np.array(estimate["frequency_hz"])
+        band = (f >= 0.1) & (f <= 2.0)
+        linear = frequency_response(vehicle, speed=10.0, frequency_hz=f[band]).responses["yaw_rate"]
+        errors[amplitude] = np.abs(np.array(estimate["gain"])[band] / linear.gain - 1)
+    assert errors[0.002].max() < 0.02 and np.median(errors[0.1]) > 0.05
