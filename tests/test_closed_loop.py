@@ -357,3 +357,19 @@ def test_the_drivers_and_the_inputs_keep_the_callers_steer_angle_bound():
         sim.run({"steer_angle": Constant(math.radians(5.0)), "wheel_speed": Constant(5.0)}, 1.0)
     free = follow("aswv", courses.circle(15.0, turns=1), 5.0, duration=6.0, to_end=False)
     assert np.abs(free.outputs["steering_input"]).max() > 1.5 * bound  # what the default bound lets it steer
+
+
+def test_the_optimal_driver_predicts_without_the_contacts_lags_and_is_judged_with_them():
+    """The shipped 8RWTV (with relaxation lengths): the optimiser's model is the vehicle's without its
+    lags (the stiff σ/V states), the simulation that judges its inputs is the vehicle's own — its
+    states include the relaxed slips — and a course the preview driver passes, the optimal one does."""
+    from handling.simulate import Simulator
+    from handling.simulate.optimal import optimal_run, prediction
+
+    vehicle = load_vehicle("8rwtv").without_powertrain()
+    sim = Simulator(vehicle)
+    assert not any(n.startswith("lateral_slip") for n in prediction(sim).model.state_names)
+    assert prediction(Simulator(thesis("8rwtv"))).vehicle == thesis("8rwtv")
+    course = courses.iso3888_1(vehicle.hull.overall_width)
+    run = optimal_run(sim, course, 8.0)  # (at 7 m/s IPOPT runs out of iterations, with the lags or without)
+    assert run.metrics["passed"] and "lateral_slip_1L" in run.states

@@ -23,7 +23,9 @@ gives the study's verdict.
 The optimal inputs are then *simulated* (:class:`~handling.simulate.Simulator`, CVODES, the
 steering input as the piecewise-linear table the optimiser chose) and the run is judged by the
 same :func:`~handling.simulate.closed_loop.course_metrics` as the preview driver's: the verdict
-is the simulation's, not the optimiser's.
+is the simulation's, not the optimiser's. The optimiser predicts with the vehicle's model less
+its contacts' force lags (:func:`prediction`; a prediction model simpler than the plant, as an
+MPC's is); the simulation that judges has them.
 """
 
 from __future__ import annotations
@@ -199,7 +201,8 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
         if not len(guess.t):
             raise SimulationError(f"no first guess: {guess.message}")
         guess_t, guess_states, guess_steering = guess.t, guess.states, guess.outputs["steering_input"]
-    straight = sim.trim(radius=math.inf, speed=speed)
+    plan = prediction(sim)  # the optimiser's model: the vehicle's, without its contacts' force lags
+    straight = plan.trim(radius=math.inf, speed=speed)
     mean = float(straight.outputs["mean_speed_input"])
     duration = float(guess_t[-1])
     finish = (course.lanes[-1].end if course.lanes else course.path.x[-1]) + hull.overall_length / 2
@@ -209,7 +212,7 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
     limit = kind.steering_limit(sim.trim_options.max_steer_angle)
     rate = driver.steering_rate_limit(kind)
     points = _points(hull.overall_length, hull.overall_width)
-    names = sim.model.state_names
+    names = plan.model.state_names
     size, pose = len(names), [names.index(name) for name in ("X", "Y", "psi")]
     start_states = np.c_[[np.interp(times, guess_t, guess_states[k]) for k in names]].T
     start_steering = np.interp(times, guess_t, guess_steering)
@@ -220,7 +223,7 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
     status = "not solved"
     states, steering = start_states, start_steering
     assignment = _assignment(course, states[:, pose], points)
-    interval = _interval_function(sim, kind, tau, C, D)
+    interval = _interval_function(plan, kind, tau, C, D)
     # each state's typical size (the states of the model's parts: 1)
     typical = {"u": speed, "v": 1.0, "r": 0.2, "X": 10.0, "Y": 1.0, "psi": 0.1}
     scale = np.array([typical.get(name, 1.0) for name in names])
@@ -233,7 +236,7 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
         A, W = limit * Za, rate * Zw
         opti.subject_to(Xs[:, 0] == x0)
         opti.subject_to(A[0] == float(kind.steering_input(*straight.u)))
-        residual, ends = interval.map(n)(Xs[:, :n], Xc, A[:n], W, mean, sim.p, dt)
+        residual, ends = interval.map(n)(Xs[:, :n], Xc, A[:n], W, mean, plan.p, dt)
         opti.subject_to(ca.vec(residual) == 0)
         opti.subject_to(Xs[:, 1:] == ends)
         opti.subject_to(A[1:] == A[:n] + W * dt)
@@ -266,12 +269,26 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
         if again == assignment:
             break
         assignment = again
-    result = _verify(sim, course, speed, times, steering, mean, x0, driver.name, finish)
+    start_state = sim.trim(radius=math.inf, speed=speed).x  # the vehicle's own model judges the inputs
+    start_state[[sim.model.state_names.index(name) for name in ("X", "Y", "psi")]] = x0[pose]
+    result = _verify(sim, course, speed, times, steering, mean, start_state, driver.name, finish)
     result.metrics.update(optimiser=status, entry_speed=speed)
     if status not in SOLVED:
         result.metrics["passed"] = False
         result.message = f"the optimal driver finds no way through {course.name} at {speed:g} m/s ({status})"
     return result
+
+
+def prediction(sim):
+    """The optimiser's prediction model of ``sim``: its vehicle without the contacts' relaxation
+    lengths (``axles.relaxation_length``), whose short time constants (σ/V, under 0.2 s) made the
+    collocated problem stiff (an ISO 3888-1 optimisation of the shipped 8RWTV: 312 s with them,
+    32 s without); the vehicle itself otherwise, and ``sim`` when it has no lags. Trims are the
+    same either way (docs/design.md §16), and the optimal inputs are judged on ``sim``'s model."""
+    lengths = sim.vehicle.axles.relaxation_length
+    if lengths is None or not any(lengths):
+        return sim
+    return as_simulator(sim.vehicle.with_parts(lag=False))
 
 
 def _interval_function(sim, kind, tau, C, D) -> ca.Function:
