@@ -41,9 +41,10 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def _range(text):
+def _range(text) -> tuple[float, float]:
+    """``--frequency LOW:HIGH`` in Hz (default :data:`DEFAULT_FREQUENCIES`)."""
     if text is None:
-        return frequency_grid(points=DEFAULT_POINTS)
+        return DEFAULT_FREQUENCIES
     pieces = text.split(":")
     if len(pieces) != 2:
         raise SpecificationError(f"--frequency {text!r}: give the range as LOW:HIGH in Hz (e.g. 0.05:5)")
@@ -63,8 +64,7 @@ def run(args) -> int:
     if args.radius == 0 or math.isnan(args.radius):
         raise SpecificationError("--radius must be non-zero (inf: straight running); a turn on the spot has no "
                                  "steering frequency response here")
-    grid = _range(args.frequency)
-    frequencies = grid if isinstance(grid, np.ndarray) else frequency_grid(*grid, points=args.points)
+    frequencies = frequency_grid(*_range(args.frequency), points=args.points)
     results = [frequency_response(vehicle_from_args(args, name), radius=args.radius, speed=args.speed,
                                   frequency_hz=frequencies) for name in names]
     failed = [r for r in results if not r.success]

@@ -27,11 +27,14 @@ class Variable:
 class Margin:
     """A validity margin of a steady state: the ``reason`` code a state failing it gets, the
     ``contact`` it concerns (None for the vehicle) and, for a part's margin, the ``output`` that
-    holds it (≥ 0 inside the model's validity)."""
+    holds it (≥ 0 inside the model's validity). ``kinematic``: the margin is a function of the
+    steady state's kinematics alone (not of forces the solver has yet to balance), so its value at
+    a first guess is that of the state asked for."""
 
     reason: str
     contact: str | None = None
     output: str | None = None
+    kinematic: bool = False
 
 
 @dataclass(frozen=True)

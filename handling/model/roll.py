@@ -171,7 +171,8 @@ class RollPart(ModelPart):
         return out
 
     def margins(self, contact_names):
-        return (Margin("rollover", None, "rollover_margin"),)
+        # the steady state's lateral force and wheel loads follow from u, v, r: valid at any first guess
+        return (Margin("rollover", None, "rollover_margin", kinematic=True),)
 
     def reasons(self):
         return (ROLLOVER,)

@@ -130,9 +130,13 @@ def frequency_grid(low: float = DEFAULT_FREQUENCIES[0], high: float = DEFAULT_FR
 def steering_direction(model: VehicleModel, inputs) -> np.ndarray:
     """d(inputs)/d(steering input) at the inputs, the mean speed input held (exact, CasADi)."""
     kind = model.steering
-    steering, mean = ca.SX.sym("steering"), ca.SX.sym("mean")
-    direction = ca.Function("steering_direction", [steering, mean],
-                            [ca.jacobian(ca.vertcat(*kind.inputs(steering, mean)), steering)])
+
+    def build():
+        steering, mean = ca.SX.sym("steering"), ca.SX.sym("mean")
+        return ca.Function("steering_direction", [steering, mean],
+                           [ca.jacobian(ca.vertcat(*kind.inputs(steering, mean)), steering)])
+
+    direction = model.function(("steering_direction",), build)
     value = kind.steering_input(*inputs), kind.mean_speed_input(*inputs)
     return np.array(direction(float(value[0]), float(value[1]))).ravel()
 
@@ -242,9 +246,7 @@ def shown_gain(name: str, steering_unit: str) -> tuple[float, str]:
     per = "deg" if steering_unit == "rad" else "-"
     factor = 1.0 if per == "-" else to_si("steer_angle", 1.0)  # per degree of steer angle
     unit = {"yaw_rate": "deg/s", "lateral_acceleration": "m/s^2", "sideslip": "deg", "roll_angle": "deg"}[name]
-    shown = to_shown("yaw_rate" if name == "yaw_rate" else ("sideslip" if name != "lateral_acceleration"
-                                                            else "lateral_acceleration"), 1.0)
-    return factor * shown, f"{unit}/{per}" if per != "-" else f"{unit} per unit σ"
+    return factor * to_shown(name, 1.0), f"{unit}/{per}" if per != "-" else f"{unit} per unit σ"
 
 
 __all__ = ["DEFAULT_FREQUENCIES", "RESPONSES", "FrequencyResponse", "Response", "characteristics", "frequency_grid",

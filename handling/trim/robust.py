@@ -19,7 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import interrupts
-from ..model.roll import ROLLOVER
 from ..model import LinearCriteria, VehicleModel
 from ..vehicle import Vehicle
 from ..units import to_shown
@@ -141,17 +140,18 @@ class RobustSolver:
                       np.array([direction]))[0]
         return code, y
 
-    def _rolls_over(self, w) -> bool:
-        """Whether the roll model's ``rollover`` margin fails at the straight-driving guess ``w``
-        (r = 0: its lateral force is the cross slope's alone, so the margin there is that of every
-        straight state at the speed). Beyond rollover the trim cannot converge — a side in the air
-        leaves its speed input without effect, and the Jacobian singular — so the margin says why."""
-        if "rollover" not in self.model.part_reasons or not np.all(np.isfinite(w)):
-            return False
-        margin = next(m for m in self.model.part_margins if m.reason == ROLLOVER.code)
+    def _beyond_kinematic_limit(self, w) -> str | None:
+        """The reason of the first kinematic part margin (``Margin.kinematic``: the roll model's
+        ``rollover``) that fails at the straight-driving guess ``w``, or None. Its value there is that
+        of every straight state at the speed; beyond such a limit the trim may not converge at all
+        (beyond rollover a side in the air leaves its speed input without effect, and the Jacobian
+        singular), so the margin says why."""
+        kinematic = [m for m in self.model.part_margins if m.kinematic]
+        if not kinematic or not np.all(np.isfinite(w)):
+            return None
         layout = self.model.trim_layout
         steady = np.array(layout.outputs(self.model, layout.start(self.model, w, self.p), self.p)).ravel()
-        return bool(steady[self.model.output_index(margin.output)] < 0)
+        return next((m.reason for m in kinematic if steady[self.model.output_index(m.output)] < 0), None)
 
     # ------------------------------------------------------------------ the path
     def solve(self, spec: Specification, guess: np.ndarray, direction: float, continuation: bool = True) -> Outcome:
@@ -200,8 +200,8 @@ class RobustSolver:
         iterations += its
         steps = 1
         code, y_origin = self._check(keys, origin, w_prev, residual, direction)
-        if code == "not_converged" and self._rolls_over(start_guess):
-            code = ROLLOVER.code
+        if code == "not_converged":
+            code = self._beyond_kinematic_limit(start_guess) or code
         if code == "too_deep":
             wider = "a wider or longer track" if self.vehicle.contact == "track" else "a wider or larger wheel"
             return Outcome("too_deep", f"no steady state: even driving straight {self._too_deep(y_origin)} "

@@ -139,24 +139,33 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
         raise error.with_source(source) from None
 
 
-def _powertrain(table) -> Powertrain | None:
-    """The ``[powertrain]`` table (optional) as a :class:`Powertrain`."""
+def _optional_table(table, section: str, cls, required) -> dict | None:
+    """An optional table (``[powertrain]``, ``[suspension]``) checked for unknown and missing keys
+    against the dataclass ``cls`` (``required`` its keys a table must give), or None if absent."""
     if table is None:
         return None
     if not isinstance(table, dict):
-        raise VehicleError("must be a table [powertrain]", "powertrain")
-    allowed = {f.name for f in dataclasses.fields(Powertrain)}
+        raise VehicleError(f"must be a table [{section}]", section)
+    allowed = {f.name for f in dataclasses.fields(cls)}
     for key in table:
         if key not in allowed:
-            raise VehicleError(f"unknown key; allowed in [powertrain]: {', '.join(sorted(allowed))}", f"powertrain.{key}")
-    for key in ("max_power", "transmission_efficiency", "max_peripheral_speed", "driveline_inertia",
-                "speed_response_time"):
+            raise VehicleError(f"unknown key; allowed in [{section}]: {', '.join(sorted(allowed))}", f"{section}.{key}")
+    for key in required:
         if key not in table:
-            raise VehicleError("missing", f"powertrain.{key}")
+            raise VehicleError("missing", f"{section}.{key}")
+    return table
+
+
+def _powertrain(table) -> Powertrain | None:
+    """The ``[powertrain]`` table (optional) as a :class:`Powertrain`."""
+    table = _optional_table(table, "powertrain", Powertrain, ("max_power", "transmission_efficiency",
+                                                              "max_peripheral_speed", "driveline_inertia",
+                                                              "speed_response_time"))
+    if table is None:
+        return None
     if "steering_drive" in table and not isinstance(table["steering_drive"], str):
         raise VehicleError(f"must be a string, got {table['steering_drive']!r}", "powertrain.steering_drive")
     return Powertrain(**table)
-
 
 #: the specifications' switches of the parts a vehicle file switches on (sweep and design
 #: specifications: ``powertrain = false``, ``roll = false``), with what false leaves out
@@ -179,20 +188,9 @@ def part_switches(data: dict, error) -> dict:
 
 def _suspension(table) -> Suspension | None:
     """The ``[suspension]`` table (optional) as a :class:`Suspension`."""
-    if table is None:
-        return None
-    if not isinstance(table, dict):
-        raise VehicleError("must be a table [suspension]", "suspension")
-    allowed = {f.name for f in dataclasses.fields(Suspension)}
-    for key in table:
-        if key not in allowed:
-            raise VehicleError(f"unknown key; allowed in [suspension]: {', '.join(sorted(allowed))}",
-                               f"suspension.{key}")
-    for key in sorted(allowed - set(Suspension.OPTIONAL)):
-        if key not in table:
-            raise VehicleError("missing", f"suspension.{key}")
-    return Suspension(**table)
-
+    required = sorted({f.name for f in dataclasses.fields(Suspension)} - set(Suspension.OPTIONAL))
+    table = _optional_table(table, "suspension", Suspension, required)
+    return None if table is None else Suspension(**table)
 
 def _terrain_parameters(ground: dict[str, Any], source: str) -> dict[str, Any]:
     """The six soil parameters of the terrain a ``[ground]`` table names (relative paths from the
