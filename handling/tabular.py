@@ -90,6 +90,31 @@ def atomic_write(path, mode: str = "w", what: str = "file") -> Iterator[IO]:
             temporary.unlink()
 
 
+def remove_stale_temporaries(folder) -> int:
+    """Remove the temporary files that writers killed before their rename left in ``folder`` (the
+    ``.NAME.PID.THREAD.tmp`` of :func:`atomic_write` whose process is no longer alive); returns how
+    many. A live writer's file is left alone."""
+    removed = 0
+    for path in pathlib.Path(folder).glob(".*.tmp"):
+        parts = path.name.rsplit(".", 3)
+        if len(parts) != 4 or not parts[1].isdigit():
+            continue
+        pid = int(parts[1])
+        if pid == os.getpid():
+            continue
+        try:
+            os.kill(pid, 0)
+            continue  # alive (or not ours to signal): still writing
+        except ProcessLookupError:
+            pass
+        except PermissionError:
+            continue
+        with contextlib.suppress(OSError):
+            path.unlink()
+            removed += 1
+    return removed
+
+
 def _arrow_column(values):
     import pyarrow as pa
 

@@ -32,7 +32,7 @@ from typing import Any, Callable, Sequence
 from .. import __version__, interrupts
 from ..errors import HandlingError, PathError, SpecificationError
 from ..notices import notice
-from ..tabular import path_error
+from ..tabular import path_error, remove_stale_temporaries
 from .chunks import ChunkOutput, ChunkTask, solve_chunk, worker_info
 from .spec import INSTALL_HINT, Chunk, SweepSpec, load_spec, parse_spec, show_value
 from .storage import (COMBINED_CSV, MANIFEST, STORAGE, chunk_files, chunk_name, count_failures, file_checksum,
@@ -387,6 +387,7 @@ def _point_failures(folder: pathlib.Path, chunks, status) -> int:
 def _verified_chunks(folder: pathlib.Path, spec_hash: str, chunks, kinds, notes: list, log):
     """Every chunk's manifest record, the chunks whose files in ``folder`` are verified (kept),
     and how many files were damaged (removed, with a notice: computed again)."""
+    remove_stale_temporaries(folder)  # a killed run's half-written files (never renamed into place)
     previous = read_manifest(folder) or {}
     records = {c["index"]: c for c in previous.get("chunks", []) if isinstance(c, dict) and "index" in c}
     existing = {index: path for index, file_hash, path in chunk_files(folder) if file_hash == spec_hash[:12]}
