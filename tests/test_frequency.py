@@ -31,7 +31,8 @@ def test_the_steady_state_gains_are_those_of_re_solved_trims(name):
     lateral = (ends[0].outputs["lateral_acceleration"] - ends[1].outputs["lateral_acceleration"]) / (2 * h)
     assert result.responses["yaw_rate"].steady_state_gain == pytest.approx(yaw, rel=1e-6)
     assert result.responses["lateral_acceleration"].steady_state_gain == pytest.approx(lateral, rel=1e-6)
-    assert result.responses["yaw_rate"].gain[0] == pytest.approx(abs(yaw), rel=1e-3)  # 0.05 Hz: nearly static
+    # 0.05 Hz: nearly static (the tracks' rear shares relax over up to 2 m: 0.14 % off on the 8RWTV)
+    assert result.responses["yaw_rate"].gain[0] == pytest.approx(abs(yaw), rel=3e-3)
 
 
 @pytest.mark.parametrize("name, frequency", [("aswv", 0.8), ("8rwtv", 0.5)])

@@ -92,13 +92,25 @@ def test_the_lag_rolls_the_lateral_acceleration_off_at_high_frequency():
 
 def test_the_key_loads_round_trips_and_names_a_bad_value():
     data = load_vehicle("8rwtv").to_dict()
-    assert data["axles"]["relaxation_length"] == [1.0] * 4 and vehicle_from_dict(data) == load_vehicle("8rwtv")
+    assert data["axles"]["relaxation_length"] == "contact" and vehicle_from_dict(data) == load_vehicle("8rwtv")
+    numeric = dict(data, axles={**data["axles"], "relaxation_length": 1.0})
+    assert vehicle_from_dict(numeric).to_dict()["axles"]["relaxation_length"] == [1.0] * 4
+    assert vehicle_from_dict(numeric).structure != load_vehicle("8rwtv").structure  # another graph
     for value, needle in ((-0.1, "millimetres"), (1e-5, "millimetres"), ([1.0, 1.0], "has 2 values for 4 axles"),
-                          ("long", "number")):
+                          ("long", "or \"contact\""), (["contact"] * 4, "number")):
         with pytest.raises(VehicleError, match=needle) as info:
             vehicle_from_dict(dict(data, axles={**data["axles"], "relaxation_length": value}), "bad.toml")
         assert info.value.key.startswith("axles.relaxation_length")
     assert np.all(np.array(load_vehicle("aswv").axles.relaxation_length) == 0.7)
+    tyres = load_vehicle("aswv").to_dict()
+    with pytest.raises(VehicleError, match="carcass") as info:  # a tyre's length is not its contact's
+        vehicle_from_dict(dict(tyres, axles={**tyres["axles"], "relaxation_length": "contact"}), "bad.toml")
+    assert info.value.key == "axles.relaxation_length"
+    bare = {**data["axles"], "relaxation_length": "Contact"}
+    del bare["contact_length"], bare["contact_width"]
+    with pytest.raises(VehicleError, match="contact_length") as info:
+        vehicle_from_dict(dict(data, axles=bare), "bad.toml")
+    assert info.value.key == "axles.relaxation_length"
 
 
 def _bicycle(lengths=None):
@@ -166,7 +178,7 @@ def test_on_soft_ground_the_lag_leaves_the_trims_and_lags_each_contact(name):
     of the Jacobian are −|u_w|_ε/σ on the diagonal, nothing between contacts."""
     from handling.vehicle import with_terrain
 
-    vehicle = with_terrain(lagged(name), "sandy_loam")
+    vehicle = with_terrain(lagged(name, {"8rwtv": 1.0}.get(name)), "sandy_loam")
     one, two = (Trimmer(v).solve(radius=60.0, speed=5.0).check() for v in (vehicle, vehicle.with_parts(lag=False)))
     assert one.steering_input == pytest.approx(two.steering_input, rel=1e-12)
     model = VehicleModel(vehicle)

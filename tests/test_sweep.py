@@ -152,7 +152,7 @@ def test_sizes_are_refused_before_any_vehicle_is_built(monkeypatch, tmp_path, ca
     data["ground"] = {k: v[0] if isinstance(v, list) else v for k, v in data["ground"].items()}
     data["axles"]["suspension_stiffness"] = data["axles"]["suspension_stiffness"][0]
     del data["suspension"]  # a tonne of road wheels at each of 100 stations would outweigh the vehicle
-    data["axles"]["relaxation_length"] = data["axles"]["relaxation_length"][0]
+    assert data["axles"]["relaxation_length"] == "contact"  # one word for any count of road wheels
     at_most = dict(data, axles={**data["axles"], "positions": list(np.linspace(span / 2, -span / 2, MAX_AXLES))})
     assert vehicle_from_dict(at_most, "x").axle_count == MAX_AXLES
     for axles in ({**data["axles"], "positions": list(np.linspace(span / 2, -span / 2, MAX_AXLES + 1))},

@@ -136,12 +136,8 @@ def segment_forces(law_name: str, axle: int, load, sliding, lateral_speed, yaw_r
     lateral one at x = 0 (v); the share is the ``axle``-th of n equal lengths of the track's ground
     contact (front first), centred on the axle span, loaded uniformly by ``load``.
     """
-    n = len(positions)
-    length = par["contact_length"]
-    share = length / n
-    centre = 0.5 * (positions[0] + positions[-1])
-    front, rear = centre + 0.5 * length, centre - 0.5 * length
-    low, high = front - (axle + 1) * share, front - axle * share
+    low, high, front, rear = share_bounds(axle, positions, par["contact_length"])
+    share = high - low
     nodes, weights = terramechanics.gauss_legendre(points)
     if law_name == "bekker_janosi":
         width = par["contact_width"]
@@ -152,6 +148,17 @@ def segment_forces(law_name: str, axle: int, load, sliding, lateral_speed, yaw_r
     return terramechanics.track_segment_coulomb(sliding, lateral_speed, yaw_rate, peripheral, low, high, x_axle,
                                                 load / share, par["friction"], par["smoothing_slip"], nodes, weights,
                                                 speed_scale)
+
+
+def share_bounds(axle: int, positions: list, length) -> tuple:
+    """``(x_low, x_high, x_front, x_rear)``, m (body x): the ``axle``-th (0-based, front first) of
+    n equal shares of a track's ground contact of length l, centred on the axle span, and the
+    contact's ends."""
+    n = len(positions)
+    share = length / n
+    centre = 0.5 * (positions[0] + positions[-1])
+    front, rear = centre + 0.5 * length, centre - 0.5 * length
+    return front - (axle + 1) * share, front - axle * share, front, rear
 
 
 def _rut_resistance(contacts, results, u, width, soil, speed_scale) -> None:

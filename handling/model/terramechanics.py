@@ -184,6 +184,53 @@ def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x
     return f_x, f_y, m_z
 
 
+def shear_relaxation_length(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_front, x_rear,
+                            shear_modulus, nodes, weights, speed_scale):
+    """The relaxation length of the lateral shear force of one segment [x_low, x_high] of a track's
+    ground contact on soft ground, m.
+
+    Parameters
+    ----------
+    sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_front, x_rear, shear_modulus, nodes, weights, speed_scale
+        As :func:`track_segment_shear` (the operating point's kinematics).
+
+    Notes
+    -----
+    A track element at the distance ξ = |x_e − x| from where it touched down carries the shear
+    displacement accumulated while it travelled ξ (Wong §7.2), so after a change of the lateral
+    sliding its displacement follows the change's moving average over the last ξ of travel —
+    whose first-order equivalent (the same phase at low frequency, (1 − e^(−τs))/(τs) ≈ 1/(1 + τs/2))
+    is a lag over ξ/2. The segment's lateral force is a sum of such elements, each weighted by its
+    stiffness to the lateral displacement, which a lateral-sliding change δv moves by ξ δv/V_p:
+    w(ξ) = ξ ∂τ_y/∂j_y, with the Janosi–Hanamoto stress τ(|j|) ĵ (τ = τ_max (1 − e^(−|j|/K))),
+
+    .. math:: \\frac{K}{\\tau_{max}}\\frac{\\partial \\tau_y}{\\partial j_y} = \\hat j_y^2 e^{-|j|/K}
+              + (1 - \\hat j_y^2)\\,\\frac{1 - e^{-|j|/K}}{|j|/K},
+
+    and the segment's relaxation length is σ = ½ ∫ ξ w dξ / ∫ w dξ (Gauss–Legendre, as the
+    forces). Near free rolling (|j| ≪ K everywhere) w ∝ ξ and σ = (a² + ab + b²)/(3 (a + b)) for a
+    segment from a to b behind the entry; where the soil is sheared past K (|j| ≳ K, tight turns,
+    large slips) the elements far from the entry stiffen less and σ falls toward half the
+    segment's mean distance, (a + b)/4. The modulus K sets where between the two a share lies.
+    """
+    entry = ca.if_else(peripheral >= 0, x_front, x_rear)
+    inverse = peripheral / (peripheral * peripheral + speed_scale * speed_scale)
+    half, middle = 0.5 * (x_high - x_low), 0.5 * (x_high + x_low)
+    moment = total = 0.0
+    for node, weight in zip(nodes, weights):
+        x = middle + half * float(node)
+        distance = ca.fabs(entry - x)
+        j_x = sliding_x * (entry - x) * inverse
+        j_y = (lateral_speed * (entry - x) + 0.5 * yaw_rate * (entry * entry - x * x)) * inverse
+        squared = j_x * j_x + j_y * j_y + (1e-9 * shear_modulus) ** 2
+        ratio = ca.sqrt(squared) / shear_modulus
+        lateral_share = j_y * j_y / squared
+        stiffness = lateral_share * ca.exp(-ratio) + (1.0 - lateral_share) * (-ca.expm1(-ratio)) / ratio
+        element = float(weight) * stiffness * distance
+        moment, total = moment + element * distance, total + element
+    return 0.5 * moment / total
+
+
 def incremental_compaction(sinkages, width, exponent, cohesive_modulus, frictional_modulus):
     """The compaction resistance of each of a row of contacts that run in one rut, front first.
 

@@ -285,8 +285,7 @@ def prediction(sim):
     collocated problem stiff (an ISO 3888-1 optimisation of the shipped 8RWTV: 312 s with them,
     32 s without); the vehicle itself otherwise, and ``sim`` when it has no lags. Trims are the
     same either way (docs/design.md §16), and the optimal inputs are judged on ``sim``'s model."""
-    lengths = sim.vehicle.axles.relaxation_length
-    if lengths is None or not any(lengths):
+    if not sim.vehicle.axles.lags:
         return sim
     return as_simulator(sim.vehicle.with_parts(lag=False))
 

@@ -342,7 +342,7 @@ def _apply(vehicle: Vehicle, assignment: Sequence[tuple[Variation, float]], sour
             axles = data["axles"]
             axles["suspension_stiffness"] = _uniform(axles["suspension_stiffness"], "axles.suspension_stiffness",
                                                      source, vehicle, why)
-            if "relaxation_length" in axles:
+            if isinstance(axles.get("relaxation_length"), list):  # "contact" follows the count
                 axles["relaxation_length"] = _uniform(axles["relaxation_length"], "axles.relaxation_length", source,
                                                       vehicle, why)
             for section in ("ground", "suspension"):

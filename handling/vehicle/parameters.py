@@ -36,6 +36,8 @@ MIN_AXLE_GAP = 0.01
 #: about 1.4 s at 100 axles and 22 s at 1 000, and a few thousand axles trim for minutes with no
 #: sign of progress, so a count beyond this is refused as a mistake rather than run.
 MAX_AXLES = 100
+#: ``axles.relaxation_length = "contact"``: a track's relaxation lengths from its contact geometry
+CONTACT_RELAXATION = "contact"
 
 
 def _set(obj, name: str, value) -> None:
@@ -123,14 +125,16 @@ class Axles:
         turns to, a property of the vehicle's steering gear (heavy 6x6 vehicles lock at about
         30-40°), distinct from the model's validity bound on the steer angle (60°,
         ``TrimOptions.max_steer_angle``). Without it no lock is checked.
-    relaxation_length : float, tuple of float or None
+    relaxation_length : float, tuple of float, "contact" or None
         σ_i, the distance a contact rolls while its lateral force builds up to the slip's (the
         single-point contact with relaxation length; Pacejka, *Tyre and Vehicle Dynamics*, ch. 7), m,
-        one value or one per axle: heavy tyres 0.5-1 m, a track's share about its length on the
-        ground per road wheel; 0 on an axle whose forces follow its slips at once. Without it (or
-        with every value 0) the forces follow the slips at once, exactly the thesis's model;
-        trims are the same either way, transients and the linearisation gain a state per contact
-        (:mod:`handling.model.relaxation`).
+        one value or one per axle: heavy tyres 0.5-1 m; 0 on an axle whose forces follow its slips
+        at once. ``"contact"`` (tracks): each road wheel's share its own length from the contact
+        geometry — half the mean distance its track elements have travelled since they touched
+        down, weighted on soft ground by the soil's shear stiffness at their shear displacement
+        (the shear deformation modulus K; :mod:`handling.model.relaxation`). Without it (or with
+        every value 0) the forces follow the slips at once, exactly the thesis's model; trims are
+        the same either way, transients and the linearisation gain a state per contact.
     """
 
     positions: tuple[float, ...]
@@ -203,13 +207,25 @@ class Axles:
                 raise VehicleError(f"must be a steering lock in radians in (0, pi/2), got {lock:g} (heavy 6x6 "
                                    "vehicles lock at about 0.52-0.70 rad, 30-40 degrees)", "axles.max_steer_angle")
             _set(self, "max_steer_angle", lock)
-        if self.relaxation_length is not None:
+        if isinstance(self.relaxation_length, str):
+            if self.relaxation_length.strip().lower() != CONTACT_RELAXATION:
+                raise VehicleError(f"must be a length in m (one, or one per axle) or \"{CONTACT_RELAXATION}\" "
+                                   f"(a track's shares from its contact geometry), got {self.relaxation_length!r}",
+                                   "axles.relaxation_length")
+            _set(self, "relaxation_length", CONTACT_RELAXATION)
+        elif self.relaxation_length is not None:
             def length(value, key):  # 0: that axle's forces follow its slips at once
                 value = number(value, key)
                 return value if value == 0.0 else within(value, key, 1e-3, 20.0, "a contact builds its force over "
                                                          "millimetres to metres of rolling (heavy tyres 0.5-1 m; "
                                                          "0 for none)", "m")
             _set(self, "relaxation_length", per_axle_value(self.relaxation_length, "axles.relaxation_length", length))
+
+    @property
+    def lags(self) -> bool:
+        """Whether any contact builds its force over a relaxation length (the relaxation part is on)."""
+        lengths = self.relaxation_length
+        return lengths == CONTACT_RELAXATION or (lengths is not None and any(per_axle(lengths, len(self.positions))))
 
     @property
     def count(self) -> int:
@@ -450,9 +466,19 @@ class Vehicle:
         relaxation = self.axles.relaxation_length
         if isinstance(relaxation, tuple) and len(relaxation) != n:
             raise VehicleError(f"has {len(relaxation)} values for {n} axles", "axles.relaxation_length")
+        if relaxation == CONTACT_RELAXATION and self.contact != "track":
+            raise VehicleError("\"contact\" derives a track's relaxation lengths from its ground contact; a tyre's "
+                               "comes from its carcass's lateral compliance, not its contact patch: give it in m "
+                               "(heavy tyres 0.5-1 m, about the rolling radius; Pacejka, Tyre and Vehicle Dynamics, "
+                               "ch. 7)", "axles.relaxation_length")
+        if relaxation == CONTACT_RELAXATION and self.axles.contact_length is None:
+            raise VehicleError("\"contact\" needs the track's length on the ground, axles.contact_length (m)",
+                               "axles.relaxation_length")
+        if relaxation is not None and relaxation != CONTACT_RELAXATION:
+            relaxation = per_axle(relaxation, n)
         _set(self, "axles", dataclasses.replace(
             self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n),
-            relaxation_length=None if relaxation is None else per_axle(relaxation, n)))
+            relaxation_length=relaxation))
         _set(self, "ground", dataclasses.replace(self.ground, **expanded))
         self._check_contact_geometry()
         if self.steering_kind.steers_wheels:  # a driveline to choose for the wheel-speed input
@@ -582,7 +608,8 @@ class Vehicle:
         lock = None if self.axles.max_steer_angle is None else "steering_lock"
         roll = None if self.suspension is None else "roll"
         lengths = self.axles.relaxation_length
-        lag = None if lengths is None or not any(lengths) else ("relaxation", tuple(v > 0 for v in lengths))
+        lag = (None if not self.axles.lags else ("relaxation", lengths) if lengths == CONTACT_RELAXATION
+               else ("relaxation", tuple(v > 0 for v in lengths)))
         return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,
                 drive, lock, roll, lag)
 
@@ -601,7 +628,8 @@ class Vehicle:
             if getattr(self.axles, key) is not None:
                 axles[key] = getattr(self.axles, key)
         if self.axles.relaxation_length is not None:
-            axles["relaxation_length"] = list(per_axle(self.axles.relaxation_length, n))
+            lengths = self.axles.relaxation_length
+            axles["relaxation_length"] = lengths if lengths == CONTACT_RELAXATION else list(per_axle(lengths, n))
         ground: dict[str, Any] = {"law": self.ground.law}
         if self.ground.terrain is not None and self.ground.terrain.lower() in shipped_terrains():
             ground["terrain"] = self.ground.terrain  # a terrain of another file: its parameters stand alone
