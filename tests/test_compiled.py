@@ -137,9 +137,11 @@ def test_compiled_right_hand_side_gives_the_same_transient(cache):
     assert fast.compiled and not slow.compiled
     a = fast.run(inputs, 10.0, straight.x).check()
     b = slow.run(inputs, 10.0, straight.x).check()
+    # two roundings of one equation through cvodes at 1e-10: 1e-9 before the tracks' lags, 1.6e-8 with
+    # their stiff shares (σ/|V_p| down to 0.05 s) — still a thousandth of any physical difference
     for name in ("u", "v", "r", "X", "Y", "Fz_1L", "Fy_3R"):
         scale = max(1.0, float(np.max(np.abs(b[name]))))
-        assert np.max(np.abs(a[name] - b[name])) < 1e-9 * scale
+        assert np.max(np.abs(a[name] - b[name])) < 1e-7 * scale
 
 
 def test_large_graphs_are_built_at_lower_optimisation_with_the_same_results(cache, monkeypatch):

@@ -389,7 +389,7 @@ def test_a_batch_holds_its_results_and_bounded_temporaries_only():
     """Peak memory (tracemalloc: NumPy's arrays are traced) of a 20 000-point batch: its result
     arrays and at most half as much again — the evaluation runs in blocks of BLOCK points, so
     no second full-size copy of the outputs is made (measured: 1.36 times the results at 10^6
-    points, 1.0 kB a point for the 8RWTV)."""
+    points, 1.55 kB a point for the 8RWTV with its roll and its tracks' two lags)."""
     import tracemalloc
     from handling.trim.spec import BYTES_PER_POINT
     engine = BatchTrimmer("8rwtv", compiled=False)

@@ -221,6 +221,8 @@ def test_the_model_takes_its_names_units_and_order_from_the_parts_declarations()
                  else ["peripheral_speed"])
         roll = ["roll_angle", "roll_rate"]
         lag = [f"lateral_slip_{c}" for c in model.contact_names]  # the contacts' relaxation (axles.relaxation_length)
+        if vehicle.axles.longitudinal_relaxation_length is not None:  # the tracks': lateral, then longitudinal
+            lag += [f"longitudinal_slip_{c}" for c in model.contact_names]
         assert model.state_names == [v.name for v in hull.STATES] + roll + lag + drive
         per_contact = [f"{v.name}_{c}" for c in model.contact_names for v in contacts.OUTPUTS
                        if f"{v.name}_{c}" in model.output_names]

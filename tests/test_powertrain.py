@@ -316,15 +316,25 @@ def test_a_straight_run_at_full_power_settles_at_the_top_speed(name, limit):
 
 def test_from_rest_the_engine_power_limits_the_acceleration():
     """From rest to 10 m/s the governors ask for more than the engine gives: the drive is
-    limited (λ < 1) while the power the ground takes stays within the engine's, and the vehicle
-    still gets there."""
+    limited (λ < 1) while the power the ground takes stays within the engine's — with forces that
+    follow the slips at once; with the tracks' shear building up over their relaxation lengths the
+    ground's force lags the drive's speed, and the ground takes more than the engine only while the
+    driveline slows (its inertia giving back its energy) — and the vehicle still gets there."""
     from handling.simulate import Constant, simulate
 
     pt = load_vehicle("8rwtv").powertrain
-    run = simulate("8rwtv", {"track_speed_left": Constant(10.0), "track_speed_right": Constant(10.0)}, 60.0).check()
+    inputs = {"track_speed_left": Constant(10.0), "track_speed_right": Constant(10.0)}
+    run = simulate(load_vehicle("8rwtv").with_parts(lag=False), inputs, 60.0).check()
     assert np.min(run.outputs["drive_power_fraction"]) < 0.9
     assert np.max(run.outputs["engine_power"]) <= pt.max_power * (1 + 1e-6)
     assert run.final("speed") == pytest.approx(10.0, rel=0.02)
+    lagged = simulate("8rwtv", inputs, 60.0).check()
+    assert np.min(lagged.outputs["drive_power_fraction"]) < 0.9
+    drive = lagged.states["peripheral_speed_left"] + lagged.states["peripheral_speed_right"]
+    slowing = np.gradient(drive, lagged.t) < 0  # central differences of the 0.01 s samples
+    over = lagged.outputs["engine_power"] > pt.max_power * (1 + 1e-3)  # the excess beyond what they resolve
+    assert over.any() and np.all(slowing[over])  # comes from the driveline's kinetic energy
+    assert lagged.final("speed") == pytest.approx(10.0, rel=0.02)
     plain = simulate(thesis("8rwtv"), {"track_speed_left": Constant(10.0), "track_speed_right": Constant(10.0)},
                      60.0).check()
     at = int(np.searchsorted(run.t, 5.0))

@@ -19,6 +19,7 @@ from handling.simulate import step_steer
 from handling.stability.frequency import frequency_response
 from handling.trim import Trimmer
 from handling.vehicle import vehicle_from_dict
+from test_track_relaxation import saturated
 
 
 def lagged(name, length=None):
@@ -43,8 +44,10 @@ def test_trims_are_the_same_with_and_without_the_lag(name):
     assert batch.steering_input[0] == pytest.approx(one.steering_input, rel=1e-13)
 
 
-def test_the_lag_rows_of_the_jacobian_are_minus_the_rolling_speed_over_the_length():
-    """∂ṡ'_k/∂s'_k = −|u_w,k|_ε/σ_i exactly, nothing between the contacts (each lags on its own)."""
+def test_the_lag_rows_of_the_jacobian_are_minus_the_transport_speed_over_the_length():
+    """∂ṡ'_k/∂s'_k = −|V_p,k|_ε/σ_i exactly (the speed at which the tyre's elements pass through the
+    contact: the wheel's r ω, not the hub's u_w — they differ by the drive's slip), nothing between
+    the contacts (each lags on its own)."""
     vehicle = lagged("aswv", (0.6, 0.8, 0.8))
     model = VehicleModel(vehicle)
     trim = Trimmer(vehicle).solve(radius=60.0, speed=10.0).check()
@@ -56,8 +59,12 @@ def test_the_lag_rows_of_the_jacobian_are_minus_the_rolling_speed_over_the_lengt
         u_c = out["speed"] * math.cos(out["sideslip"]) - trim.state["r"] * (1.36 if contact.endswith("L") else -1.36)
         u_w = u_c * math.cos(out[f"delta_{contact}"]) + (out["speed"] * math.sin(out["sideslip"]) + trim.state["r"]
                                                          * vehicle.axles.positions[axle - 1]) * math.sin(out[f"delta_{contact}"])
-        rolling = math.hypot(u_w, ModelOptions().speed_scale)  # the graph's smoothed |u_w|
-        assert lin.A[row, row] == pytest.approx(-rolling / (0.6, 0.8, 0.8)[axle - 1], rel=1e-9)
+        passing = math.hypot(out[f"Vp_{contact}"], ModelOptions().speed_scale)  # the graph's smoothed |V_p|
+        length = saturated((0.6, 0.8, 0.8)[axle - 1], vehicle, trim, contact)  # shorter as the slip saturates
+        assert length < (0.6, 0.8, 0.8)[axle - 1] * (1 - 1e-3)
+        assert lin.A[row, row] == pytest.approx(-passing / length, rel=1e-12)
+        slip = out[f"sx_{contact}"]
+        assert 1e-5 < abs(slip) < 0.05 and abs(abs(u_w) - passing) > 1e-6 * passing  # V_p is not u_w here
         assert all(lin.A[row, other] == 0.0 for other in rows if other != row)
 
 
@@ -175,7 +182,7 @@ def test_a_relaxation_length_of_zero_is_the_model_without_the_lag():
 def test_on_soft_ground_the_lag_leaves_the_trims_and_lags_each_contact(name):
     """On sandy loam a wheel's law sees the relaxed slip and a track share's law along the contact the
     relaxed lateral velocity at its centre: the trims are those without the lag, and the lag's rows
-    of the Jacobian are −|u_w|_ε/σ on the diagonal, nothing between contacts."""
+    of the Jacobian are −|V_p|_ε/σ(s) on the diagonal, nothing between contacts."""
     from handling.vehicle import with_terrain
 
     vehicle = with_terrain(lagged(name, {"8rwtv": 1.0}.get(name)), "sandy_loam")
@@ -184,8 +191,10 @@ def test_on_soft_ground_the_lag_leaves_the_trims_and_lags_each_contact(name):
     model = VehicleModel(vehicle)
     lin = linearise(model, one.x, one.u)
     rows = [k for k, n in enumerate(lin.state_names) if n.startswith("lateral_slip_")]
-    sigma = vehicle.axles.relaxation_length[0]
     assert len(rows) == 2 * vehicle.axle_count
     for row in rows:
-        assert -lin.A[row, row] * sigma == pytest.approx(5.0, rel=0.1)  # |u_w| about the speed, inner and outer
+        contact = lin.state_names[row].rsplit("_", 1)[1]
+        sigma = saturated(vehicle.axles.relaxation_length[0], vehicle, one, contact)
+        passing = math.hypot(one.outputs[f"Vp_{contact}"], ModelOptions().speed_scale)
+        assert -lin.A[row, row] == pytest.approx(passing / sigma, rel=1e-10)
         assert all(lin.A[row, other] == 0.0 for other in rows if other != row)

@@ -348,21 +348,24 @@ def test_traction_and_terrain_on_the_command_line(tmp_path, capsys):
 def test_a_transient_on_soft_ground_settles_in_the_trim_of_the_same_graph(tmp_path, capsys):
     """``simulate --terrain``: from straight driving into the trimmed inputs of 50 m at 4 m/s on
     sandy loam, the integration (cvodes, a different solver) ends in the rootfinder's steady state —
-    radius, the sinkage of every contact and the roll angle."""
+    radius, the sinkage of every contact and the roll angle. With the tracks' two lags the slowest
+    mode is the hull's surge on its tracks' shear (−0.39 ± 10.5j /s at this point: the relaxation
+    model's light damping at low speed), hence 60 s, and the shares' lags as short as σ/|V_p| = 2 ms
+    where the soil is sheared past K (stiff: the radius to 1e-7, against 1e-9 without them)."""
     csv_path = tmp_path / "turn.csv"
     assert main(["simulate", "--vehicle", "8rwtv", "--terrain", "sandy_loam", "--maneuver", "constant-radius",
-                 "--radius", "50", "--speed", "4", "--duration", "15", "--json", "--csv", str(csv_path)]) == 0
+                 "--radius", "50", "--speed", "4", "--duration", "60", "--json", "--csv", str(csv_path)]) == 0
     summary = json.loads(capsys.readouterr().out.split("\ntime histories")[0])
-    assert summary["success"] and abs(summary["metrics"]["radius_error"]) < 1e-9
+    assert summary["success"] and abs(summary["metrics"]["radius_error"]) < 1e-7
     header, *rows = [line.split(",") for line in csv_path.read_text().splitlines()]
     final = dict(zip(header, map(float, rows[-1])))
     trim = Trimmer(with_terrain("8rwtv", "sandy_loam")).solve(radius=50.0, speed=4.0)
     sinkages = [name for name in header if name.startswith("sinkage_")]
     assert len(sinkages) == 8 and all(final[name] > 0 for name in sinkages)
-    # cvodes tolerance 1e-10; the rigid model settled to 1e-15 by 15 s, the sprung mass's roll (lightly
-    # damped, coupled to the sinkage through the loads) to 4e-9
+    # cvodes tolerance 1e-10; settled to e^(-0.39 * 60) = 7e-11 of the start by 60 s, the stiff lags
+    # leaving 1e-8
     for name in sinkages:
-        assert final[name] == pytest.approx(trim.outputs[name], rel=1e-8)
+        assert final[name] == pytest.approx(trim.outputs[name], rel=1e-7)
     assert final["roll_angle"] == pytest.approx(trim.outputs["roll_angle"], rel=1e-6)
 
 

@@ -69,6 +69,9 @@ class ContactKinematics:
         The lateral velocity at the contact's centre that the laws along a track's contact see
         (soft ground), m/s: the relaxed one of :mod:`handling.model.relaxation` (None: the
         kinematic v + r x).
+    longitudinal_sliding : Value or None
+        The longitudinal sliding speed u_w − V_p that the laws along a track's contact see (soft
+        ground), m/s: the relaxed one of :mod:`handling.model.relaxation` (None: the kinematic).
     """
 
     axle: int
@@ -88,6 +91,7 @@ class ContactKinematics:
     inclination: Value | None = None
     camber_stiffness: Value | None = None
     lateral_velocity: Value | None = None
+    longitudinal_sliding: Value | None = None
 
     def steered(self, angle, context) -> "ContactKinematics":
         """The contact with its wheel turned to ``angle`` (the velocities in the wheel frame, the

@@ -475,7 +475,7 @@ def share_relaxation_length(x_low, x_high, x_entry):
     Each element of the share has carried its shear since it touched down, a distance ξ behind the
     entry: its shear follows a change of the sliding as the change's moving average over the last
     ξ of travel, a first-order lag over ξ/2 at low frequency (see
-    :func:`handling.model.terramechanics.shear_relaxation_length`, which weights the elements by
+    :func:`handling.model.terramechanics.shear_relaxation_lengths`, which weights the elements by
     the soil's stiffness). A law at a point (the thesis's flexible pad at each road wheel) gives
     every element of the share the same weight: σ = ¼ (|x_e − x_low| + |x_e − x_high|) —
     0.14 m under the first of four road wheels on a 4.5 m contact, 1.97 m under the last.

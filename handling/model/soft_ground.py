@@ -87,7 +87,7 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
     results = []
     if contact_kind == "track":
         for con, load in zip(contacts, loads):
-            sliding = u - r * con.y - con.peripheral
+            sliding = u - r * con.y - con.peripheral if con.longitudinal_sliding is None else con.longitudinal_sliding
             # the lateral speed at x = 0 the share's elements see: v, or the relaxed one at its centre less r x
             lateral = v if con.lateral_velocity is None else con.lateral_velocity - r * con.x
             f_x, f_y, m_z = segment_forces(law_name, con.axle, load, sliding, lateral, r, con.peripheral, con.x,

@@ -184,10 +184,10 @@ def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x
     return f_x, f_y, m_z
 
 
-def shear_relaxation_length(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_front, x_rear,
-                            shear_modulus, nodes, weights, speed_scale):
-    """The relaxation length of the lateral shear force of one segment [x_low, x_high] of a track's
-    ground contact on soft ground, m.
+def shear_relaxation_lengths(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_front, x_rear,
+                             shear_modulus, nodes, weights, speed_scale):
+    """The relaxation lengths ``(lateral, longitudinal)`` of the shear forces of one segment
+    [x_low, x_high] of a track's ground contact on soft ground, m.
 
     Parameters
     ----------
@@ -211,24 +211,31 @@ def shear_relaxation_length(sliding_x, lateral_speed, yaw_rate, peripheral, x_lo
     forces). Near free rolling (|j| ≪ K everywhere) w ∝ ξ and σ = (a² + ab + b²)/(3 (a + b)) for a
     segment from a to b behind the entry; where the soil is sheared past K (|j| ≳ K, tight turns,
     large slips) the elements far from the entry stiffen less and σ falls toward half the
-    segment's mean distance, (a + b)/4. The modulus K sets where between the two a share lies.
+    segment's mean distance, (a + b)/4. The modulus K sets where between the two a share lies. The
+    longitudinal length weights the elements by ∂τ_x/∂j_x (the formula with x and y exchanged).
     """
     entry = ca.if_else(peripheral >= 0, x_front, x_rear)
     inverse = peripheral / (peripheral * peripheral + speed_scale * speed_scale)
-    half, middle = 0.5 * (x_high - x_low), 0.5 * (x_high + x_low)
-    moment = total = 0.0
+    # graded toward the segment's end nearer the entry, x = near + (far − near) t², where a soil
+    # sheared past K leaves a boundary layer about K/|s| deep (t² keeps polynomials exact)
+    near, far = ca.if_else(peripheral >= 0, x_high, x_low), ca.if_else(peripheral >= 0, x_low, x_high)
+    moments, totals = [0.0, 0.0], [0.0, 0.0]
     for node, weight in zip(nodes, weights):
-        x = middle + half * float(node)
+        t = 0.5 * (float(node) + 1.0)
+        x = near + (far - near) * t * t
         distance = ca.fabs(entry - x)
+        weight = float(weight) * t  # dx ∝ t dt
         j_x = sliding_x * (entry - x) * inverse
         j_y = (lateral_speed * (entry - x) + 0.5 * yaw_rate * (entry * entry - x * x)) * inverse
         squared = j_x * j_x + j_y * j_y + (1e-9 * shear_modulus) ** 2
         ratio = ca.sqrt(squared) / shear_modulus
-        lateral_share = j_y * j_y / squared
-        stiffness = lateral_share * ca.exp(-ratio) + (1.0 - lateral_share) * (-ca.expm1(-ratio)) / ratio
-        element = float(weight) * stiffness * distance
-        moment, total = moment + element * distance, total + element
-    return 0.5 * moment / total
+        # K/τ_max dτ/d|j| (floored: sheared far past K along the force, every element's is nil and the
+        # length, which then lags nothing, stays defined) and K/τ_max τ/|j|
+        tangent, secant = ca.exp(-ratio) + 1e-250, -ca.expm1(-ratio) / ratio
+        for k, along in enumerate((j_y * j_y / squared, j_x * j_x / squared)):  # ĵ² in the force's direction
+            element = weight * (along * tangent + (1.0 - along) * secant) * distance
+            moments[k], totals[k] = moments[k] + element * distance, totals[k] + element
+    return 0.5 * moments[0] / totals[0], 0.5 * moments[1] / totals[1]
 
 
 def incremental_compaction(sinkages, width, exponent, cohesive_modulus, frictional_modulus):

@@ -42,7 +42,8 @@ def parameter_sections() -> dict[str, tuple[str, ...]]:
     names = {
         "hull": [f.name for f in dataclasses.fields(Hull)],
         "axles": ["count", "span", "suspension_stiffness", "rolling_radius", "ackermann", "contact_width",
-                  "contact_length", "wheel_diameter", "relaxation_length"],
+                  "contact_length", "wheel_diameter", "relaxation_length",
+                  "longitudinal_relaxation_length"],
         "ground": [f.name for f in dataclasses.fields(Ground) if f.name != "law"],
         "environment": [f.name for f in dataclasses.fields(Environment)],
         "suspension": [f.name for f in dataclasses.fields(Suspension)],
@@ -342,9 +343,9 @@ def _apply(vehicle: Vehicle, assignment: Sequence[tuple[Variation, float]], sour
             axles = data["axles"]
             axles["suspension_stiffness"] = _uniform(axles["suspension_stiffness"], "axles.suspension_stiffness",
                                                      source, vehicle, why)
-            if isinstance(axles.get("relaxation_length"), list):  # "contact" follows the count
-                axles["relaxation_length"] = _uniform(axles["relaxation_length"], "axles.relaxation_length", source,
-                                                      vehicle, why)
+            for key in ("relaxation_length", "longitudinal_relaxation_length"):
+                if isinstance(axles.get(key), list):  # "contact" follows the count
+                    axles[key] = _uniform(axles[key], f"axles.{key}", source, vehicle, why)
             for section in ("ground", "suspension"):
                 for name, value in list(data.get(section, {}).items()):
                     if isinstance(value, list):

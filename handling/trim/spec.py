@@ -51,8 +51,9 @@ TURNING = ("curvature", "yaw_rate", "lateral_acceleration", "steering_input")
 #: (:mod:`handling.sweep`: chunks written to disk as they finish) or the command line's, which trims
 #: a grid in blocks (``--max-points``).
 MAX_POINTS = 2_000_000
-#: Memory of one point's results at peak, bytes (for the message; the 8RWTV's, measured).
-BYTES_PER_POINT = 1000
+#: Memory of one point's results at peak, bytes (for the message; the shipped 8RWTV's with its roll
+#: and its tracks' two lags, measured: 1.55 kB).
+BYTES_PER_POINT = 1600
 
 
 def canonical_name(vehicle: Vehicle, key: str) -> str:

@@ -29,13 +29,15 @@ _TOP_KEYS = {"name", "steering", "contact", "driveline", "description", "hull", 
 _SECTION_KEYS = {
     "hull": {f.name for f in dataclasses.fields(Hull)},
     "axles": {"positions", "count", "span", "suspension_stiffness", "rolling_radius", "steered", "ackermann",
-              "contact_width", "contact_length", "wheel_diameter", "max_steer_angle", "relaxation_length"},
+              "contact_width", "contact_length", "wheel_diameter", "max_steer_angle", "relaxation_length",
+              "longitudinal_relaxation_length"},
     "ground": {f.name for f in dataclasses.fields(Ground)},
     "environment": {f.name for f in dataclasses.fields(Environment)},
 }
 _OPTIONAL = {"hull": {"overall_length", "overall_width", "ground_clearance"},
              "axles": {"positions", "count", "span", "steered", "ackermann", "contact_width", "contact_length",
-                       "wheel_diameter", "max_steer_angle", "relaxation_length"},
+                       "wheel_diameter", "max_steer_angle", "relaxation_length",
+                       "longitudinal_relaxation_length"},
              "ground": set(LAW_PARAMETERS) | {"terrain"},
              "environment": {"cross_slope"}}
 #: the order in which the shipped vehicles are listed (the thesis's)
@@ -121,7 +123,8 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
                       contact_length=axles_table.get("contact_length"),
                       wheel_diameter=axles_table.get("wheel_diameter"),
                       max_steer_angle=axles_table.get("max_steer_angle"),
-                      relaxation_length=axles_table.get("relaxation_length"))
+                      relaxation_length=axles_table.get("relaxation_length"),
+                      longitudinal_relaxation_length=axles_table.get("longitudinal_relaxation_length"))
         ground_table = dict(sections["ground"])
         if not isinstance(ground_table["law"], str):
             raise VehicleError(f"must be a string, got {ground_table['law']!r}", "ground.law")

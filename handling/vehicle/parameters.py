@@ -96,6 +96,21 @@ class Hull:
                                "hull.overall_width")
 
 
+def _relaxation_length(value, key: str):
+    """A relaxation-length key's value: one length or one per axle (0: none), or ``"contact"``."""
+    if isinstance(value, str):
+        if value.strip().lower() != CONTACT_RELAXATION:
+            raise VehicleError(f"must be a length in m (one, or one per axle) or \"{CONTACT_RELAXATION}\" (a track's "
+                               f"shares from its contact geometry), got {value!r}", key)
+        return CONTACT_RELAXATION
+
+    def length(item, item_key):  # 0: that axle's forces follow its slips at once
+        item = number(item, item_key)
+        return item if item == 0.0 else within(item, item_key, 1e-3, 20.0, "a contact builds its force over "
+                                               "millimetres to metres of rolling (heavy tyres 0.5-1 m; 0 for none)", "m")
+    return per_axle_value(value, key, length)
+
+
 @dataclass(frozen=True)
 class Axles:
     """Axle (road-wheel station) layout, suspension and steering geometry.
@@ -135,6 +150,13 @@ class Axles:
         (the shear deformation modulus K; :mod:`handling.model.relaxation`). Without it (or with
         every value 0) the forces follow the slips at once, exactly the thesis's model; trims are
         the same either way, transients and the linearisation gain a state per contact.
+    longitudinal_relaxation_length : float, tuple of float, "contact" or None
+        σ_x,i, the same for the longitudinal slip, m (a tyre's is its longitudinal slip stiffness
+        over its carcass's longitudinal stiffness, Pacejka §7.2, shorter than the lateral: heavy
+        tyres about 0.2-0.5 m; a track's ``"contact"`` as for the lateral, weighted on soft ground by
+        the soil's longitudinal shear stiffness). Without it the longitudinal slips are kinematic:
+        a skid steerer's yaw moment, made by its longitudinal forces, then follows its track or
+        wheel speeds at once.
     """
 
     positions: tuple[float, ...]
@@ -146,7 +168,8 @@ class Axles:
     contact_length: float | None = None
     wheel_diameter: float | None = None
     max_steer_angle: float | None = None
-    relaxation_length: PerAxle | None = None
+    relaxation_length: PerAxle | str | None = None
+    longitudinal_relaxation_length: PerAxle | str | None = None
 
     def __post_init__(self):
         if not isinstance(self.positions, (list, tuple)):
@@ -207,25 +230,15 @@ class Axles:
                 raise VehicleError(f"must be a steering lock in radians in (0, pi/2), got {lock:g} (heavy 6x6 "
                                    "vehicles lock at about 0.52-0.70 rad, 30-40 degrees)", "axles.max_steer_angle")
             _set(self, "max_steer_angle", lock)
-        if isinstance(self.relaxation_length, str):
-            if self.relaxation_length.strip().lower() != CONTACT_RELAXATION:
-                raise VehicleError(f"must be a length in m (one, or one per axle) or \"{CONTACT_RELAXATION}\" "
-                                   f"(a track's shares from its contact geometry), got {self.relaxation_length!r}",
-                                   "axles.relaxation_length")
-            _set(self, "relaxation_length", CONTACT_RELAXATION)
-        elif self.relaxation_length is not None:
-            def length(value, key):  # 0: that axle's forces follow its slips at once
-                value = number(value, key)
-                return value if value == 0.0 else within(value, key, 1e-3, 20.0, "a contact builds its force over "
-                                                         "millimetres to metres of rolling (heavy tyres 0.5-1 m; "
-                                                         "0 for none)", "m")
-            _set(self, "relaxation_length", per_axle_value(self.relaxation_length, "axles.relaxation_length", length))
+        for name in ("relaxation_length", "longitudinal_relaxation_length"):
+            if getattr(self, name) is not None:
+                _set(self, name, _relaxation_length(getattr(self, name), f"axles.{name}"))
 
     @property
     def lags(self) -> bool:
         """Whether any contact builds its force over a relaxation length (the relaxation part is on)."""
-        lengths = self.relaxation_length
-        return lengths == CONTACT_RELAXATION or (lengths is not None and any(per_axle(lengths, len(self.positions))))
+        return any(lengths == CONTACT_RELAXATION or (lengths is not None and any(per_axle(lengths, len(self.positions))))
+                   for lengths in (self.relaxation_length, self.longitudinal_relaxation_length))
 
     @property
     def count(self) -> int:
@@ -463,22 +476,10 @@ class Vehicle:
                 raise VehicleError(f"has {len(value)} values for {n} axles", f"ground.{name}")
             expanded[name] = per_axle(value, n)
         # per-axle values are stored one per axle, so that equal vehicles compare equal
-        relaxation = self.axles.relaxation_length
-        if isinstance(relaxation, tuple) and len(relaxation) != n:
-            raise VehicleError(f"has {len(relaxation)} values for {n} axles", "axles.relaxation_length")
-        if relaxation == CONTACT_RELAXATION and self.contact != "track":
-            raise VehicleError("\"contact\" derives a track's relaxation lengths from its ground contact; a tyre's "
-                               "comes from its carcass's lateral compliance, not its contact patch: give it in m "
-                               "(heavy tyres 0.5-1 m, about the rolling radius; Pacejka, Tyre and Vehicle Dynamics, "
-                               "ch. 7)", "axles.relaxation_length")
-        if relaxation == CONTACT_RELAXATION and self.axles.contact_length is None:
-            raise VehicleError("\"contact\" needs the track's length on the ground, axles.contact_length (m)",
-                               "axles.relaxation_length")
-        if relaxation is not None and relaxation != CONTACT_RELAXATION:
-            relaxation = per_axle(relaxation, n)
+        lengths = {name: self._relaxation_lengths(name, n) for name in ("relaxation_length",
+                                                                       "longitudinal_relaxation_length")}
         _set(self, "axles", dataclasses.replace(
-            self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n),
-            relaxation_length=relaxation))
+            self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n), **lengths))
         _set(self, "ground", dataclasses.replace(self.ground, **expanded))
         self._check_contact_geometry()
         if self.steering_kind.steers_wheels:  # a driveline to choose for the wheel-speed input
@@ -554,6 +555,21 @@ class Vehicle:
             raise VehicleError(f"must be at least the axle span ({self.axles.span:g} m): the road wheels stand on "
                                f"the track's ground contact, got {length:g} m", "axles.contact_length")
 
+    def _relaxation_lengths(self, name: str, n: int):
+        """``axles.<name>`` checked against this vehicle: one value per axle, or ``"contact"`` on a
+        track with its length on the ground."""
+        value, key = getattr(self.axles, name), f"axles.{name}"
+        if isinstance(value, tuple) and len(value) != n:
+            raise VehicleError(f"has {len(value)} values for {n} axles", key)
+        if value == CONTACT_RELAXATION and self.contact != "track":
+            raise VehicleError("\"contact\" derives a track's relaxation lengths from its ground contact; a tyre's "
+                               "comes from its carcass's compliance, not its contact patch: give it in m "
+                               "(heavy tyres 0.5-1 m laterally, about the rolling radius; Pacejka, Tyre and Vehicle "
+                               "Dynamics, ch. 7)", key)
+        if value == CONTACT_RELAXATION and self.axles.contact_length is None:
+            raise VehicleError("\"contact\" needs the track's length on the ground, axles.contact_length (m)", key)
+        return value if value is None or value == CONTACT_RELAXATION else per_axle(value, n)
+
     def without_powertrain(self) -> "Vehicle":
         """The vehicle as the thesis models it: no ``[powertrain]`` and no steering lock, so that
         only the ground and the model's validity limit a steady state (``--no-powertrain``)."""
@@ -571,8 +587,8 @@ class Vehicle:
         switches, the CLI's ``--no-powertrain``, ``--no-roll`` and ``--no-lag``)."""
         vehicle = self if powertrain else self.without_powertrain()
         vehicle = vehicle if roll else vehicle.without_suspension()
-        return vehicle if lag else dataclasses.replace(vehicle, axles=dataclasses.replace(vehicle.axles,
-                                                                                          relaxation_length=None))
+        return vehicle if lag else dataclasses.replace(vehicle, axles=dataclasses.replace(
+            vehicle.axles, relaxation_length=None, longitudinal_relaxation_length=None))
 
     def without_suspension(self) -> "Vehicle":
         """The vehicle with the thesis's rigid load transfer: no ``[suspension]`` (``--no-roll``)."""
@@ -607,9 +623,10 @@ class Vehicle:
         drive = None if self.powertrain is None else ("powertrain", self.powertrain.steering_drive)
         lock = None if self.axles.max_steer_angle is None else "steering_lock"
         roll = None if self.suspension is None else "roll"
-        lengths = self.axles.relaxation_length
-        lag = (None if not self.axles.lags else ("relaxation", lengths) if lengths == CONTACT_RELAXATION
-               else ("relaxation", tuple(v > 0 for v in lengths)))
+        def relaxing(lengths):  # which axles relax, or "contact"
+            return lengths if lengths is None or lengths == CONTACT_RELAXATION else tuple(v > 0 for v in lengths)
+        lag = (("relaxation", relaxing(self.axles.relaxation_length),
+                relaxing(self.axles.longitudinal_relaxation_length)) if self.axles.lags else None)
         return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,
                 drive, lock, roll, lag)
 
@@ -627,9 +644,10 @@ class Vehicle:
         for key in ("contact_width", "contact_length", "wheel_diameter", "max_steer_angle"):
             if getattr(self.axles, key) is not None:
                 axles[key] = getattr(self.axles, key)
-        if self.axles.relaxation_length is not None:
-            lengths = self.axles.relaxation_length
-            axles["relaxation_length"] = lengths if lengths == CONTACT_RELAXATION else list(per_axle(lengths, n))
+        for key in ("relaxation_length", "longitudinal_relaxation_length"):
+            lengths = getattr(self.axles, key)
+            if lengths is not None:
+                axles[key] = lengths if lengths == CONTACT_RELAXATION else list(per_axle(lengths, n))
         ground: dict[str, Any] = {"law": self.ground.law}
         if self.ground.terrain is not None and self.ground.terrain.lower() in shipped_terrains():
             ground["terrain"] = self.ground.terrain  # a terrain of another file: its parameters stand alone
