@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from analysis import common, constant_radius, exponent, gains, sprocket
+from analysis import common, constant_radius, gains, sprocket
 
 
 def read(path):
@@ -15,14 +15,34 @@ def read(path):
 
 
 @pytest.fixture(scope="module")
-def out(tmp_path_factory):
-    return tmp_path_factory.mktemp("studies")
+def quick_findings(tmp_path_factory):
+    """The quick findings run (every study once, in quick mode), its folder and its summary: the
+    studies' tests read their tables and summaries from it, so each study runs once."""
+    from analysis import findings
+
+    folder = tmp_path_factory.mktemp("findings")
+    committed = findings.ROOT / "FINDINGS.md"
+    before = committed.read_bytes()
+    code = findings.main(["--out", str(folder), "--quick"])
+    assert committed.read_bytes() == before, "a quick run must not rewrite the committed findings"
+    return code, folder, json.loads((folder / "findings_summary.json").read_text())
 
 
 @pytest.fixture(scope="module")
-def constant(out):
-    summary = constant_radius.run(out, quick=True)
-    return summary, read(out / "constant_radius.csv")
+def out(quick_findings):
+    return quick_findings[1]
+
+
+def study(quick_findings, name):
+    """The summary the quick findings run holds for one study (as its own summary file has it)."""
+    summary = quick_findings[2][name]
+    assert json.loads((quick_findings[1] / f"{name}_summary.json").read_text()) == summary
+    return summary
+
+
+@pytest.fixture(scope="module")
+def constant(quick_findings, out):
+    return study(quick_findings, "constant_radius"), read(out / "constant_radius.csv")
 
 
 def test_constant_radius_csv_and_claims(constant, out):
@@ -47,11 +67,10 @@ def test_constant_radius_csv_and_claims(constant, out):
     for vehicle in ("sswv", "6rwtv", "8rwtv", "10rwtv"):
         for radius in ("15", "100"):
             assert summary[vehicle][radius]["input_high_speed"] < summary[vehicle][radius]["input_low_speed"]
-    assert json.loads((out / "constant_radius_summary.json").read_text()) == json.loads(json.dumps(summary))
 
 
-def test_gains_csv_and_behaviour(out):
-    summary = gains.run(out, quick=True)
+def test_gains_csv_and_behaviour(quick_findings, out):
+    summary = study(quick_findings, "gains")
     rows = read(out / "gains.csv")
     assert list(rows[0]) == gains.COLUMNS and len(rows) == 5 * len(gains.speed_inputs(True))
     for row in rows:
@@ -63,8 +82,8 @@ def test_gains_csv_and_behaviour(out):
         assert summary[vehicle]["curvature_gain_change"] > 0.2
 
 
-def test_exponent_variant(out):
-    summary = exponent.run(out, quick=True)
+def test_exponent_variant(quick_findings, out):
+    summary = study(quick_findings, "exponent")
     rows = read(out / "exponent_radius.csv")
     assert {r["vehicle"] for r in rows} == {"aswv", "aswv_12_10.7_9.4"}
     # at 100 m the variant needs less steer at high speed than at low speed; the default more
@@ -72,10 +91,10 @@ def test_exponent_variant(out):
     assert summary["radius_100m"]["aswv"]["delta_high_deg"] > summary["radius_100m"]["aswv"]["delta_low_deg"]
 
 
-def test_sprocket_csv_and_claims(out):
+def test_sprocket_csv_and_claims(quick_findings, out):
     from handling.trim import Trimmer
 
-    summary = sprocket.run(out, quick=True)
+    summary = study(quick_findings, "sprocket")
     rows = read(out / "sprocket.csv")
     radii, speeds = sprocket.grid(True)
     assert list(rows[0]) == sprocket.COLUMNS and len(rows) == 3 * len(radii) * len(speeds)
@@ -103,10 +122,10 @@ def test_sprocket_csv_and_claims(out):
                                                                     rel=1e-12, abs=1e-9)
 
 
-def test_point_turn_study(out):
+def test_point_turn_study(quick_findings, out):
     from analysis import point_turn
 
-    summary = point_turn.run(out, quick=True)
+    summary = study(quick_findings, "point_turn")
     rows = read(out / "point_turn.csv")
     assert list(rows[0]) == point_turn.COLUMNS and len(rows) == 4
     for row in rows:
@@ -114,19 +133,6 @@ def test_point_turn_study(out):
         assert float(row["yaw_rate_simulated"]) == pytest.approx(float(row["yaw_rate_trimmed"]), rel=5e-9)
         assert abs(float(row["max_abs_u"])) < 1e-9 and float(row["normal_load_spread"]) < 1e-3
     assert summary["sswv"]["7.0"]["yaw_rate_simulated"] == summary["6rwtv"]["7.0"]["yaw_rate_simulated"]
-
-
-@pytest.fixture(scope="module")
-def quick_findings(tmp_path_factory):
-    """The quick findings run (every study once), its folder and its summary."""
-    from analysis import findings
-
-    folder = tmp_path_factory.mktemp("findings")
-    committed = findings.ROOT / "FINDINGS.md"
-    before = committed.read_bytes()
-    code = findings.main(["--out", str(folder), "--quick"])
-    assert committed.read_bytes() == before, "a quick run must not rewrite the committed findings"
-    return code, folder, json.loads((folder / "findings_summary.json").read_text())
 
 
 def test_findings_regenerate_every_claim(quick_findings):
@@ -141,10 +147,10 @@ def test_findings_regenerate_every_claim(quick_findings):
     assert (folder / "stability_report.md").exists()
 
 
-def test_force_law_study(out):
+def test_force_law_study(quick_findings, out):
     from analysis import force_laws
 
-    summary = force_laws.run(out, quick=True)
+    summary = study(quick_findings, "force_laws")
     rows = read(out / "force_laws_100m.csv")
     assert list(rows[0]) == ["law", "vehicle", "speed", "success", "steering_input"]
     assert len(rows) == len(force_laws.LAWS) * 5 * 4
@@ -189,13 +195,13 @@ def test_soft_ground_study_writes_its_tables_and_the_claims_follow_from_them(qui
     assert f"{100 * (ends[1] - ends[0]) / ends[0]:+.1f} % as shipped" in text
 
 
-def test_powertrain_study_writes_its_tables_and_its_claims_follow(out):
+def test_powertrain_study_writes_its_tables_and_its_claims_follow(quick_findings, out):
     """The powertrain study in quick mode: every envelope point with the powertrain is at least as
     wide as the thesis's; the brake takes the inner track's power and the braked drive needs more
     engine power for the same steady state; the findings' section renders from the summary."""
     from analysis import findings, powertrain
 
-    data = powertrain.run(out, quick=True)
+    data = study(quick_findings, "powertrain")
     rows = read(out / "powertrain_envelope.csv")
     assert list(rows[0]) == powertrain.ENVELOPE_COLUMNS
     for name in ("aswv", "8rwtv"):
@@ -211,7 +217,7 @@ def test_powertrain_study_writes_its_tables_and_its_claims_follow(out):
     assert "the powertrain and the steering lock" in text and "steering drive" in text
 
 
-def test_rollover_study_writes_its_tables_and_its_claims_follow(out):
+def test_rollover_study_writes_its_tables_and_its_claims_follow(quick_findings, out):
     """The rollover study in quick mode: every threshold below the rigid t/(2h) and falling with the
     CG height; a turn that rollover ends has every wheel of one side lifted (LTR = 1) and one the
     ground ends less; the share's stability factors are those of the analyser; the findings' section
@@ -219,7 +225,7 @@ def test_rollover_study_writes_its_tables_and_its_claims_follow(out):
     from analysis import findings, rollover
     from handling.stability import StabilityAnalyser
 
-    data = rollover.run(out, quick=True)
+    data = study(quick_findings, "rollover")
     thresholds = read(out / "rollover_threshold.csv")
     assert list(thresholds[0]) == rollover.THRESHOLD_COLUMNS
     for name in common.VEHICLES:

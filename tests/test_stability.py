@@ -691,13 +691,16 @@ def test_report_quick_writes_markdown_and_pngs(tmp_path, capsys):
 
 def test_compiled_analysis_equals_the_virtual_machine(tmp_path, monkeypatch):
     """Trims, Jacobians, stiffnesses and sensitivities from the C-compiled Functions agree with the
-    virtual machine's to 1e-10 (relative)."""
+    virtual machine's to 1e-10 (relative) — on the thesis's 8RWTV, whose C compiles in a fraction of
+    the shipped one's time (the parts' states go through the compiled right-hand side in
+    tests/test_compiled.py)."""
     from handling.model import compiled
 
     monkeypatch.setenv("HANDLING_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(compiled, "_LOADED", {})
-    vm = StabilityAnalyser("8rwtv").at_trim(radius=100.0, speed=7.0)
-    analyser = StabilityAnalyser("8rwtv", compiled=True)
+    vehicle = thesis("8rwtv")
+    vm = StabilityAnalyser(vehicle).at_trim(radius=100.0, speed=7.0)
+    analyser = StabilityAnalyser(vehicle, compiled=True)
     assert analyser.trimmer.compiled is True  # its trims compiled too
     fast = analyser.at_trim(radius=100.0, speed=7.0)
     assert fast.success and fast.trim.steering_input == pytest.approx(vm.trim.steering_input, rel=1e-10)
