@@ -111,6 +111,17 @@ def test_closed_loop_on_the_command_line(tmp_path, capsys):
     assert "passed: yes" in capsys.readouterr().out
 
 
+def test_a_course_not_passed_exits_1_as_a_point_without_a_steady_state_does(capsys):
+    """Exit 1 when what was asked for does not hold (the meaning trim's exit 1 has): the ASWV through
+    ISO 3888-1 at 20 m/s leaves two lanes; the JSON still printed, the lanes named on stderr."""
+    assert main(["simulate", "--vehicle", "aswv", "--maneuver", "lane-change", "--course", "iso3888-1",
+                 "--speed", "20", "--json"]) == 1
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["success"] and not data["metrics"]["passed"]
+    assert "not passed at 20 m/s" in captured.err and "middle lane (left)" in captured.err
+
+
 @pytest.mark.parametrize("argv, fragment", [
     (["--maneuver", "lane-change", "--speed", "5"], "needs --course"),
     (["--maneuver", "lane-change", "--course", "iso3888-1"], "needs --speed"),

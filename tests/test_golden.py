@@ -49,7 +49,9 @@ def _curvature(radius):
 ADDED = ("engine_power", "engine_power_margin", "steering_drive_power",
          # the roll model's (issue 26)
          "roll_angle", "roll_gradient", "load_transfer_ratio", "rollover_threshold", "static_stability_factor",
-         "lifted_contacts")
+         "lifted_contacts",
+         # a failure's nearest verified steady state (issue 29; None where there is none)
+         "closest")
 #: Parameters added to the parameter vector after the record, at its end (the cross slope, issue 26):
 #: their sensitivities are new entries of the lists, not changes.
 ADDED_PARAMETERS = ("cross_slope",)
@@ -68,7 +70,7 @@ def differences(expected: dict, actual: dict) -> list[str]:
     lines = [f"{key}: recorded {expected[key]!r}, now missing" for key in expected if key not in actual]
     lines += [f"{key}: now {actual[key]!r}, not recorded" for key in actual
               if key not in expected and not (key.rpartition(".")[2] in ADDED and actual[key] is None)
-              and not _added_parameter(key, actual)]
+              and not _added_parameter(key, actual) and ".closest." not in f".{key}"]
     for key in (key for key in expected if key in actual):
         was, now = expected[key], actual[key]
         parts = key.split(".")

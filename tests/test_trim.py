@@ -145,6 +145,23 @@ def test_turn_just_past_what_the_ground_gives_names_saturated_contacts():
     assert closest is not None and closest.success and closest.radius > 15.0
 
 
+def test_a_failed_trim_s_json_holds_its_nearest_steady_state(capsys):
+    """The command's JSON and TrimResult.to_dict carry the failure's ``closest`` as the Python result
+    has it (its spec, inputs, state — another operating point); ``null`` on success."""
+    import json
+
+    from handling.cli import main
+
+    result = trim(thesis("8rwtv"), radius=15.0, speed=10.5)
+    assert main(["trim", "--vehicle", "8rwtv", "--thesis", "--radius", "15", "--speed", "10.5", "--json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert not data["success"] and data["closest"]["success"]
+    assert data["closest"]["steering_input"] == pytest.approx(result.closest.steering_input, rel=1e-12)
+    assert data["closest"]["inputs"] == pytest.approx(result.closest.inputs, rel=1e-12)
+    assert data["closest"] == result.to_dict()["closest"] and "outputs" not in data["closest"]
+    assert trim(thesis("8rwtv"), radius=100.0, speed=7.0).to_dict()["closest"] is None
+
+
 def test_point_turn_trim():
     result = trim(thesis("6rwtv"), track_speed_left=-7.0, track_speed_right=7.0).check()
     assert abs(result.state["u"]) < 1e-9 and abs(result.state["v"]) < 1e-9

@@ -374,6 +374,15 @@ def _closed_loop(args, vehicle) -> int:
     if not result.success and "max_speed" not in extra:
         print(f"handling simulate: {result.message}", file=sys.stderr)
         return 1
+    # what was asked for does not hold (exit 1, as trim's point without a steady state): the course
+    # not passed, or no entry speed that passes it
+    if "max_speed" in extra and extra["max_speed"] is None:
+        print(f"handling simulate: no entry speed tried passes {course.name}", file=sys.stderr)
+        return 1
+    if "max_speed" not in extra and not metrics["passed"]:
+        left = ", ".join(v["lane"] + " (" + v["side"] + ")" for v in metrics["boundary_violations"]) or "none"
+        print(f"handling simulate: {course.name} not passed at {speed:g} m/s (lanes left: {left})", file=sys.stderr)
+        return 1
     return 0
 
 

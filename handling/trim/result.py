@@ -210,6 +210,10 @@ class TrimResult:
             data.update({key: None for key in ("speed", "radius", "steering_input", "yaw_rate", "sideslip",
                                                "lateral_acceleration", "state", "inputs", "wheels",
                                                *POWERTRAIN_KEYS, *ROLL_KEYS, "lifted_contacts")})
+        # on failure after continuation, the verified steady state nearest the request (another
+        # operating point: its own spec, inputs and state; its outputs through the Python result)
+        data["closest"] = None if self.success or self.closest is None else {
+            key: value for key, value in self.closest.to_dict().items() if key not in ("outputs", "wheels", "closest")}
         return data
 
 
