@@ -263,8 +263,7 @@ def speed_and_steering_ramp(vehicle, speed_input: float = 7.0, steering_input: f
 
 def _steering_text(sim: Simulator, value: float) -> str:
     """A steering input for a label: degrees for a steer angle, σ for skid steering."""
-    kind = sim.vehicle.steering_kind
-    return f"{kind.symbol} = {kind.format(value)}"
+    return sim.vehicle.steering_kind.equation(value)  # "δ = 2.254°", "σ = 0.1"
 
 
 def _pair(value, name) -> tuple[float, float]:
