@@ -6,8 +6,9 @@ Every file the package writes for the user goes through :func:`atomic_write`: th
 temporary file next to the target and is renamed into place when complete, so a run that is
 stopped (or a full disk) never leaves a half-written file under the target's name, and the
 temporary file is removed whatever happens. A target that is not a regular file (``/dev/stdout``,
-a pipe) is written directly; a symbolic link is followed — its target is replaced, atomically in
-the target's folder, and the link stays. An empty name, or one that names a folder (an existing
+a pipe) is written directly, and the name ``-`` is standard output (:data:`STANDARD_OUTPUT`); a
+symbolic link is followed — its target is replaced, atomically in the target's folder, and the
+link stays. An empty name, or one that names a folder (an existing
 folder, or a name ending in ``/``), is refused. Operating-system errors become
 :class:`~handling.errors.PathError` naming the path and the reason.
 """
@@ -15,8 +16,10 @@ folder, or a name ending in ``/``), is refused. Operating-system errors become
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import os
 import pathlib
+import sys
 import threading
 from typing import IO, Iterator, Sequence
 
@@ -49,15 +52,29 @@ def check_file_name(path, what: str = "file") -> None:
                         "in it")
 
 
+#: The name that writes to standard output (``--csv -``)
+STANDARD_OUTPUT = "-"
+#: Where :data:`STANDARD_OUTPUT` writes: the process's standard output, or the stream a command
+#: line set aside while its own messages go to stderr (None: ``sys.stdout``)
+standard_output: contextvars.ContextVar = contextvars.ContextVar("standard_output", default=None)
+
+
 @contextlib.contextmanager
 def atomic_write(path, mode: str = "w", what: str = "file") -> Iterator[IO]:
-    """Open ``path`` for writing so that it appears only when complete.
+    """Open ``path`` for writing so that it appears only when complete (``-``: standard output).
 
     Raises
     ------
     PathError
         The folder does not exist, is not writable, the disk is full, ...
     """
+    if os.fspath(path) == STANDARD_OUTPUT:
+        stream = standard_output.get() or sys.stdout
+        stream.flush()
+        handle = stream if "b" not in mode else stream.buffer
+        yield handle
+        handle.flush()
+        return
     check_file_name(path, what)
     target = pathlib.Path(path)
     text = "b" not in mode

@@ -370,6 +370,28 @@ def test_trim_csv_through_a_link_writes_the_links_target(tmp_path, capsys):
     assert link.is_symlink() and list(csv.DictReader(target.open()))[0]["reason"] == "ok"
 
 
+@pytest.mark.parametrize("argv, first", [
+    (["trim", "--vehicle", "aswv", "--radius", "100,200", "--speed", "5"], "radius_m"),
+    (["limits", "--vehicle", "aswv", "--speed", "5"], "vehicle"),
+    (["simulate", "--vehicle", "aswv", "--maneuver", "step-steer", "--speed", "10", "--step-angle", "2",
+      "--duration", "2"], "t")])
+def test_csv_dash_is_standard_output_and_the_rest_goes_to_stderr(tmp_path, capsys, argv, first):
+    """``--csv -``: standard output holds the CSV alone (the same rows as a file gets), the command's
+    table and notes go to stderr; beside ``--json``, which writes there too, it is refused (exit 2)."""
+    assert main([*argv, "--csv", "-"]) == 0
+    captured = capsys.readouterr()
+    rows = list(csv.reader(captured.out.splitlines()))
+    assert rows[0][0] == first and len(rows) >= 2 and captured.err
+    path = tmp_path / "file.csv"
+    assert main([*argv, "--csv", str(path)]) == 0
+    capsys.readouterr()
+    assert list(csv.reader(path.read_text().splitlines())) == rows
+    assert not (tmp_path / "-").exists()
+    assert main([*argv, "--csv", "-", "--json"]) == 2
+    err = capsys.readouterr().err  # (limits refuses --json with any --csv: issue 29 makes them combinable)
+    assert "both write to standard output" in err or "not allowed with argument --csv" in err
+
+
 def _shell(command, cwd):
     return subprocess.run(["sh", "-c", command], cwd=cwd, capture_output=True, text=True, timeout=120)
 

@@ -147,7 +147,8 @@ FOLDER_OUTPUTS = ("report", "sweep")
 
 def check_output_paths(args: argparse.Namespace) -> None:
     """Refuse an output option that names no file before anything is computed: an empty name
-    (``--csv ''``), or a folder where a file is written (``--csv newdir/``, ``--plot .``).
+    (``--csv ''``), or a folder where a file is written (``--csv newdir/``, ``--plot .``); ``--csv -``
+    (standard output) beside ``--json``, which writes there too.
 
     Raises
     ------
@@ -158,10 +159,15 @@ def check_output_paths(args: argparse.Namespace) -> None:
 
     from ..errors import PathError
 
+    from ..tabular import STANDARD_OUTPUT
+
+    if getattr(args, "csv", None) == STANDARD_OUTPUT and getattr(args, "json", False):
+        raise PathError("--csv - and --json both write to standard output; name a file for one of them, "
+                        "e.g. --csv results.csv")
     for dest, example in OUTPUT_FILES.items():
         value = getattr(args, dest, None)
-        if not isinstance(value, str):  # not given, or a flag (``sweep --csv``)
-            continue
+        if not isinstance(value, str) or (dest == "csv" and value == STANDARD_OUTPUT):
+            continue  # not given, a flag (``sweep --csv``), or standard output
         option = f"--{dest} {value!r}"
         if dest == "out" and args.command in FOLDER_OUTPUTS:
             if not value.strip():

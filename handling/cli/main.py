@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import logging
 import sys
 import traceback
 
-from .. import __version__, interrupts, notices
+from .. import __version__, interrupts, notices, tabular
 from ..errors import HandlingError
 from . import (design, equilibria, frequency, limits, performance, report, simulate, stability, sweep, terrains,
                traction, trim, vehicles)
@@ -72,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
         with interrupts.watch():
             try:
                 check_output_paths(args)
-                status = int(args.func(args))
+                status = _run(args)
             except Exception as error:  # an interrupt a C extension reported as another error
                 stop = interrupts.disguised(error)
                 if stop is None:
@@ -155,6 +156,19 @@ def _closed_streams() -> None:
         attribute = "stdout" if fd == 1 else "stderr"
         if getattr(sys, attribute) is None:
             setattr(sys, attribute, _ClosedStream(name))
+
+
+def _run(args) -> int:
+    """The command; with ``--csv -`` its table goes to standard output and everything else it
+    prints to stderr (one stream, one content)."""
+    if getattr(args, "csv", None) != tabular.STANDARD_OUTPUT:
+        return int(args.func(args))
+    token = tabular.standard_output.set(sys.stdout)
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            return int(args.func(args))
+    finally:
+        tabular.standard_output.reset(token)
 
 
 def _quiet_stdout() -> None:
