@@ -392,6 +392,28 @@ def test_csv_dash_is_standard_output_and_the_rest_goes_to_stderr(tmp_path, capsy
     assert "both write to standard output" in err or "not allowed with argument --csv" in err
 
 
+def test_a_point_turn_is_trimmed_from_the_side_speeds_on_the_command_line(capsys):
+    """``--track-speed-left/-right`` (``--wheel-speed-left/-right`` on the SSWV) hold a skid steerer's
+    two inputs: the thesis's 6RWTV spinning at ±7 m/s is the Python trim's; radius 0 names the options;
+    the Ackermann vehicle and the other contact's options are refused with the right ones named."""
+    from thesis_vehicles import thesis
+
+    from handling.trim import trim
+
+    expected = trim(thesis("6rwtv"), track_speed_left=-7.0, track_speed_right=7.0).check()
+    assert main(["trim", "--vehicle", "6rwtv", "--thesis", "--track-speed-left", "-7", "--track-speed-right", "7",
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["yaw_rate"] == pytest.approx(expected.yaw_rate, rel=1e-12) and abs(data["state"]["u"]) < 1e-9
+    assert main(["trim", "--vehicle", "6rwtv", "--radius", "0", "--speed", "8"]) == 2
+    assert "--track-speed-left -7 --track-speed-right 7" in capsys.readouterr().err
+    for vehicle, option, needle in (("aswv", "--track-speed-left", "--steer-angle and --wheel-speed"),
+                                    ("sswv", "--track-speed-left", "--wheel-speed-left and --wheel-speed-right"),
+                                    ("6rwtv", "--wheel-speed-right", "--track-speed-left and --track-speed-right")):
+        assert main(["trim", "--vehicle", vehicle, option, "5", "--speed", "5"]) == 2
+        assert needle in capsys.readouterr().err
+
+
 def _shell(command, cwd):
     return subprocess.run(["sh", "-c", command], cwd=cwd, capture_output=True, text=True, timeout=120)
 

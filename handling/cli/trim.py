@@ -38,7 +38,14 @@ _QUANTITIES = {
     "sigma": "steering_input",
     "yaw_rate": "yaw_rate",
     "lateral_acceleration": "lateral_acceleration",
+    # a skid steerer's two inputs held (a point turn: --track-speed-left -7 --track-speed-right 7)
+    "track_speed_left": "track_speed_left",
+    "track_speed_right": "track_speed_right",
+    "wheel_speed_left": "wheel_speed_left",
+    "wheel_speed_right": "wheel_speed_right",
 }
+#: the options of a skid steerer's side speeds
+_SIDES = ("track_speed_left", "track_speed_right", "wheel_speed_left", "wheel_speed_right")
 #: failed points listed one by one on stderr before the rest are counted
 LISTED_FAILURES = 10
 #: most points ``--equilibria`` searches
@@ -66,6 +73,12 @@ def register(sub) -> None:
     parser.add_argument(f"--{SKID.option}", dest="sigma", type=number_list, action=Ordered,
                         help="skid steerers: skid-steering input sigma = (V_R - V_L)/((V_R + V_L)/2), -")
     parser.add_argument("--steering-input", dest="steering_input", help=argparse.SUPPRESS)
+    for side in ("left", "right"):
+        parser.add_argument(f"--track-speed-{side}", type=number_list, action=Ordered,
+                            help=f"skid-steered tracked vehicles: the {side} track's speed, m/s (both sides given: "
+                                 "the inputs held, e.g. a point turn -7 and 7)")
+        parser.add_argument(f"--wheel-speed-{side}", type=number_list, action=Ordered,
+                            help=f"skid-steered wheeled vehicles: the {side} side's wheel speed, m/s")
     parser.add_argument("--yaw-rate", type=number_list, action=Ordered, help="yaw rate, deg/s")
     parser.add_argument("--lateral-acceleration", type=number_list, action=Ordered, help="lateral acceleration, m/s^2")
     parser.add_argument("--grade", type=finite_number, help="road grade, degrees (+ uphill; default: the vehicle's)")
@@ -104,13 +117,23 @@ def _axes(args, vehicle) -> list[tuple[str, list[float]]]:
         raise SpecificationError(f"the {vehicle.name} has no tracks; use --wheel-speed")
     if args.wheel_speed is not None and vehicle.contact == "track":
         raise SpecificationError(f"the {vehicle.name} is tracked; use --track-speed")
+    for option in _SIDES:
+        if getattr(args, option) is not None and option not in vehicle.input_names:
+            flag = "--" + option.replace("_", "-")
+            if kind.steers_wheels:
+                raise SpecificationError(f"{flag}: the {vehicle.name} steers its wheels and drives them at one speed; "
+                                         f"hold its inputs with --{kind.option} and --wheel-speed")
+            raise SpecificationError(f"{flag}: the {vehicle.name}'s sides are {' and '.join(vehicle.input_names)}; give "
+                                     + " and ".join("--" + n.replace("_", "-") for n in vehicle.input_names))
     order = [name for name in getattr(args, "order", None) or [] if getattr(args, name) is not None]
     chosen = [(opt, getattr(args, opt)) for opt in order]
     if len(chosen) != 2:
         names = ", ".join("--" + o.replace("_", "-") for o, _ in chosen) or "none"
+        sides = " or both side speeds (" + ", ".join("--" + n.replace("_", "-") for n in vehicle.input_names) + ")" \
+            if not kind.steers_wheels else ""
         raise SpecificationError(
             f"give exactly two of --radius, --speed, --track-speed/--wheel-speed, --{kind.option}, --yaw-rate, "
-            f"--lateral-acceleration (got {names}); e.g. --radius 100 --speed 7")
+            f"--lateral-acceleration{sides} (got {names}); e.g. --radius 100 --speed 7")
     axes = []
     for option, values in chosen:
         axes.append((_QUANTITIES[option], [to_si(option, v) for v in values]))

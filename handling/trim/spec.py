@@ -231,7 +231,8 @@ def _canonical_column(key: str, name: str, column: np.ndarray) -> np.ndarray:
         if zero.any():
             raise SpecificationError(
                 "radius 0 is a point turn: it has no speed to fix; trim it with the two track "
-                "(or wheel) speeds instead, e.g. track_speed_left=-7, track_speed_right=7")
+                "(or wheel) speeds instead: --track-speed-left -7 --track-speed-right 7 on the command line, "
+                "track_speed_left=-7, track_speed_right=7 in Python")
         with np.errstate(divide="ignore", over="ignore"):
             curvature = np.where(np.isinf(column), 0.0, 1.0 / column)
         overflow = ~np.isfinite(curvature) & np.isfinite(column)  # a radius so small that 1/R overflows
