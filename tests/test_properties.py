@@ -62,9 +62,10 @@ def other_commands(draw):
         for option in draw(st.lists(st.sampled_from(
                 ["--speed", "--track-speed", "--wheel-speed", "--radius", "--step-angle", "--step-sigma", "--sigma",
                  "--steer-angle", "--step", "--ramp-time", "--start", "--method", "--step-size", "--rate",
-                 "--table", "--plot", "--direction"]), max_size=3)):
+                 "--input-table", "--table", "--plot", "--direction"]), max_size=3)):
             value = {"--method": draw(st.sampled_from(["rk", "cvodes", "euler"])),
-                     "--table": draw(st.sampled_from(["/dev/null", "nosuch.csv", "/"])),
+                     "--input-table": draw(st.sampled_from(["/dev/null", "nosuch.csv", "/"])),
+                     "--table": draw(st.sampled_from(["/dev/null", "nosuch.csv"])),
                      "--plot": draw(st.sampled_from(["out.xyz", "/nosuch/out.png", "out.png"])),
                      "--step-size": draw(st.sampled_from(["1e-9", "0", "-1", "0.01", "abc"])),
                      "--rate": draw(st.sampled_from(["1e9", "0", "10", "x"])),

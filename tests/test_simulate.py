@@ -3,6 +3,7 @@ itself, and the CLI writes what it promises."""
 
 import csv
 import dataclasses
+import json
 import math
 import shutil
 from importlib import resources
@@ -294,6 +295,21 @@ def test_a_table_from_csv_reproduces_the_same_ramp(simulators, tmp_path):
     with pytest.raises(SpecificationError, match="no column track_speed_right"):
         path.write_text("t,track_speed_left\n0,1\n")
         read_input_table(path, sim.model.input_names)
+
+
+def test_the_table_maneuver_on_the_command_line_takes_input_table(tmp_path, capsys):
+    """``--maneuver table --input-table FILE``; the old ``--table`` and ``--tolerance`` (which mean every
+    row and the neutral band in trim and stability) are refused with the new names (exit 2)."""
+    from handling.cli import main
+
+    path = tmp_path / "inputs.csv"
+    path.write_text("t,track_speed_left,track_speed_right\n0,5,5\n2,4,5\n")
+    assert main(["simulate", "--vehicle", "6rwtv", "--maneuver", "table", "--input-table", str(path), "--json",
+                 "--integrator-tolerance", "1e-8"]) == 0
+    assert json.loads(capsys.readouterr().out)["success"]
+    for old, new in (("--table", "--input-table"), ("--tolerance", "--integrator-tolerance")):
+        assert main(["simulate", "--vehicle", "6rwtv", "--maneuver", "table", old, str(path)]) == 2
+        assert new in capsys.readouterr().err
 
 
 def test_a_sine_steer_is_integrated_as_a_smooth_input(simulators):

@@ -25,12 +25,12 @@ _USES = {
     "ramp": {"track_speed", "wheel_speed", "speed", "steer_angle", "sigma", "speed_ramp", "steering_ramp"},
     "step-steer": {"speed", "step_angle", "step_sigma", "start", "ramp_time"},
     "sine-sweep": {"speed", "amplitude", "frequency", "start"},
-    "table": {"table", "speed"},
+    "table": {"input_table", "speed"},
 }
 _OPTIONAL = ("radius", "speed", "track_speed", "wheel_speed", "step_angle", "step_sigma", "steer_angle", "sigma",
              "amplitude", "frequency",
              "start", "transition", "ramp_time", "slowdown_time", "fraction", "direction", "speed_ramp",
-             "steering_ramp", "table")
+             "steering_ramp", "input_table")
 #: closed-loop maneuvers and the options they use
 CLOSED_LOOP = {"lane-change": {"course", "speed", "mirror"}, "path": {"path_file", "speed"},
                "circle": {"radius", "speed"}}
@@ -110,13 +110,16 @@ def register(sub) -> None:
                         help="ramp: start and length of the speed ramp, s (default 0,5)")
     parser.add_argument("--steering-ramp", type=_pair, metavar="START,LENGTH",
                         help="ramp: start and length of the steering ramp, s (default 10,5)")
-    parser.add_argument("--table", metavar="FILE",
+    parser.add_argument("--input-table", metavar="FILE",
                         help="table: CSV with a column t (s) and one column per input (SI: m/s, rad, sigma)")
+    # the old names, whose meaning differed from the same option of other commands: refused with the new
+    parser.add_argument("--table", dest="old_table", help=argparse.SUPPRESS)
     parser.add_argument("--method", choices=("cvodes", "rk", "collocation"), default="cvodes",
                         help="integrator: cvodes (variable-step BDF, default), rk (fixed-step RK4), "
                              "collocation (fixed-step implicit Radau)")
-    parser.add_argument("--tolerance", type=positive_number,
+    parser.add_argument("--integrator-tolerance", type=positive_number,
                         help="cvodes relative and absolute tolerance (default 1e-10)")
+    parser.add_argument("--tolerance", dest="old_tolerance", help=argparse.SUPPRESS)
     parser.add_argument("--step-size", type=positive_number, help="fixed-step methods: step, s (default 0.001)")
     parser.add_argument("--csv", metavar="FILE", help="write the time histories to FILE")
     parser.add_argument("--plot", metavar="FILE", help="write the response figure to FILE (PNG)")
@@ -200,9 +203,9 @@ def _maneuver_arguments(args, vehicle) -> dict:
                 raise SpecificationError(f"--frequency {args.frequency!r}: give the sweep as LOW:HIGH in Hz "
                                          "(e.g. 0.1:3)") from None
     elif maneuver == "table":
-        if args.table is None:
-            raise SpecificationError("the table maneuver needs --table FILE")
-        kwargs["table"] = args.table
+        if args.input_table is None:
+            raise SpecificationError("the table maneuver needs --input-table FILE")
+        kwargs["table"] = args.input_table
     for name in ("radius", "start", "transition", "ramp_time", "slowdown_time", "fraction", "direction"):
         if getattr(args, name) is not None:
             kwargs[name] = getattr(args, name)
@@ -211,12 +214,22 @@ def _maneuver_arguments(args, vehicle) -> dict:
     return kwargs
 
 
+def _refuse_old_names(args) -> None:
+    """``--table`` and ``--tolerance`` meant other things here than in trim and stability."""
+    if args.old_table is not None:
+        raise SpecificationError("simulate's input table is --input-table FILE (--table prints every row in trim)")
+    if args.old_tolerance is not None:
+        raise SpecificationError("simulate's integrator tolerance is --integrator-tolerance (--tolerance is the "
+                                 "neutral band of stability and report)")
+
+
 def _options(args) -> SimulationOptions:
     values = {"method": args.method}
-    if args.tolerance is not None:
+    if args.integrator_tolerance is not None:
         if args.method != "cvodes":
-            raise SpecificationError("--tolerance applies to the cvodes method; fixed-step methods take --step-size")
-        values["relative_tolerance"] = values["absolute_tolerance"] = args.tolerance
+            raise SpecificationError("--integrator-tolerance applies to the cvodes method; fixed-step methods take "
+                                     "--step-size")
+        values["relative_tolerance"] = values["absolute_tolerance"] = args.integrator_tolerance
     if args.step_size is not None:
         if args.method == "cvodes":
             raise SpecificationError("--step-size applies to the fixed-step methods rk and collocation")
@@ -235,8 +248,8 @@ def run(args) -> int:
     Returns
     -------
     int
-        0 if the maneuver ran to the end, 1 if it stopped early (its partial time histories
-        and figure are still written). Bad input raises
+        0 if the maneuver ran to the end (and a course was passed), 1 if it stopped early (its
+        partial time histories and figure are still written) or a course was not passed. Bad input raises
         :class:`~handling.errors.SpecificationError` (exit status 2 from :func:`handling.cli.main`).
 
     Notes
@@ -244,6 +257,7 @@ def run(args) -> int:
     Steering inputs on the command line are degrees for the Ackermann vehicle (δ) and σ = ΔV/V̄
     for skid steerers; everything else, and the CSV, is SI.
     """
+    _refuse_old_names(args)
     vehicle = vehicle_from_args(args)
     if args.plot:
         check_figure_path(args.plot)
