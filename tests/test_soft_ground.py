@@ -335,6 +335,15 @@ def test_traction_and_terrain_on_the_command_line(tmp_path, capsys):
     assert plot.stat().st_size > 10_000
     assert main(["traction", "--vehicle", "8rwtv", "--slip", "1.5"]) == 2
     capsys.readouterr()
+    # the peripheral speed by the contact's name (--speed is the vehicle's elsewhere); --json and --csv together
+    assert main(["traction", "--vehicle", "8rwtv", "--terrain", "dry_sand", "--slip", "0.2", "--track-speed", "3",
+                 "--json", "--csv", str(csv_path)]) == 0
+    both = json.loads(capsys.readouterr().out)
+    assert both["peripheral_speed"] == 3.0 and len(csv_path.read_text().splitlines()) == 2
+    for argv, needle in ((["--speed", "3"], "--track-speed (m/s); --speed is the vehicle's"),
+                         (["--wheel-speed", "3"], "has tracks; use --track-speed")):
+        assert main(["traction", "--vehicle", "8rwtv", *argv]) == 2
+        assert needle in capsys.readouterr().err
     assert main(["trim", "--vehicle", "8rwtv", "--terrain", "clayey_soil", "--radius", "50", "--speed", "4",
                  "--json"]) == 0
     trimmed = json.loads(capsys.readouterr().out)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 
 from ..model.traction import TractionResult, traction
 from ..report.text import json_safe, table
@@ -20,11 +22,14 @@ def register(sub) -> None:
     add_vehicle_options(parser)
     parser.add_argument("--slip", type=number_list, default=number_list("0:1:0.05"),
                         help="slips i = 1 - V/V_p in [0, 1]: a list or start:stop:step (default 0:1:0.05)")
-    parser.add_argument("--speed", type=positive_number, default=1.0,
-                        help="peripheral speed V_p of the tracks or wheels, m/s (default 1)")
-    output = parser.add_mutually_exclusive_group()
-    output.add_argument("--json", action="store_true", help="print the curve as JSON (SI)")
-    output.add_argument("--csv", metavar="FILE", help="write the curve as CSV (SI units in the column names)")
+    parser.add_argument("--track-speed", type=positive_number,
+                        help="tracked vehicles: the tracks' peripheral speed V_p, m/s (default 1)")
+    parser.add_argument("--wheel-speed", type=positive_number,
+                        help="wheeled vehicles: the wheels' peripheral speed V_p, m/s (default 1)")
+    # --speed is the vehicle's speed in every other command: refused here with the right option
+    parser.add_argument("--speed", dest="vehicle_speed", help=argparse.SUPPRESS)
+    parser.add_argument("--json", action="store_true", help="print the curve as JSON (SI)")
+    parser.add_argument("--csv", metavar="FILE", help="write the curve as CSV (SI units in the column names)")
     parser.add_argument("--plot", metavar="FILE", help="draw drawbar pull and sinkage against slip (.png, .pdf, .svg)")
     parser.set_defaults(func=run)
 
@@ -34,6 +39,22 @@ def _csv_name(name: str) -> str:
     return name if unit == "-" else f"{name}_{unit.replace('/', '_')}"
 
 
+def _peripheral_speed(args, vehicle) -> float:
+    """V_p from ``--track-speed`` or ``--wheel-speed``, whichever the vehicle has (default 1 m/s)."""
+    from ..errors import SpecificationError
+
+    right, wrong = ("track_speed", "wheel_speed") if vehicle.contact == "track" else ("wheel_speed", "track_speed")
+    flag = "--" + right.replace("_", "-")
+    if args.vehicle_speed is not None:
+        raise SpecificationError(f"traction takes the peripheral speed V_p of the {vehicle.name}'s "
+                                 f"{'tracks' if right == 'track_speed' else 'wheels'}: {flag} (m/s); --speed is the "
+                                 "vehicle's speed in the other commands")
+    if getattr(args, wrong) is not None:
+        raise SpecificationError(f"the {vehicle.name} has {'tracks' if right == 'track_speed' else 'wheels'}; use {flag}")
+    value = getattr(args, right)
+    return 1.0 if value is None else value
+
+
 def run(args) -> int:
     from ..report.figures import check_figure_path
     from ..tabular import write_csv
@@ -41,14 +62,17 @@ def run(args) -> int:
     if args.plot:
         check_figure_path(args.plot)
     vehicle = vehicle_from_args(args)
-    result = traction(vehicle, args.slip, args.speed)
-    if args.json:
-        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
-        args.kept_on_interrupt = "the curve is printed (JSON)" + ("; no figure was written" if args.plot else "")
-    elif args.csv:
+    result = traction(vehicle, args.slip, _peripheral_speed(args, vehicle))
+    if args.csv:
         write_csv(args.csv, [_csv_name(name) for name in TractionResult.COLUMNS],
                   [getattr(result, name) for name in TractionResult.COLUMNS])
         args.kept_on_interrupt = f"the curve is written to {args.csv}" + ("; no figure was written" if args.plot else "")
+    if args.json:
+        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
+        args.kept_on_interrupt = "the curve is printed (JSON)" + ("; no figure was written" if args.plot else "")
+        if args.csv:
+            print(f"wrote {args.csv}", file=sys.stderr)
+    elif args.csv:
         print(f"wrote {args.csv}")
     else:
         print(f"{result.vehicle} on {result.ground}, straight, static loads, V_p = {result.peripheral_speed:g} m/s")
@@ -64,7 +88,5 @@ def run(args) -> int:
         if not args.json:
             print(f"wrote {args.plot}")
     if not result.success:  # say why the curve is not to be trusted (sunk too deep, non-finite forces)
-        import sys
-
         print(f"handling traction: {result.message}", file=sys.stderr)
     return 0 if result.success else 1
