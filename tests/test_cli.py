@@ -388,8 +388,9 @@ def test_csv_dash_is_standard_output_and_the_rest_goes_to_stderr(tmp_path, capsy
     assert list(csv.reader(path.read_text().splitlines())) == rows
     assert not (tmp_path / "-").exists()
     assert main([*argv, "--csv", "-", "--json"]) == 2
-    err = capsys.readouterr().err  # (limits refuses --json with any --csv: issue 29 makes them combinable)
-    assert "both write to standard output" in err or "not allowed with argument --csv" in err
+    assert "both write to standard output" in capsys.readouterr().err
+    assert main([*argv, "--csv", str(path), "--json"]) == 0  # a file and JSON together
+    assert json.loads(capsys.readouterr().out) and list(csv.reader(path.read_text().splitlines())) == rows
 
 
 def test_a_point_turn_is_trimmed_from_the_side_speeds_on_the_command_line(capsys):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -35,9 +36,8 @@ def register(sub) -> None:
                         help="cap the envelope at this sideslip, degrees (a controllability limit rather than the "
                              "last steady state)")
     parser.add_argument("--max-yaw-rate", type=float, metavar="DEG/S", help="cap the envelope at this yaw rate, deg/s")
-    output = parser.add_mutually_exclusive_group()
-    output.add_argument("--json", action="store_true", help="print the limits as JSON (SI)")
-    output.add_argument("--csv", metavar="FILE", help="write the limits as CSV (SI units in the column names)")
+    parser.add_argument("--json", action="store_true", help="print the limits as JSON (SI)")
+    parser.add_argument("--csv", metavar="FILE", help="write the limits as CSV (SI units in the column names)")
     parser.add_argument("--plot", metavar="FILE", help="draw the envelope of every vehicle side by side")
     parser.set_defaults(func=run)
 
@@ -98,12 +98,7 @@ def run(args) -> int:
     results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args))
                for vehicle in vehicles]
     mode = results[0].mode
-    if args.json:
-        print(json.dumps(json_safe({"limits": [row for r in results for row in r.to_dict()["limits"]],
-                                    "vehicles": [{"vehicle": r.vehicle, "ground": r.ground} for r in results]}),
-                         indent=2, allow_nan=False))
-        args.kept_on_interrupt = "the limits are printed (JSON)" + ("; no figure was written" if args.plot else "")
-    elif args.csv:
+    if args.csv:
         rows = [p.to_dict(mode) for r in results for p in r.points]
         head = "speed" if mode == "speed" else "radius"
         other = "tightest_radius" if mode == "speed" else "max_speed"
@@ -118,6 +113,14 @@ def run(args) -> int:
                                     else float if k != "success" else bool))
         write_csv(args.csv, COLUMNS[mode], columns)
         args.kept_on_interrupt = f"the limits are written to {args.csv}" + ("; no figure was written" if args.plot else "")
+    if args.json:
+        print(json.dumps(json_safe({"limits": [row for r in results for row in r.to_dict()["limits"]],
+                                    "vehicles": [{"vehicle": r.vehicle, "ground": r.ground} for r in results]}),
+                         indent=2, allow_nan=False))
+        args.kept_on_interrupt = "the limits are printed (JSON)" + ("; no figure was written" if args.plot else "")
+        if args.csv:
+            print(f"wrote {args.csv}", file=sys.stderr)
+    elif args.csv:
         print(f"wrote {args.csv}")
     else:
         for result in results:

@@ -25,9 +25,8 @@ def register(sub) -> None:
     add_vehicle_options(parser)
     parser.add_argument("--speed", type=number_list, default=number_list("1:18:1"),
                         help="vehicle speeds, m/s (> 0): a list or start:stop:step (default 1:18:1)")
-    output = parser.add_mutually_exclusive_group()
-    output.add_argument("--json", action="store_true", help="print the diagram as JSON (SI)")
-    output.add_argument("--csv", metavar="FILE", help="write the diagram as CSV (SI units in the column names)")
+    parser.add_argument("--json", action="store_true", help="print the diagram as JSON (SI)")
+    parser.add_argument("--csv", metavar="FILE", help="write the diagram as CSV (SI units in the column names)")
     parser.add_argument("--plot", metavar="FILE", help="draw the diagram and the gradeability (.png, .pdf, .svg)")
     parser.set_defaults(func=run)
 
@@ -47,16 +46,19 @@ def run(args) -> int:
     vehicle = vehicle_from_args(args)
     result = performance(vehicle, args.speed)
     rows = result.rows()
-    if args.json:
-        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
-        args.kept_on_interrupt = "the diagram is printed (JSON)" + ("; no figure was written" if args.plot else "")
-    elif args.csv:
+    if args.csv:
         keys = ["speed", "adhesion_effort", "engine_effort", "available_effort", "motion_resistance",
                 "aerodynamic_drag", "gradeability"]
         columns = [np.array([math.nan if row[k] is None else row[k] for row in rows], dtype=float) for k in keys]
         columns.append(np.array([row["grade_limited_by"] for row in rows], dtype=object))
         write_csv(args.csv, COLUMNS, columns)
         args.kept_on_interrupt = f"the diagram is written to {args.csv}" + ("; no figure was written" if args.plot else "")
+    if args.json:
+        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
+        args.kept_on_interrupt = "the diagram is printed (JSON)" + ("; no figure was written" if args.plot else "")
+        if args.csv:
+            print(f"wrote {args.csv}", file=sys.stderr)
+    elif args.csv:
         print(f"wrote {args.csv}")
     else:
         print(f"{result.vehicle} on {result.ground}, straight" + ("" if vehicle.powertrain else
