@@ -480,3 +480,18 @@ def test_every_simulation_applies_the_trims_steer_angle_bound(simulators):
     assert sim.run({"steer_angle": Sine(0.5 * limit, 1.0, offset=0.4 * limit), "wheel_speed": 1.0}, 0.05).success
     # skid steering has no such bound: sigma = 3 (the inner side backwards) is a valid input
     assert simulators["8rwtv"].run({"steering_input": 3.0, "mean_speed_input": 1.0}, 0.05).success
+
+
+def test_the_summary_shows_the_yaw_rate_in_degrees_as_every_table_does(capsys):
+    """``handling simulate`` prints r in deg/s and the step-response gains per degree of δ (deg/s per
+    deg is rad/s per rad: the same number) or per unit σ (57.3 times the SI number)."""
+    from handling.cli import main
+
+    for argv, per, factor in ((["--vehicle", "aswv", "--step-angle", "2"], "deg/s per deg", 1.0),
+                              (["--vehicle", "8rwtv", "--step-sigma", "0.05"], "deg/s per unit sigma", 180 / math.pi)):
+        assert main(["simulate", *argv, "--maneuver", "step-steer", "--speed", "10", "--duration", "4", "--json"]) == 0
+        gain = json.loads(capsys.readouterr().out)["metrics"]["yaw_rate"]["gain"]
+        assert main(["simulate", *argv, "--maneuver", "step-steer", "--speed", "10", "--duration", "4"]) == 0
+        text = capsys.readouterr().out
+        assert " deg/s, R = " in text and "rad/s" not in text
+        assert f"gain {gain * factor:.4g} {per}" in text

@@ -415,7 +415,7 @@ def _print_summary(result, summary) -> None:
     if summary:
         radius = number(summary["radius"], 4)
         print(f"  at t = {summary['t']:g} s: V = {number(summary['speed'], 4)} m/s, u = {number(summary['u'], 4)} m/s, "
-              f"v = {number(summary['v'], 4)} m/s, r = {number(summary['r'], 4)} rad/s, "
+              f"v = {number(summary['v'], 4)} m/s, r = {number(to_shown('yaw_rate', summary['r']), 4)} deg/s, "
               f"R = {radius}{' m' if radius not in ('∞', '−∞', UNDEFINED) else ''}, "
               f"sideslip = {number(to_shown('sideslip', summary['sideslip']), 3)} deg, "
               f"a_y = {number(summary['lateral_acceleration'], 4)} m/s^2")
@@ -425,13 +425,16 @@ def _print_summary(result, summary) -> None:
     for name in ("yaw_rate", "lateral_acceleration"):
         metrics = result.metrics.get(name)
         if isinstance(metrics, dict) and "rise_time" in metrics:  # a step response's
-            unit = "rad/s" if name == "yaw_rate" else "m/s^2"
-            per = steering_kind(result.steering).gain_unit
+            kind = steering_kind(result.steering)
+            # in the units a person reads: deg/s of yaw rate, per degree of δ or per unit σ
+            gain = metrics["gain"] * (to_shown(name, 1.0) if name == "yaw_rate" else 1.0) / kind.to_display(1.0)
+            unit = "deg/s" if name == "yaw_rate" else "m/s^2"
+            per = "deg" if kind.display_unit == "deg" else kind.gain_unit
             def seconds(key):
                 value = metrics[key]
                 return f"{value:.4g} s" if math.isfinite(value) else ("— (no lag)" if key in metrics.get("reasons", {})
                                                                        else "—")
-            print(f"  {name.replace('_', ' ')} step response: gain {metrics['gain']:.4g} {unit} per {per}, "
+            print(f"  {name.replace('_', ' ')} step response: gain {gain:.4g} {unit} per {per}, "
                   f"response time (90 %) {seconds('response_time')}, rise time {seconds('rise_time')}, "
                   f"peak response time {seconds('peak_response_time')}, overshoot "
                   f"{100 * metrics['overshoot']:.3g} %")

@@ -88,9 +88,10 @@ def _panel_velocities(ax, result) -> None:
 def _panel_yaw_rate(ax, result) -> None:
     """The panel: Yaw rate."""
     t = result.t
-    ax.plot(t, result.states["r"], color="tab:purple")
-    _floor_range(ax, result.states["r"], 1e-4)
-    ax.set_ylabel("yaw rate r [rad/s]")
+    shown = to_shown("yaw_rate", np.asarray(result.states["r"]))  # deg/s, as every table shows it
+    ax.plot(t, shown, color="tab:purple")
+    _floor_range(ax, shown, to_shown("yaw_rate", 1e-4))
+    ax.set_ylabel(label("yaw_rate", "yaw rate r"))
     ax.set_title("yaw rate")
 
 
