@@ -56,7 +56,9 @@ ADDED = ("engine_power", "engine_power_margin", "steering_drive_power",
 #: their sensitivities are new entries of the lists, not changes.
 ADDED_PARAMETERS = ("cross_slope",)
 #: Keys added to every parameter's sensitivity after the record (the static margin's, issue 26)
-ADDED_SENSITIVITY_KEYS = ("static_margin",)
+ADDED_SENSITIVITY_KEYS = ("static_margin",
+                          # the vehicle-file key of each parameter (issue 29)
+                          "key")
 
 
 def _added_parameter(key: str, actual: dict) -> bool:

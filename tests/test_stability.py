@@ -709,3 +709,28 @@ def test_compiled_analysis_equals_the_virtual_machine(tmp_path, monkeypatch):
     for mine, theirs in zip(fast.sensitivities.parameters, vm.sensitivities.parameters):
         assert mine.steering == pytest.approx(theirs.steering, rel=1e-12, abs=1e-14)
     assert len(list(tmp_path.glob("*.so"))) >= 3  # trim point, Jacobians, stiffnesses, derivatives
+
+
+def test_the_sensitivities_name_each_parameter_as_a_specification_takes_it(capsys):
+    """``position_1`` is printed ``positions[1]``, ``shape_4`` ``shape[4]``: the keys a design's and a
+    sweep's ``[vary]`` take (every vehicle-file parameter of the 8RWTV but the positions, which a
+    sweep varies through count and span, resolves in a sweep to the axle the vector has it at)."""
+    from handling.sweep.variations import PARAMETERS, resolve_key
+    from handling.vehicle.files import file_keys
+
+    result = StabilityAnalyser("8rwtv").at_trim(radius=100.0, speed=7.0)
+    keys = {s.name: s.key for s in result.sensitivities.parameters}
+    assert keys["position_1"] == "positions[1]" and keys["shape_4"] == "shape[4]" and keys["mass"] == "mass"
+    for name, key in keys.items():
+        stem = key.split("[")[0]
+        if stem not in file_keys():
+            assert key == name  # a part's derived parameter (relaxation_saturation_x_1) keeps its name
+            continue
+        if stem not in PARAMETERS:
+            continue  # positions (a sweep varies count and span), the powertrain's: a design's keys
+        section, bare, axle = resolve_key(key, "test")
+        if axle is not None:
+            assert name == f"{'position' if bare == 'positions' else bare}_{axle}"
+    assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7"]) == 0
+    out = capsys.readouterr().out
+    assert "positions[1]" in out and "position_1" not in out

@@ -146,10 +146,10 @@ def format_result(result: StabilityResult, top: int = 5) -> str:
         else:
             lines += ["", f"Parameters that matter most for the steering input ({sens.steering_input:.5g} {unit}): "
                           "elasticity = % change per % change"]
-            rows = [[s.name, f"{s.value:.5g}", f"{s.steering:.4g}", f"{s.steering_elasticity:.4g}"]
+            rows = [[s.key, f"{s.value:.5g}", f"{s.steering:.4g}", f"{s.steering_elasticity:.4g}"]
                     for s in sens.top(top, "steering")]
             lines.append(table(["parameter", "value", "d steering/dp", "elasticity"], rows))
         lines += ["", "Parameters that matter most for S: change of S/(C L) per relative change of the parameter"]
-        rows = [[s.name, f"{s.value:.5g}", f"{s.bayar:.4g}", f"{s.bayar_normalised:.4g}"] for s in sens.top(top, "bayar")]
+        rows = [[s.key, f"{s.value:.5g}", f"{s.bayar:.4g}", f"{s.bayar_normalised:.4g}"] for s in sens.top(top, "bayar")]
         lines.append(table(["parameter", "value", "dS/dp", "p dS/dp / (C L)"], rows))
     return "\n".join(lines)

@@ -1,10 +1,14 @@
-"""The symbolic parameter vector ``p`` of a vehicle: names and values."""
+"""The symbolic parameter vector ``p`` of a vehicle: names and values, and the vehicle-file key
+each name stands for."""
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 
 from ..vehicle import Vehicle, per_axle
+from ..vehicle.files import file_keys
 from ..vehicle.laws import CONTACT_GEOMETRY
 from .force_laws import LAWS
 
@@ -46,3 +50,15 @@ def parameter_vector(vehicle: Vehicle) -> tuple[list[str], np.ndarray]:
         ("cross_slope", vehicle.environment.cross_slope),
     ]
     return [name for name, _ in entries], np.array([value for _, value in entries], dtype=float)
+
+
+def file_key(name: str) -> str:
+    """The vehicle-file key that a sweep or design specification takes for the parameter ``name``:
+    ``position_1`` -> ``positions[1]``, ``shape_4`` -> ``shape[4]``, ``mass`` -> ``mass``; a name that
+    is not a file key (a part's derived parameter) as it is."""
+    match = re.fullmatch(r"(.+)_(\d+)", name)
+    if match is not None:
+        stem = "positions" if match.group(1) == "position" else match.group(1)
+        if stem in file_keys():
+            return f"{stem}[{match.group(2)}]"
+    return name

@@ -133,8 +133,8 @@ def _sensitivity_lines(studies, key, section) -> list:
             rows.append([s.label, "–", "–"])
             continue
         sens = res.sensitivities
-        rows.append([s.label, ", ".join(f"{p.name} {p.steering_elasticity:+.3g}" for p in sens.top(5, "steering")),
-                     ", ".join(f"{p.name} {p.bayar_normalised:+.3g}" for p in sens.top(5, "bayar"))])
+        rows.append([s.label, ", ".join(f"{p.key} {p.steering_elasticity:+.3g}" for p in sens.top(5, "steering")),
+                     ", ".join(f"{p.key} {p.bayar_normalised:+.3g}" for p in sens.top(5, "bayar"))])
     lines += [md_table(headers, rows), ""]
     return lines
 

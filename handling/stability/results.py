@@ -202,8 +202,17 @@ class ParameterSensitivity:
     bayar_normalised: float
     static_margin: float = math.nan
 
+    @property
+    def key(self) -> str:
+        """The vehicle-file key a sweep or design specification takes for it (``positions[1]``,
+        ``shape[4]``, ``mass``)."""
+        from ..model.parameters import file_key
+
+        return file_key(self.name)
+
     def to_dict(self) -> dict[str, Any]:
-        return {k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
+        data = {k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
+        return {**data, "key": self.key}
 
 
 @dataclass

@@ -40,6 +40,13 @@ _OPTIONAL = {"hull": {"overall_length", "overall_width", "ground_clearance"},
                        "longitudinal_relaxation_length"},
              "ground": set(LAW_PARAMETERS) | {"terrain"},
              "environment": {"cross_slope"}}
+def file_keys() -> frozenset:
+    """Every numeric-or-not key of a vehicle file's sections (``[hull]``, ``[axles]``, ``[ground]``,
+    ``[environment]``, ``[suspension]``, ``[powertrain]``), without the section."""
+    keys = set().union(*_SECTION_KEYS.values(), LAW_PARAMETERS)
+    return frozenset(keys | {f.name for cls in (Suspension, Powertrain) for f in dataclasses.fields(cls)})
+
+
 #: the order in which the shipped vehicles are listed (the thesis's)
 _SHIPPED_ORDER = ("aswv", "sswv", "6rwtv", "8rwtv", "10rwtv")
 
