@@ -734,3 +734,19 @@ def test_the_sensitivities_name_each_parameter_as_a_specification_takes_it(capsy
     assert main(["stability", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7"]) == 0
     out = capsys.readouterr().out
     assert "positions[1]" in out and "position_1" not in out
+
+
+def test_stability_and_equilibria_take_lists_as_trim_does(capsys):
+    """``--radius 100,200`` (a list or a range, as in trim): one analysis per point, the radius the
+    outer loop; JSON a list of the single points' objects; exit 1 if any point fails, every other
+    still printed."""
+    assert main(["stability", "--vehicle", "aswv", "--radius", "100,200", "--speed", "6", "--json"]) == 0
+    both = json.loads(capsys.readouterr().out)
+    assert main(["stability", "--vehicle", "aswv", "--radius", "200", "--speed", "6", "--json"]) == 0
+    single = json.loads(capsys.readouterr().out)
+    assert len(both) == 2 and both[1]["linear"]["S"] == pytest.approx(single["linear"]["S"], rel=1e-12)
+    assert main(["stability", "--vehicle", "aswv", "--radius", "100,5", "--speed", "12"]) == 1
+    captured = capsys.readouterr()
+    assert "R = 100 m, V = 12 m/s" in captured.out and "R = 5 m, V = 12 m/s" in captured.err
+    assert main(["equilibria", "--vehicle", "aswv", "--radius", "50", "--speed", "5:8:3", "--json"]) == 0
+    assert [r["speed"] for r in json.loads(capsys.readouterr().out)] == [5.0, 8.0]

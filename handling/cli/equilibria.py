@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import math
 
+from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..units import to_shown
-from .arguments import add_vehicle_options, finite_number, positive_number, vehicle_from_args
+from .arguments import add_vehicle_options, number_list, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -18,8 +20,9 @@ def register(sub) -> None:
                     "sideslip, eigenvalues, stability and whether it lies on that branch.")
     parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
     add_vehicle_options(parser)
-    parser.add_argument("--radius", type=finite_number, required=True, help="turn radius R, m (+ left, - right)")
-    parser.add_argument("--speed", type=positive_number, required=True, help="vehicle speed V, m/s")
+    parser.add_argument("--radius", type=number_list, required=True,
+                        help="turn radius R, m (+ left, - right); a list or start:stop:step")
+    parser.add_argument("--speed", type=number_list, required=True, help="vehicle speed V, m/s; a list or start:stop:step")
     parser.add_argument("--json", action="store_true", help="print the steady states as JSON (SI)")
     parser.set_defaults(func=run)
 
@@ -28,10 +31,23 @@ def run(args) -> int:
     from ..limits import equilibria
 
     vehicle = vehicle_from_args(args)
-    result = equilibria(vehicle, args.radius, args.speed)
+    for radius in args.radius:
+        if not math.isfinite(radius):
+            raise SpecificationError(f"--radius {radius:g}: equilibria are searched on a finite radius (m, + left)")
+    for speed in args.speed:
+        if not (math.isfinite(speed) and speed > 0):
+            raise SpecificationError(f"--speed {speed:g}: give a speed > 0 m/s")
+    results = [equilibria(vehicle, radius, speed) for radius in args.radius for speed in args.speed]
     if args.json:
-        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
-        return 0 if result.success else 1
+        records = [json_safe(result.to_dict()) for result in results]
+        print(json.dumps(records[0] if len(records) == 1 else records, indent=2, allow_nan=False))
+    else:
+        for result in results:
+            _print(result, vehicle)
+    return 0 if all(result.success for result in results) else 1
+
+
+def _print(result, vehicle) -> None:
     print(result.message)
     kind = vehicle.steering_kind
     rows = []
@@ -43,4 +59,3 @@ def run(args) -> int:
     if rows:
         print(table([f"{kind.symbol}", "sideslip [deg]", "largest |s_x|", "stable", "connected",
                      "least stable eigenvalue [1/s]"], rows))
-    return 0 if result.success else 1

@@ -11,7 +11,7 @@ from ..report.text import json_safe, number as shown, table, tidy_values
 from ..stability import NEUTRAL_TOLERANCE, StabilityAnalyser, StabilityResult
 from ..vehicle import steering_kind
 from ..units import to_shown
-from .arguments import add_vehicle_options, number, vehicle_from_args
+from .arguments import add_vehicle_options, number, number_list, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -24,8 +24,9 @@ def register(sub) -> None:
                     "speed, the modes of the exact Jacobian, and the vehicle parameters that change the "
                     "steering input and S most.")
     parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
-    parser.add_argument("--radius", type=number, required=True, help="turn radius R, m (+ left, - right, inf = straight)")
-    parser.add_argument("--speed", type=number, required=True, help="vehicle speed V, m/s")
+    parser.add_argument("--radius", type=number_list, required=True,
+                        help="turn radius R, m (+ left, - right, inf = straight); a list or start:stop:step")
+    parser.add_argument("--speed", type=number_list, required=True, help="vehicle speed V, m/s; a list or start:stop:step")
     parser.add_argument("--tolerance", type=number, default=NEUTRAL_TOLERANCE,
                         help="half-width of the neutral band of the static margin -S/(C L) "
                              f"(dimensionless, default {NEUTRAL_TOLERANCE:g})")
@@ -42,15 +43,21 @@ def run(args) -> int:
         raise SpecificationError(f"--top must be >= 0, got {args.top}")
     vehicle = vehicle_from_args(args)
     analyser = StabilityAnalyser(vehicle, tolerance=args.tolerance)
-    result = analyser.at_trim(radius=args.radius, speed=args.speed)
+    points = [(radius, speed) for radius in args.radius for speed in args.speed]  # the radius the outer loop
+    results = [analyser.at_trim(radius=radius, speed=speed) for radius, speed in points]
     if args.json:
-        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
-    if not result.success:
-        print(f"handling stability: R = {args.radius:g} m, V = {args.speed:g} m/s: {result.message}", file=sys.stderr)
-        return 1
-    if not args.json:
-        print(format_result(result, args.top))
-    return 0
+        records = [json_safe(result.to_dict()) for result in results]
+        print(json.dumps(records[0] if len(records) == 1 else records, indent=2, allow_nan=False))
+    failed = 0
+    for (radius, speed), result in zip(points, results):
+        if not result.success:
+            failed += 1
+            print(f"handling stability: R = {radius:g} m, V = {speed:g} m/s: {result.message}", file=sys.stderr)
+        elif not args.json:
+            if len(points) > 1:
+                print(f"{'=' * 8} R = {radius:g} m, V = {speed:g} m/s")
+            print(format_result(result, args.top))
+    return 1 if failed else 0
 
 
 def _steering_text(result: StabilityResult, kind) -> str:
