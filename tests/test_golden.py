@@ -8,6 +8,7 @@ as record.py's docstring says and name the fix in the commit.
 
 import json
 import math
+import re
 
 import pytest
 
@@ -67,8 +68,27 @@ def _added_parameter(key: str, actual: dict) -> bool:
     return actual.get(f"{head}.name") in ADDED_PARAMETERS or (".parameters." in key and tail in ADDED_SENSITIVITY_KEYS)
 
 
+#: A limit's V²/R was recorded as ``max_lateral_acceleration``; it is ``max_centripetal_acceleration``
+#: now, and ``max_lateral_acceleration`` the body-axis a_y (issue 29: one label, one quantity)
+RENAMED = {re.compile(r"(limits\.\d+\.)max_lateral_acceleration$"): r"\1max_centripetal_acceleration"}
+#: keys added after the record with a value (the limits' body-axis a_y)
+ADDED_VALUES = (re.compile(r"limits\.\d+\.max_lateral_acceleration$"),)
+
+
+def _renamed(expected: dict) -> dict:
+    out = {}
+    for key, value in expected.items():
+        for pattern, replacement in RENAMED.items():
+            key = pattern.sub(replacement, key)
+        out[key] = value
+    return out
+
+
 def differences(expected: dict, actual: dict) -> list[str]:
     """What differs between a recorded case and its recomputation, one line per key."""
+    expected = _renamed(expected)
+    actual = {key: value for key, value in actual.items()
+              if key in expected or not any(pattern.fullmatch(key) for pattern in ADDED_VALUES)}
     lines = [f"{key}: recorded {expected[key]!r}, now missing" for key in expected if key not in actual]
     lines += [f"{key}: now {actual[key]!r}, not recorded" for key in actual
               if key not in expected and not (key.rpartition(".")[2] in ADDED and actual[key] is None)

@@ -56,13 +56,16 @@ def test_what_limits_the_shipped_vehicles(envelopes):
     for name in VEHICLES[1:]:
         assert {p.limited_by for p in envelopes[name].points} == {"friction"}
         assert all(p.saturated_contacts for p in envelopes[name].points)
-    # a_y = V^2/R and r = V/R at one point; below the friction limit of the pad (peak mu g)
+    # V^2/R and r = V/R at one point, the body-axis a_y = u r = V^2/R cos(beta) (v̇ = 0 in a steady
+    # state); below the friction limit of the pad (peak mu g)
     limit = 0.94 * 0.8 * 9.81
     for result in envelopes.values():
         for p in result.points:
-            assert p.lateral_acceleration == pytest.approx(p.speed ** 2 / p.radius, rel=1e-12)
+            assert p.centripetal_acceleration == pytest.approx(p.speed ** 2 / p.radius, rel=1e-12)
             assert p.yaw_rate == pytest.approx(p.speed / p.radius, rel=1e-12)
-            assert 0 < p.lateral_acceleration < limit
+            assert p.lateral_acceleration == pytest.approx(p.centripetal_acceleration * math.cos(p.sideslip),
+                                                           rel=1e-9)
+            assert 0 < p.lateral_acceleration <= p.centripetal_acceleration < limit
 
 
 def test_sswv_and_6rwtv_have_the_same_limits(envelopes):

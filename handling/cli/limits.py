@@ -44,10 +44,12 @@ def register(sub) -> None:
 
 #: CSV columns per mode (SI units in the names)
 COLUMNS = {
-    "speed": ["vehicle", "speed_m_s", "tightest_radius_m", "max_lateral_acceleration_m_s2", "max_yaw_rate_rad_s",
+    "speed": ["vehicle", "speed_m_s", "tightest_radius_m", "max_lateral_acceleration_m_s2",
+              "max_centripetal_acceleration_m_s2", "max_yaw_rate_rad_s",
               "steering_input", "sideslip_rad", "engine_power_W", "load_transfer_ratio", "rollover_threshold_g",
               "limited_by", "saturated_contacts", "success"],
-    "radius": ["vehicle", "radius_m", "max_speed_m_s", "max_lateral_acceleration_m_s2", "max_yaw_rate_rad_s",
+    "radius": ["vehicle", "radius_m", "max_speed_m_s", "max_lateral_acceleration_m_s2",
+               "max_centripetal_acceleration_m_s2", "max_yaw_rate_rad_s",
                "steering_input", "sideslip_rad", "engine_power_W", "load_transfer_ratio", "rollover_threshold_g",
                "limited_by", "saturated_contacts", "success"],
 }
@@ -102,7 +104,8 @@ def run(args) -> int:
         rows = [p.to_dict(mode) for r in results for p in r.points]
         head = "speed" if mode == "speed" else "radius"
         other = "tightest_radius" if mode == "speed" else "max_speed"
-        keys = ["vehicle", head, other, "max_lateral_acceleration", "max_yaw_rate", "steering_input", "sideslip",
+        keys = ["vehicle", head, other, "max_lateral_acceleration", "max_centripetal_acceleration", "max_yaw_rate",
+                "steering_input", "sideslip",
                 "engine_power", "load_transfer_ratio", "rollover_threshold", "limited_by", "saturated_contacts",
                 "success"]
         columns = []
@@ -133,18 +136,19 @@ def run(args) -> int:
             for p in result.points:
                 if not p.success:
                     asked = p.speed if mode == "speed" else abs(p.radius)
-                    rows.append([f"{asked:.4g}" if math.isfinite(asked) else "—", "—", "—", "—", "—", "—", "—", "—",
+                    rows.append([f"{asked:.4g}" if math.isfinite(asked) else "—", "—", "—", "—", "—", "—", "—", "—", "—",
                                  p.message])
                     continue
                 a, b = (p.speed, abs(p.radius)) if mode == "speed" else (abs(p.radius), p.speed)
-                rows.append([f"{a:.4g}", f"{b:.4g}", f"{abs(p.lateral_acceleration):.3g}",
+                rows.append([f"{a:.4g}", f"{b:.4g}", f"{abs(p.centripetal_acceleration):.3g}",
+                             f"{abs(p.lateral_acceleration):.3g}",
                              f"{to_shown('yaw_rate', abs(p.yaw_rate)):.3g}", kind.format(p.steering_input),
                              f"{to_shown('sideslip', p.sideslip):.2f}",
                              f"{to_shown('engine_power', p.engine_power):.4g}" if math.isfinite(p.engine_power) else "—",
                              f"{p.load_transfer_ratio:.3f}" if math.isfinite(p.load_transfer_ratio) else "—",
                              f"{p.limited_by.replace('_', ' ')}" + (f" ({', '.join(p.saturated_contacts)})"
                                                                     if p.saturated_contacts else "")])
-            print(table([*first, "a_y [m/s^2]", "yaw rate [deg/s]", f"{kind.symbol} at the limit", "sideslip [deg]",
+            print(table([*first, "V²/R [m/s^2]", "a_y (body) [m/s^2]", "yaw rate [deg/s]", f"{kind.symbol} at the limit", "sideslip [deg]",
                          "engine [kW]", "LTR [-]", "limited by (saturated contacts)"], rows))
         args.kept_on_interrupt = "the limits are printed" + ("; no figure was written" if args.plot else "")
     if args.plot:

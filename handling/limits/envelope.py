@@ -44,8 +44,11 @@ class LimitPoint:
     vehicle : str
     speed, radius : float
         The steady state at the limit (m/s, m; the radius signed, + left).
-    lateral_acceleration, yaw_rate : float
-        V²/R (m/s², towards the centre of the turn) and V/R (rad/s) there.
+    lateral_acceleration : float
+        a_y = v̇ + u r there, m/s²: the body-axis lateral acceleration (ISO 8855), the model's output
+        — at the limits' 30-80° of sideslip well below V²/R.
+    centripetal_acceleration, yaw_rate : float
+        V²/R = V r (m/s², towards the centre of the turn) and V/R (rad/s) there.
     steering_input : float
         δ (rad) or σ there.
     inputs : dict
@@ -76,6 +79,7 @@ class LimitPoint:
     speed: float = math.nan
     radius: float = math.nan
     lateral_acceleration: float = math.nan
+    centripetal_acceleration: float = math.nan
     yaw_rate: float = math.nan
     steering_input: float = math.nan
     inputs: dict = field(default_factory=dict)
@@ -98,6 +102,7 @@ class LimitPoint:
                 else {"radius": clean(abs(self.radius)), "max_speed": clean(self.speed)})
         return {"vehicle": self.vehicle, "success": self.success, "message": self.message, **head,
                 "max_lateral_acceleration": clean(abs(self.lateral_acceleration)),
+                "max_centripetal_acceleration": clean(abs(self.centripetal_acceleration)),
                 "max_yaw_rate": clean(abs(self.yaw_rate)), "steering_input": clean(self.steering_input),
                 "limited_by": self.limited_by, "saturated_contacts": list(self.saturated_contacts),
                 "sideslip": clean(self.sideslip), "inputs": dict(self.inputs), "utilisation": dict(self.utilisation),
@@ -261,10 +266,12 @@ def _point(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, where: 
     kind_of = model.steering
     state, inputs = layout.named(z)
     steering = float(kind_of.steering_input(*layout.inputs(z)))
-    text = (f"{name} {where}: R = {abs(radius):.4g} m, V = {speed:.4g} m/s, a_y = {speed * abs(yaw_rate):.3g} m/s^2, "
+    text = (f"{name} {where}: R = {abs(radius):.4g} m, V = {speed:.4g} m/s, V²/R = {speed * abs(yaw_rate):.3g} m/s^2 "
+            f"(body a_y {abs(out['lateral_acceleration']):.3g}), "
             f"{kind_of.equation(steering)}; limited by {limit.replace('_', ' ')} "
             f"({limit_text(model, limit)})")
-    return LimitPoint(True, text, name, speed=speed, radius=radius, lateral_acceleration=speed * yaw_rate,
+    return LimitPoint(True, text, name, speed=speed, radius=radius, lateral_acceleration=float(out["lateral_acceleration"]),
+                      centripetal_acceleration=speed * yaw_rate,
                       yaw_rate=yaw_rate, steering_input=steering,
                       inputs=inputs, sideslip=float(math.atan2(state["v"], state["u"])), limited_by=limit, saturated_contacts=saturated,
                       utilisation=utilisation, exact=bool(exact), folds=len(end.folds),

@@ -33,7 +33,7 @@ def envelope_figure(results: Sequence, path, title: str | None = None):
             continue
         speed = np.array([p.speed for p in points])
         radius = np.array([abs(p.radius) for p in points])
-        accel = np.array([abs(p.lateral_acceleration) for p in points])
+        accel = np.array([abs(p.centripetal_acceleration) for p in points])
         x, y = (speed, radius) if result.mode == "speed" else (radius, speed)
         left.plot(x, y, color=colour, linestyle=style, label=f"{result.vehicle} ({result.ground})")
         right.plot(x, accel, color=colour, linestyle=style)
@@ -54,7 +54,7 @@ def envelope_figure(results: Sequence, path, title: str | None = None):
         left.set_xscale("log")
         right.set_xlabel("radius R [m]")
         right.set_xscale("log")
-    right.set_ylabel("highest lateral acceleration V²/R [m/s²]")
+    right.set_ylabel("highest centripetal acceleration V²/R [m/s²]")
     for ax in (left, right):
         ax.grid(True, alpha=0.3, which="both")
     left.legend(fontsize=8)

@@ -311,7 +311,7 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
     """``passed`` (the run reached the end and the footprint stayed in every lane),
     ``boundary_violations`` (per lane touched: when first, which side and how far, m),
     ``max_path_error`` (m, from the reference path, over the lanes' stretch of a course),
-    ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (V r, m/s²),
+    ``max_yaw_rate`` (rad/s), ``max_lateral_acceleration`` (the body-axis a_y = v̇ + u r, m/s²),
     ``max_sideslip`` (rad), ``steering_effort`` (RMS rate of the steering input, rad/s or 1/s),
     ``powertrain_limited`` (s: how long the engine or the steering drive gave less drive force
     than the governors asked for; None for a vehicle without a powertrain) and, with a roll model,
