@@ -235,3 +235,18 @@ def vehicle_from_args(args, vehicle=None):
                                  roll=not (args.no_roll or args.thesis), lag=not (args.no_lag or args.thesis))
     vehicle = on_slope(vehicle, getattr(args, "grade", None), args.cross_slope)
     return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)
+
+
+def print_json(args, data, what: str) -> None:
+    """Print ``data`` as JSON (SI, null where undefined) — the command's one output on stdout; a
+    ``--csv FILE`` written beside it is named on stderr. ``what``: the thing printed, for the
+    interrupt message ("the curve is")."""
+    import json
+    import sys
+
+    from ..report.text import json_safe
+
+    print(json.dumps(json_safe(data), indent=2, allow_nan=False))
+    args.kept_on_interrupt = f"{what} printed (JSON)" + ("; no figure was written" if args.plot else "")
+    if args.csv:
+        print(f"wrote {args.csv}", file=sys.stderr)

@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import math
-import sys
 
 import numpy as np
 
 from ..errors import SpecificationError
-from ..report.text import json_safe, table
+from ..report.text import table
 from ..units import to_shown, to_si
-from .arguments import add_vehicle_options, number_list, vehicle_from_args
+from .arguments import print_json, add_vehicle_options, number_list, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -117,12 +115,8 @@ def run(args) -> int:
         write_csv(args.csv, COLUMNS[mode], columns)
         args.kept_on_interrupt = f"the limits are written to {args.csv}" + ("; no figure was written" if args.plot else "")
     if args.json:
-        print(json.dumps(json_safe({"limits": [row for r in results for row in r.to_dict()["limits"]],
-                                    "vehicles": [{"vehicle": r.vehicle, "ground": r.ground} for r in results]}),
-                         indent=2, allow_nan=False))
-        args.kept_on_interrupt = "the limits are printed (JSON)" + ("; no figure was written" if args.plot else "")
-        if args.csv:
-            print(f"wrote {args.csv}", file=sys.stderr)
+        print_json(args, {"limits": [row for r in results for row in r.to_dict()["limits"]],
+                          "vehicles": [{"vehicle": r.vehicle, "ground": r.ground} for r in results]}, "the limits are")
     elif args.csv:
         print(f"wrote {args.csv}")
     else:

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 
 import numpy as np
 
-from ..report.text import json_safe, table
+from ..report.text import table
 from ..units import to_shown
-from .arguments import add_vehicle_options, number_list, vehicle_from_args
+from .arguments import print_json, add_vehicle_options, number_list, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -54,10 +53,7 @@ def run(args) -> int:
         write_csv(args.csv, COLUMNS, columns)
         args.kept_on_interrupt = f"the diagram is written to {args.csv}" + ("; no figure was written" if args.plot else "")
     if args.json:
-        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
-        args.kept_on_interrupt = "the diagram is printed (JSON)" + ("; no figure was written" if args.plot else "")
-        if args.csv:
-            print(f"wrote {args.csv}", file=sys.stderr)
+        print_json(args, result.to_dict(), "the diagram is")
     elif args.csv:
         print(f"wrote {args.csv}")
     else:

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from ..model.traction import TractionResult, traction
-from ..report.text import json_safe, table
-from .arguments import add_vehicle_options, number_list, positive_number, vehicle_from_args
+from ..report.text import table
+from .arguments import print_json, add_vehicle_options, number_list, positive_number, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -68,10 +67,7 @@ def run(args) -> int:
                   [getattr(result, name) for name in TractionResult.COLUMNS])
         args.kept_on_interrupt = f"the curve is written to {args.csv}" + ("; no figure was written" if args.plot else "")
     if args.json:
-        print(json.dumps(json_safe(result.to_dict()), indent=2, allow_nan=False))
-        args.kept_on_interrupt = "the curve is printed (JSON)" + ("; no figure was written" if args.plot else "")
-        if args.csv:
-            print(f"wrote {args.csv}", file=sys.stderr)
+        print_json(args, result.to_dict(), "the curve is")
     elif args.csv:
         print(f"wrote {args.csv}")
     else:
