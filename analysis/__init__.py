@@ -1,1 +1,1 @@
-"""Studies and benchmarks built on the public :mod:`handling` API (run as ``python -m analysis.<name>``)."""
+"""Studies and benchmarks built on the public :mod:`handling` API (run as ``python -m handling_analysis.<name>``)."""

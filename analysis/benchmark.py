@@ -1,6 +1,6 @@
 """Benchmark: the package (CasADi virtual machine, and compiled to C) against the SciPy peer.
 
-``python -m analysis.benchmark [--quick] [--repeat N]`` runs, in one process on this machine:
+``python -m handling_analysis.benchmark [--quick] [--repeat N]`` runs, in one process on this machine:
 
 1. a single trim (10RWTV, 100 m, 7 m/s, warm-started from the 7.2 m/s solution);
 2. a radius × speed sweep of the 10RWTV (100 × 100 = 10 000 points; 10 × 10 with ``--quick``);

@@ -1,7 +1,7 @@
 """Constant-radius turns (thesis Table 3, Figs 25–34): the steering input every vehicle needs
 at 15, 100 and 1000 m against speed, the vehicles compared at 3, 7 and 10 m/s, yaw rates.
 
-``python -m analysis.constant_radius --out DIR [--quick]`` writes ``constant_radius.csv``
+``python -m handling_analysis.constant_radius --out DIR [--quick]`` writes ``constant_radius.csv``
 (one row per vehicle × radius × speed), the figures, and ``constant_radius_summary.json``.
 """
 

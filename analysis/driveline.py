@@ -20,7 +20,7 @@ steady state that a trim's continuation in curvature reaches from straight drivi
 (``TrimResult.closest`` of a trim asked for a radius just inside the friction bound), and
 whether it is stable: beyond a fold in δ that path runs onto unstable drifting states.
 
-``python -m analysis.driveline --out DIR [--quick]`` writes ``driveline_radius.csv`` (one row
+``python -m handling_analysis.driveline --out DIR [--quick]`` writes ``driveline_radius.csv`` (one row
 per driveline × radius × speed: :data:`RADIUS_COLUMNS`), ``driveline_tightest.csv`` (one row per
 driveline × speed: :data:`TIGHTEST_COLUMNS`), ``driveline_understeer.png``,
 ``driveline_tightest.png`` and ``driveline_summary.json``.

@@ -4,7 +4,7 @@ The thesis reports that this ASWV oversteers up to 15 m/s. Here: the radius and 
 gains at δ = 0.1 rad from 1 to 20 m/s (as :mod:`analysis.gains`), and the steer angle needed
 for a 100 m turn against speed, for the default exponents and for 12 / 10.7 / 9.4.
 
-``python -m analysis.exponent --out DIR [--quick]`` writes ``exponent.csv``, ``exponent.png``,
+``python -m handling_analysis.exponent --out DIR [--quick]`` writes ``exponent.csv``, ``exponent.png``,
 ``exponent_radius.csv`` and ``exponent_summary.json``.
 """
 

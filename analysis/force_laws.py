@@ -12,7 +12,7 @@ its source's thresholds (0.3, 30°). Two studies:
   the flexible pad (Figs 48–49);
 - the five vehicles' steering input against speed at 100 m under each law.
 
-``python -m analysis.force_laws --out DIR [--quick]`` writes ``force_laws_15m.csv``,
+``python -m handling_analysis.force_laws --out DIR [--quick]`` writes ``force_laws_15m.csv``,
 ``force_laws_100m.csv``, the figures and ``force_laws_summary.json``.
 """
 

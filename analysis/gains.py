@@ -5,7 +5,7 @@ input goes from 1 to 20 m/s; each point is a trim with the two inputs fixed (no 
 Yaw-rate gain r/input, curvature gain (1/R)/input and radius gain R/input; the sweep ends where
 no steady state exists and that speed is reported.
 
-``python -m analysis.gains --out DIR [--quick]`` writes ``gains.csv``, ``gains.png`` and
+``python -m handling_analysis.gains --out DIR [--quick]`` writes ``gains.csv``, ``gains.png`` and
 ``gains_summary.json``.
 """
 

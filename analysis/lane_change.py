@@ -10,7 +10,7 @@ of the time the steering rate is at its limit, the steering input against its li
 use of friction at the front axle and the largest longitudinal slip of any contact (the one
 nearest its limit, if within 10 % of it; else the driver's tracking limits it).
 
-``python -m analysis.lane_change --out DIR [--quick]`` writes ``lane_change.csv``,
+``python -m handling_analysis.lane_change --out DIR [--quick]`` writes ``lane_change.csv``,
 ``lane_change_paths.png`` and ``lane_change_summary.json`` (``--quick``: the ASWV and the 8RWTV,
 the preview driver on both courses, the optimal driver on ISO 3888-1).
 """

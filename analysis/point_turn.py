@@ -5,7 +5,7 @@ trimmed as a steady state with the two track speeds fixed. The study reports the
 rate from both, the largest |u|, |v| and radius, the spread of the normal loads, and the
 sprocket torques; the response of the 6RWTV at 7 m/s is plotted like Fig. 24.
 
-``python -m analysis.point_turn --out DIR [--quick]`` writes ``point_turn.csv``,
+``python -m handling_analysis.point_turn --out DIR [--quick]`` writes ``point_turn.csv``,
 ``point_turn_6rwtv_7.png``, ``point_turn_yaw_rate.png`` and ``point_turn_summary.json``.
 """
 

@@ -1,5 +1,5 @@
 """The powertrain against the thesis's model: envelopes, power-limited speeds, braked against
-regenerative steering, top speeds and gradeability (``python -m analysis.powertrain --out DIR [--quick]``).
+regenerative steering, top speeds and gradeability (``python -m handling_analysis.powertrain --out DIR [--quick]``).
 
 For the five vehicles with their shipped powertrains and the ASWV's steering lock (and the thesis's
 rigid load transfer, so that the powertrain's effect stands alone: :func:`powered`) and as the

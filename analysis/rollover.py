@@ -1,6 +1,6 @@
 """Rollover against the ground's limit: the five vehicles on their shipped suspensions in roll over CG
 height and speed, on level ground and on a 30 % side slope, and the effect of the ASWV's front/rear
-roll-stiffness share on its understeer (``python -m analysis.rollover --out DIR [--quick]``).
+roll-stiffness share on its understeer (``python -m handling_analysis.rollover --out DIR [--quick]``).
 
 For every vehicle (shipped suspension, no powertrain: the ground and the roll model alone):
 

@@ -9,7 +9,7 @@ and snow (Bekker–Wong soil law, ``bekker_janosi``; the terrains of ``handling 
 - the straight-line traction: drawbar pull, motion resistance and sinkage against slip;
 - the sprocket (or wheel) torques and powers of both sides on 15 m.
 
-``python -m analysis.soft_ground --out DIR [--quick]`` writes ``soft_ground_turns.csv``,
+``python -m handling_analysis.soft_ground --out DIR [--quick]`` writes ``soft_ground_turns.csv``,
 ``soft_ground_traction.csv``, ``soft_ground_steering.png``, ``soft_ground_traction.png``,
 ``soft_ground_torques_15m.png`` and ``soft_ground_summary.json``.
 """

@@ -9,7 +9,7 @@ drive must carry between the sides (P_o + P_i = 2 F̄ V̄ + (F_o − F_i)(V_o �
 below which the inner sprocket brakes is bisected between the grid's radii that bracket it (to
 :data:`BRAKE_TOLERANCE`), not read off the grid.
 
-``python -m analysis.sprocket --out DIR [--quick]`` writes ``sprocket.csv``, ``sprocket_torque.png``,
+``python -m handling_analysis.sprocket --out DIR [--quick]`` writes ``sprocket.csv``, ``sprocket_torque.png``,
 ``sprocket_friction.png``, ``sprocket_power.png`` and ``sprocket_summary.json``.
 """
 

@@ -454,6 +454,20 @@ def test_the_tests_run_against_the_installed_package():
     shipped = {str(path.relative_to(installed)) for path in installed.rglob("*") if path.suffix in (".py", ".toml")}
     assert files <= shipped, f"missing from the installed package: {sorted(files - shipped)}"
     assert importlib.metadata.version("handling") == handling.__version__
+    import handling_analysis  # the studies, installed from analysis/ under their own name
+
+    studies = pathlib.Path(handling_analysis.__file__).resolve().parent
+    assert {p.name for p in (ROOT / "analysis").glob("*.py")} <= {p.name for p in studies.glob("*.py")}
+
+
+def test_the_packages_listed_for_the_wheel_are_every_package_of_the_source():
+    """pyproject.toml lists the packages explicitly (the studies map analysis/ to handling_analysis):
+    a subpackage added to handling/ and not to the list would be left out of the wheel."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    present = {".".join(path.parent.relative_to(ROOT).parts) for path in SOURCE.rglob("__init__.py")}
+    assert present <= listed and listed - present == {"handling_analysis"}
 
 
 @pytest.mark.parametrize("name", ["handling.trim.trim", "handling.trim.Trimmer", "handling.batch.batch_trim",

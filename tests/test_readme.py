@@ -52,11 +52,10 @@ def test_readme_main_command_runs(tmp_path):
 
 
 def _environment(tmp_path):
-    """PATH with this interpreter's scripts first, and the studies importable (``analysis``) without
-    putting the source tree's ``handling`` before the installed one."""
+    """PATH with this interpreter's scripts first, and nothing of the source tree on the path: the
+    README's commands run as after ``pip install .`` (the studies as ``handling_analysis``)."""
     links = tmp_path / "_path"
-    links.mkdir()
-    (links / "analysis").symlink_to(ROOT / "analysis")
+    links.mkdir()  # empty: PYTHONPATH names no folder of the checkout
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(links))
     env["PATH"] = os.pathsep.join([str(pathlib.Path(sys.executable).parent), env.get("PATH", "")])
     return env
