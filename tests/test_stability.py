@@ -685,6 +685,9 @@ def test_report_quick_writes_markdown_and_pngs(tmp_path, capsys):
     assert "Vehicles (ground): ASWV (flexible_pad), 8RWTV (flexible_pad)." in text
     assert "## Appendix: steady states along the steering input" in text
     assert "| claim | verdict | evidence |" in text
+    # straight driving's a_y prints 0, not its rounding residue (8.44e-30)
+    static = [line for line in text.splitlines() if line.startswith(("| ASWV | static |", "| 8RWTV | static |"))]
+    assert len(static) == 2 and all(line.split(" | ")[3] == "0" for line in static)
     assert main(["report", "--vehicle", "aswv,", "--out", str(out)]) == 2
     assert main(["report", "--vehicle", "nosuch", "--out", str(out), "--quick"]) == 2
 

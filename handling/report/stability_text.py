@@ -11,6 +11,7 @@ import numpy as np
 
 from ..stability import GAIN_STEERING_INPUT
 from ..vehicle import steering_kind
+from .text import tidy_values
 
 
 def number_text(value, digits: int = 4, scale: float = 1.0) -> str:
@@ -77,7 +78,8 @@ def _points_lines(studies, grid, section) -> list:
             if not res.success:
                 rows.append([s.label, key, "no steady state"] + ["–"] * (len(headers) - 3))
                 continue
-            lin, out = res.linear, res.trim.outputs
+            # straight driving's a_y, σ at rounding level (4.85e-30) are 0 (report.text.tidy_values)
+            lin, out = res.linear, tidy_values({**res.trim.outputs, "r": res.trim.state["r"]})
             eig = ", ".join(f"{l.real:.3g}{l.imag:+.2g}j" if abs(l.imag) > 0 else f"{l.real:.3g}"
                             for l in res.linearisation.eigenvalues)
             rows.append([s.label, key, steering_text(s.vehicle.steering, out["steering_input"]),
