@@ -98,3 +98,4 @@ def test_notebook_runs_with_other_parameters(this_interpreter_kernel):
     cell.source = "\n".join(lines)
     images, text = _run(notebook, this_interpreter_kernel)
     assert images >= 9 and "R = 70 m" in text and "notebook computed in" in text
+    assert "70 m, trims" in text and "100 m, trims" not in text  # the summary follows RADIUS
