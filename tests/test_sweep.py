@@ -577,6 +577,13 @@ def test_cli_sweep_csv_summary_and_restart(reference, tmp_path, capsys):
         rows = list(csv.DictReader(handle))
     want = reference[1].column("steering_input").to_pylist()
     assert len(rows) == 48
+    # --csv FILE as in every other command (the chunks reused), and - for standard output
+    named = tmp_path / "named.csv"
+    assert main(["sweep", str(path), "--out", str(out), "--csv", str(named), "--no-progress"]) == 0
+    assert "combined CSV: " + str(named) in capsys.readouterr().out
+    assert named.read_text() == (out / "_results.csv").read_text()
+    assert main(["sweep", str(path), "--out", str(out), "--csv", "-", "--no-progress"]) == 0
+    assert capsys.readouterr().out == named.read_text()
     assert all(float(r["steering_input"]) == w or math.isnan(w) for r, w in zip(rows, want))
     # the folder is one Parquet dataset: the manifest and the CSV file are not taken for data
     dataset = pyarrow.dataset.dataset(out, format="parquet").to_table().sort_by([("variant", "ascending"),

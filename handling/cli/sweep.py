@@ -22,7 +22,9 @@ def register(sub) -> None:
                                                                        "holds this sweep already)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help=f"run on a Dask distributed cluster, e.g. tcp://host:8786 (needs {INSTALL_HINT})")
-    parser.add_argument("--csv", action="store_true", help="also write every row into FOLDER/_results.csv")
+    parser.add_argument("--csv", nargs="?", const=True, default=False, metavar="FILE",
+                        help="also write every row into one CSV file: FILE (- for standard output), or "
+                             "FOLDER/_results.csv without a name")
     parser.add_argument("--threads", type=count, metavar="N",
                         help="threads of each chunk's batched trim (default: every core locally, 1 on Dask)")
     parser.add_argument("--overwrite", action="store_true",

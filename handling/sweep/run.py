@@ -253,7 +253,8 @@ def _prepare_folder(folder: pathlib.Path) -> None:
                         "folder")
 
 
-def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | None = None, csv: bool = False,
+def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | None = None,
+              csv: bool | str | os.PathLike = False,
               progress: bool | None = None, threads: int | None = None, overwrite: bool = False,
               connect_timeout: float = 20.0, log: Callable[[str], None] | None = None) -> SweepResult:
     """Run a sweep: every missing chunk, locally or on a Dask cluster; write the results.
@@ -269,8 +270,9 @@ def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | Non
         Run the chunks on this cluster (the caller keeps the client open).
     scheduler : str, optional
         Address of a Dask scheduler (``tcp://host:8786``); the client is opened and closed here.
-    csv : bool
-        Also write every row into ``_results.csv``.
+    csv : bool or path
+        Also write every row into one CSV file: True, ``_results.csv`` in ``out``; a path, that file
+        (``-``: standard output).
     progress : bool or None
         Progress bar over chunks on stderr; None: only when stderr is a terminal.
     threads : int, optional
@@ -357,7 +359,8 @@ def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | Non
             with contextlib.suppress(Exception):
                 dask_client.close()
     files = [folder / status[c.index]["file"] for c in chunks if status[c.index]["status"] == "done"]
-    combined = write_combined_csv(folder, files, kinds) if csv else None
+    combined = (write_combined_csv(folder, files, kinds, None if csv is True else csv)
+                if csv is not False and csv is not None else None)
     point_failures = _point_failures(folder, chunks, status)
     elapsed = ledger.elapsed()
     ledger.manifest("finished", elapsed)

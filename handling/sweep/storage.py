@@ -293,12 +293,13 @@ def write_json(path: pathlib.Path, data: dict[str, Any]) -> None:
         handle.write("{\n" + ",\n".join(lines) + "\n}\n")
 
 
-def write_combined_csv(folder: pathlib.Path, files: list[pathlib.Path], kinds) -> pathlib.Path:
-    """Every row of the chunk files in one CSV file (``_results.csv``), atomically."""
+def write_combined_csv(folder: pathlib.Path, files: list[pathlib.Path], kinds, target=None):
+    """Every row of the chunk files in one CSV file (``target``; default ``_results.csv`` in
+    ``folder``; ``-``: standard output), atomically; returns where it went."""
     import pyarrow.csv as pacsv
     import pyarrow.parquet as pq
 
-    target = folder / COMBINED_CSV
+    target = folder / COMBINED_CSV if target is None else target
     with atomic_write(target, "wb", "CSV file") as handle:
         writer = None
         try:
