@@ -121,7 +121,7 @@ def register(sub) -> None:
                         help="cvodes relative and absolute tolerance (default 1e-10)")
     parser.add_argument("--tolerance", dest="old_tolerance", help=argparse.SUPPRESS)
     parser.add_argument("--step-size", type=positive_number, help="fixed-step methods: step, s (default 0.001)")
-    parser.add_argument("--csv", metavar="FILE", help="write the time histories to FILE")
+    parser.add_argument("--csv", metavar="FILE", help="write the time histories as CSV to FILE (- for standard output)")
     parser.add_argument("--plot", metavar="FILE", help="write the response figure to FILE (PNG)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_vehicle_options(parser)
