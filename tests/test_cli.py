@@ -431,3 +431,20 @@ def test_a_closed_stdout_or_stderr_is_no_traceback(tmp_path):
     no_stderr = _shell(f"{failing} 2>&-", tmp_path)
     assert no_stderr.returncode == 1 and "none: beyond friction limit" in no_stderr.stdout
     assert "lateral acceleration" not in no_stderr.stdout  # the messages for stderr are not sent to stdout
+
+
+def test_every_command_takes_quiet_and_verbose(capsys):
+    """``--quiet`` prints nothing on stdout in any command (``--csv -`` still writes: asked for by
+    name); ``--verbose`` puts the handling logger at DEBUG, the default INFO, --quiet WARNING."""
+    import logging
+
+    from handling.notices import logger
+
+    assert main(["vehicles", "--quiet"]) == 0 and capsys.readouterr().out == ""
+    assert main(["limits", "--vehicle", "aswv", "--speed", "5", "--quiet"]) == 0 and capsys.readouterr().out == ""
+    assert logger.level == logging.WARNING
+    assert main(["trim", "--vehicle", "8rwtv", "--radius", "100", "--speed", "7", "--quiet", "--csv", "-"]) == 0
+    assert capsys.readouterr().out.startswith("radius_m,speed_m_s")
+    assert main(["terrains", "--verbose"]) == 0 and logger.level == logging.DEBUG
+    assert main(["terrains"]) == 0 and logger.level == logging.INFO
+    capsys.readouterr()

@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import errno
 import logging
+import os
 import sys
 import traceback
 
@@ -40,6 +41,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for module in COMMANDS:
         module.register(sub)
+    for command in sub.choices.values():  # the same two options on every command
+        known = {option for action in command._actions for option in action.option_strings}
+        if "--quiet" not in known:
+            command.add_argument("--quiet", action="store_true", help="print nothing on stdout (errors still on stderr)")
+        command.add_argument("--verbose", action="store_true",
+                             help="also show the package's debug notices on stderr (the handling logger at DEBUG)")
     return parser
 
 
@@ -67,7 +74,8 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return BAD_INPUT
-    notices.to_stderr(logging.INFO)
+    notices.to_stderr(logging.DEBUG if getattr(args, "verbose", False)
+                      else logging.WARNING if getattr(args, "quiet", False) else logging.INFO)
     command = f"handling {args.command}"
     try:
         with interrupts.watch():
@@ -160,12 +168,15 @@ def _closed_streams() -> None:
 
 def _run(args) -> int:
     """The command; with ``--csv -`` its table goes to standard output and everything else it
-    prints to stderr (one stream, one content)."""
-    if getattr(args, "csv", None) != tabular.STANDARD_OUTPUT:
+    prints to stderr (one stream, one content); with ``--quiet`` nothing else goes anywhere."""
+    dash = getattr(args, "csv", None) == tabular.STANDARD_OUTPUT
+    if not dash and not getattr(args, "quiet", False):
         return int(args.func(args))
     token = tabular.standard_output.set(sys.stdout)
     try:
-        with contextlib.redirect_stdout(sys.stderr):
+        with contextlib.ExitStack() as stack:
+            sink = stack.enter_context(open(os.devnull, "w")) if getattr(args, "quiet", False) else sys.stderr
+            stack.enter_context(contextlib.redirect_stdout(sink))
             return int(args.func(args))
     finally:
         tabular.standard_output.reset(token)
