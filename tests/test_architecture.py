@@ -454,6 +454,7 @@ def test_the_tests_run_against_the_installed_package():
     shipped = {str(path.relative_to(installed)) for path in installed.rglob("*") if path.suffix in (".py", ".toml")}
     assert files <= shipped, f"missing from the installed package: {sorted(files - shipped)}"
     assert importlib.metadata.version("handling") == handling.__version__
+    assert (installed / "py.typed").exists()  # PEP 561: the package's type hints are for its users
     import handling_analysis  # the studies, installed from analysis/ under their own name
 
     studies = pathlib.Path(handling_analysis.__file__).resolve().parent
