@@ -7,6 +7,7 @@ import csv
 import json
 import os
 import pathlib
+import sys
 from typing import Iterable, Sequence
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -50,6 +51,14 @@ def parse(description: str, argv=None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     return args
+
+
+def progress(items, what: str):
+    """``items`` with a progress bar on stderr (tqdm, as the sweeps have; shown on a terminal only)."""
+    from tqdm import tqdm
+
+    items = list(items)
+    return tqdm(items, desc=what, total=len(items), disable=None, file=sys.stderr, leave=False)
 
 
 def study_main(run, description: str, argv=None) -> int:

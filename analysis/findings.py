@@ -76,20 +76,14 @@ def _coincidence_radius(vehicle="6rwtv", speed=5.0, shape=None, ratio=0.9) -> fl
 
 
 def collect(out: pathlib.Path, quick: bool) -> dict:
-    data = {
-        "point_turn": point_turn.run(out, quick),
-        "constant_radius": constant_radius.run(out, quick),
-        "gains": gains.run(out, quick),
-        "exponent": exponent.run(out, quick),
-        "sprocket": sprocket.run(out, quick),
-        "force_laws": force_laws.run(out, quick),
-        "driveline": driveline.run(out, quick),
-        "soft_ground": soft_ground.run(out, quick),
-        "lane_change": None if quick else lane_change.run(out, quick),  # minutes: full resolution only
-        "powertrain": powertrain.run(out, quick),
-        "rollover": rollover.run(out, quick),
-        "stability": _static_and_transitions(quick),
-    }
+    studies = {"point_turn": point_turn, "constant_radius": constant_radius, "gains": gains, "exponent": exponent,
+               "sprocket": sprocket, "force_laws": force_laws, "driveline": driveline, "soft_ground": soft_ground,
+               "lane_change": lane_change, "powertrain": powertrain, "rollover": rollover}
+    data = {}
+    for name in common.progress(studies, "studies"):
+        # the lane changes take minutes: full resolution only
+        data[name] = None if quick and name == "lane_change" else studies[name].run(out, quick)
+    data["stability"] = _static_and_transitions(quick)
     data["stability_report"] = str(write_report(common.VEHICLES, out, quick=quick).markdown.name)
     speeds = [1.0, 3.0, 5.0, 7.0, 10.0] if quick else list(np.arange(1.0, 20.01, 1.0))
     frictionless = _variant("6rwtv", "ground", rolling_resistance=0.0, rolling_resistance_speed=0.0)

@@ -62,7 +62,7 @@ def _limits(vehicle, run) -> dict:
 def run(out, quick: bool = False) -> dict:
     names = ["aswv", "8rwtv"] if quick else common.VEHICLES
     rows, summary, paths = [], {}, {}
-    for name in names:
+    for name in common.progress(names, "lane changes"):
         vehicle = common.thesis(name)
         for course_name, build in COURSES.items():
             course = build(vehicle.hull.overall_width)

@@ -245,3 +245,11 @@ def test_rollover_study_writes_its_tables_and_its_claims_follow(quick_findings, 
     text = "\n".join(findings.rollover_lines(data))
     assert "roll on the suspensions and rollover" in text and f"{100 * data['share']['firm']['change']:+.1f} %" in text
     assert (out / "rollover.png").stat().st_size > 20_000
+
+
+def test_the_studies_show_their_progress_on_a_terminal_only(capsys):
+    """analysis.common.progress: the items unchanged, a tqdm bar on stderr where it is a terminal (the
+    findings' run over its studies, the lane changes over their vehicles); silent when captured."""
+    bar = common.progress(["a", "b"], "studies")
+    assert list(bar) == ["a", "b"] and bar.disable
+    assert capsys.readouterr().err == ""
