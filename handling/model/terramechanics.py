@@ -119,6 +119,24 @@ def gauss_legendre(points: int) -> tuple[np.ndarray, np.ndarray]:
     return np.polynomial.legendre.leggauss(int(points))
 
 
+def _entry_and_inverse(peripheral, x_front, x_rear, speed_scale):
+    """Where a track's elements touch down (the front while V_p ≥ 0) and 1/V_p, smoothed at 0."""
+    return (ca.if_else(peripheral >= 0, x_front, x_rear),
+            peripheral / (peripheral * peripheral + speed_scale * speed_scale))
+
+
+def shear_displacement(sliding_x, lateral_speed, yaw_rate, x, entry, inverse):
+    """The shear displacement (j_x, j_y) of the track element at x, m.
+
+    Notes
+    -----
+    Wong §7.2: the element slid at v_s(x') = (u − r y − V_p, v + r x') while it travelled from the
+    entry x_e to x, so j(x) = ((u − r y − V_p)(x_e − x), v (x_e − x) + r (x_e² − x²)/2)/V_p.
+    """
+    return (sliding_x * (entry - x) * inverse,
+            (lateral_speed * (entry - x) + 0.5 * yaw_rate * (entry * entry - x * x)) * inverse)
+
+
 def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_centre,
                         x_front, x_rear, strength, width, shear_modulus, nodes, weights, speed_scale, slip_scale):
     """Shear forces and yaw moment of one segment [x_low, x_high] of a track's ground contact.
@@ -165,16 +183,14 @@ def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x
     the segment by Gauss–Legendre quadrature (the integrand changes direction where v + r x
     changes sign, so the rule converges algebraically there; tests/test_soft_ground.py measures it).
     """
-    entry = ca.if_else(peripheral >= 0, x_front, x_rear)
-    inverse = peripheral / (peripheral * peripheral + speed_scale * speed_scale)
+    entry, inverse = _entry_and_inverse(peripheral, x_front, x_rear, speed_scale)
     floor = slip_scale * slip_scale * (peripheral * peripheral + speed_scale * speed_scale)
     half, middle = 0.5 * (x_high - x_low), 0.5 * (x_high + x_low)
     f_x = f_y = m_z = 0.0
     for node, weight in zip(nodes, weights):
         x = middle + half * float(node)
         lateral = lateral_speed + yaw_rate * x
-        j_x = sliding_x * (entry - x) * inverse
-        j_y = (lateral_speed * (entry - x) + 0.5 * yaw_rate * (entry * entry - x * x)) * inverse
+        j_x, j_y = shear_displacement(sliding_x, lateral_speed, yaw_rate, x, entry, inverse)
         displacement = ca.sqrt(j_x * j_x + j_y * j_y + (1e-9 * shear_modulus) ** 2)
         stress = janosi_hanamoto(strength, displacement, shear_modulus)
         speed = ca.sqrt(sliding_x * sliding_x + lateral * lateral + floor)
@@ -214,8 +230,7 @@ def shear_relaxation_lengths(sliding_x, lateral_speed, yaw_rate, peripheral, x_l
     segment's mean distance, (a + b)/4. The modulus K sets where between the two a share lies. The
     longitudinal length weights the elements by ∂τ_x/∂j_x (the formula with x and y exchanged).
     """
-    entry = ca.if_else(peripheral >= 0, x_front, x_rear)
-    inverse = peripheral / (peripheral * peripheral + speed_scale * speed_scale)
+    entry, inverse = _entry_and_inverse(peripheral, x_front, x_rear, speed_scale)
     # graded toward the segment's end nearer the entry, x = near + (far − near) t², where a soil
     # sheared past K leaves a boundary layer about K/|s| deep (t² keeps polynomials exact)
     near, far = ca.if_else(peripheral >= 0, x_high, x_low), ca.if_else(peripheral >= 0, x_low, x_high)
@@ -225,8 +240,7 @@ def shear_relaxation_lengths(sliding_x, lateral_speed, yaw_rate, peripheral, x_l
         x = near + (far - near) * t * t
         distance = ca.fabs(entry - x)
         weight = float(weight) * t  # dx ∝ t dt
-        j_x = sliding_x * (entry - x) * inverse
-        j_y = (lateral_speed * (entry - x) + 0.5 * yaw_rate * (entry * entry - x * x)) * inverse
+        j_x, j_y = shear_displacement(sliding_x, lateral_speed, yaw_rate, x, entry, inverse)
         squared = j_x * j_x + j_y * j_y + (1e-9 * shear_modulus) ** 2
         ratio = ca.sqrt(squared) / shear_modulus
         # K/τ_max dτ/d|j| (floored: sheared far past K along the force, every element's is nil and the
