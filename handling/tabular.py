@@ -165,6 +165,41 @@ def _quote(name: str) -> str:
     return f'"{name}"' if any(c in name for c in ',"\n') else name
 
 
+def stack_tables(key: str, tables: Sequence[tuple[str, Sequence[str], Sequence]]) -> tuple[list[str], list]:
+    """Named tables stacked row-wise under a first column ``key`` that names each one's rows.
+
+    Parameters
+    ----------
+    key : str
+        The first column's name (``"vehicle"``).
+    tables : sequence of (str, names, columns)
+        Each table's key value, column names and columns (equal lengths).
+
+    Returns
+    -------
+    names, columns
+        ``key`` then the union of the tables' columns in the order they first appear; a column a
+        table lacks is NaN on its rows (numbers) or empty (text).
+    """
+    names = [key]
+    for _, table_names, _ in tables:
+        names += [name for name in table_names if name not in names]
+    sizes = [len(columns[0]) if len(columns) else 0 for _, _, columns in tables]
+    stacked = [np.array([value for (value, _, _), size in zip(tables, sizes) for _ in range(size)], dtype=object)]
+    for name in names[1:]:
+        present = [np.asarray(columns[list(table_names).index(name)])
+                   for _, table_names, columns in tables if name in table_names]
+        text = any(part.dtype == object or part.dtype.kind in "US" for part in present)
+        parts = []
+        for (_, table_names, columns), size in zip(tables, sizes):
+            if name in table_names:
+                parts.append(np.asarray(columns[list(table_names).index(name)], dtype=object if text else None))
+            else:
+                parts.append(np.full(size, None if text else np.nan, dtype=object if text else float))
+        stacked.append(np.concatenate(parts))
+    return names, stacked
+
+
 def write_csv(path, names: Sequence[str], columns: Sequence, header_lines: Sequence[str] = ()) -> None:
     """Write named columns to ``path`` as CSV (see :func:`csv_bytes`), atomically.
 

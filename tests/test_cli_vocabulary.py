@@ -57,3 +57,25 @@ def test_the_check_can_fail():
     assert not _mentions("vehicle speed V", "m/s") and _mentions("vehicle speed V, m/s", "m/s")
     assert not _mentions("speed, m/s", "m") and _mentions("turn radius R, m (+ left)", "m")
     assert not _mentions("a step size", "s") and _mentions("simulated time, s (default", "s")
+
+
+def test_every_command_takes_a_list_of_vehicles():
+    """``--vehicle`` is one option everywhere: a comma-separated list (handling.cli.arguments.vehicle_list)."""
+    from handling.cli.arguments import vehicle_list
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    takes = {name: next((a for a in sub._actions if "--vehicle" in a.option_strings), None)
+             for name, sub in commands.choices.items()}
+    with_vehicle = {name for name, action in takes.items() if action is not None}
+    assert {"trim", "simulate", "stability", "equilibria", "traction", "performance", "limits", "report",
+            "frequency-response"} <= with_vehicle
+    for name in with_vehicle:
+        assert takes[name].type is vehicle_list, f"{name} --vehicle is not a list"
+    assert vehicle_list(" 8rwtv, sswv") == ["8rwtv", "sswv"]
+    try:
+        vehicle_list("8rwtv,,sswv")
+    except argparse.ArgumentTypeError as error:
+        assert "empty vehicle name" in str(error)
+    else:
+        raise AssertionError("an empty name in the list was accepted")

@@ -198,7 +198,7 @@ def test_limits_on_the_command_line(tmp_path, capsys):
     (["--vehicle", "8rwtv", "--speed", "5", "--radius", "15"], "not allowed with argument"),
     (["--vehicle", "8rwtv"], "one of the arguments --speed --radius is required"),
     (["--vehicle", "nosuch", "--speed", "5"], "nosuch"),
-    (["--vehicle", "8rwtv,", "--speed", "5"], "empty name"),
+    (["--vehicle", "8rwtv,", "--speed", "5"], "empty vehicle name"),
     (["--vehicle", "8rwtv", "--radius", "0"], "must be a finite number > 0"),
     (["--vehicle", "8rwtv", "--speed", "5", "--plot", "x.docx"], "docx"),
 ])

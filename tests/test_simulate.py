@@ -406,8 +406,8 @@ def test_result_gives_dict_like_access_and_writes_the_csv(simulators, tmp_path):
 
 def test_cli_simulates_writes_csv_and_plot(tmp_path, capsys):
     csv_path, png_path = tmp_path / "out.csv", tmp_path / "out.png"
-    status = main(["simulate", "--thesis", "--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed", "7",
-                   "--duration", "3", "--csv", str(csv_path), "--plot", str(png_path)])
+    status = main(["simulate", "--thesis", "--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed-left", "-7",
+                   "--track-speed-right", "7", "--duration", "3", "--csv", str(csv_path), "--plot", str(png_path)])
     assert status == 0
     header = csv_path.read_text().splitlines()[0].split(",")
     assert header[:7] == ["t", "u", "v", "r", "X", "Y", "psi"]
@@ -436,7 +436,14 @@ def test_cli_accepts_a_toml_path_and_degrees_for_the_ackermann_step(tmp_path, ca
 @pytest.mark.parametrize("argv, fragment", [
     (["--vehicle", "aswv", "--maneuver", "point-turn", "--wheel-speed", "7"],
      "the ASWV is Ackermann-steered; a point turn needs a skid steerer"),
-    (["--vehicle", "6rwtv", "--maneuver", "point-turn", "--wheel-speed", "7"], "tracked; use --track-speed"),
+    (["--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed", "7"],
+     "give --track-speed-left and --track-speed-right (e.g. -7 and 7 turns left), as in trim"),
+    (["--vehicle", "sswv", "--maneuver", "point-turn", "--track-speed-left", "-7", "--track-speed-right", "7"],
+     "the SSWV's sides are --wheel-speed-left and --wheel-speed-right"),
+    (["--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed-left", "-7"], "needs both sides' speeds"),
+    (["--vehicle", "6rwtv", "--maneuver", "point-turn", "--track-speed-left", "-7", "--track-speed-right", "6"],
+     "equal and opposite speeds, got -7 and 6 m/s"),
+    (["--vehicle", "6rwtv", "--maneuver", "ramp", "--wheel-speed", "7"], "tracked; use --track-speed"),
     (["--vehicle", "6rwtv", "--maneuver", "point-turn", "--radius", "10"], "--radius does not apply"),
     (["--vehicle", "8rwtv", "--maneuver", "constant-radius", "--duration", "-1"], "'-1' must be > 0"),
     (["--vehicle", "6rwtv", "--maneuver", "step-steer", "--speed", "10", "--step", "2"], "--step-sigma"),

@@ -181,6 +181,24 @@ def check_output_paths(args: argparse.Namespace) -> None:
                             f"{os.path.join(folder or os.sep, example)}")
 
 
+def vehicle_list(text: str) -> list[str]:
+    """``--vehicle NAME[,NAME...]``: shipped vehicle names or TOML paths, comma-separated, for
+    argparse ``type=`` (an empty name refused)."""
+    names = [part.strip() for part in text.split(",")]
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"{text!r} has an empty vehicle name; give names or files separated by "
+                                         "commas, e.g. 8rwtv,10rwtv")
+    return names
+
+
+def add_vehicle_argument(parser: argparse.ArgumentParser, required: bool = True, default: str = "") -> None:
+    """``--vehicle NAME[,NAME...]``, the same in every command: one vehicle or several, each run in
+    turn (:func:`vehicle_list`); ``default`` says what is run without it when not ``required``."""
+    parser.add_argument("--vehicle", type=vehicle_list, required=required, default=None, metavar="NAME[,NAME...]",
+                        help="shipped vehicle name(s) (see 'handling vehicles') or TOML path(s), comma-separated: "
+                             "each vehicle in turn" + (f" (default: {default})" if default else ""))
+
+
 def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
     """``--terrain NAME|FILE``: drive on a soft terrain (``handling terrains`` lists them);
     ``--no-powertrain``: the vehicle without its powertrain and steering lock; ``--no-roll``: with
@@ -230,11 +248,23 @@ def vehicle_from_args(args, vehicle=None):
     on ``--grade`` (where the command has it) and ``--cross-slope``."""
     from ..vehicle import load_vehicle, with_terrain
 
-    vehicle = load_vehicle(args.vehicle if vehicle is None else vehicle)
+    if vehicle is None:
+        (vehicle,) = args.vehicle if isinstance(args.vehicle, list) else [args.vehicle]
+    vehicle = load_vehicle(vehicle)
     vehicle = vehicle.with_parts(powertrain=not (args.no_powertrain or args.thesis),
                                  roll=not (args.no_roll or args.thesis), lag=not (args.no_lag or args.thesis))
     vehicle = on_slope(vehicle, getattr(args, "grade", None), args.cross_slope)
     return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)
+
+
+def vehicles_from_args(args) -> list:
+    """Every vehicle of ``--vehicle`` as :func:`vehicle_from_args` loads it, in the order given."""
+    return [vehicle_from_args(args, name) for name in args.vehicle]
+
+
+def one_or_list(records: list):
+    """A command's JSON: the one record, or the list of them (several vehicles or points)."""
+    return records[0] if len(records) == 1 else records
 
 
 def print_json(args, data, what: str) -> None:

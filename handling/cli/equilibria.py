@@ -8,7 +8,7 @@ import math
 from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..units import to_shown
-from .arguments import add_vehicle_options, number_list, vehicle_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number_list, one_or_list, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -18,7 +18,7 @@ def register(sub) -> None:
                     "Newton from a grid of steering inputs and sideslips, and from the branch connected to "
                     "straight driving (traced by continuation at the speed); each with its steering input, "
                     "sideslip, eigenvalues, stability and whether it lies on that branch.")
-    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_argument(parser)
     add_vehicle_options(parser)
     parser.add_argument("--radius", type=number_list, required=True,
                         help="turn radius R, m (+ left, - right); a list or start:stop:step")
@@ -30,19 +30,20 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..limits import equilibria
 
-    vehicle = vehicle_from_args(args)
     for radius in args.radius:
         if not math.isfinite(radius):
             raise SpecificationError(f"--radius {radius:g}: equilibria are searched on a finite radius (m, + left)")
     for speed in args.speed:
         if not (math.isfinite(speed) and speed > 0):
             raise SpecificationError(f"--speed {speed:g}: give a speed > 0 m/s")
-    results = [equilibria(vehicle, radius, speed) for radius in args.radius for speed in args.speed]
+    points = [(vehicle, radius, speed) for vehicle in vehicles_from_args(args) for radius in args.radius
+              for speed in args.speed]
+    results = [equilibria(vehicle, radius, speed) for vehicle, radius, speed in points]
     if args.json:
         records = [json_safe(result.to_dict()) for result in results]
-        print(json.dumps(records[0] if len(records) == 1 else records, indent=2, allow_nan=False))
+        print(json.dumps(one_or_list(records), indent=2, allow_nan=False))
     else:
-        for result in results:
+        for (vehicle, _, _), result in zip(points, results):
             _print(result, vehicle)
     return 0 if all(result.success for result in results) else 1
 

@@ -12,7 +12,7 @@ from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..stability.frequency import DEFAULT_FREQUENCIES, DEFAULT_POINTS, frequency_grid, frequency_response, shown_gain
 from ..tabular import write_csv
-from .arguments import add_vehicle_options, number, vehicle_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -24,8 +24,7 @@ def register(sub) -> None:
                     "sideslip and (with a roll model) the roll angle per unit steering input over a frequency range, "
                     "and their characteristic values: steady-state gain, resonance frequency and peak ratio, -3 dB "
                     "bandwidth, the phase at 1 Hz and its time lag.")
-    parser.add_argument("--vehicle", required=True,
-                        help="shipped vehicle name(s), comma-separated (see 'handling vehicles'), or TOML path(s)")
+    add_vehicle_argument(parser)
     parser.add_argument("--radius", type=number, default=math.inf,
                         help="turn radius R, m (+ left, - right; default inf: straight running)")
     parser.add_argument("--speed", type=number, required=True, help="vehicle speed V, m/s")
@@ -56,17 +55,14 @@ def _range(text) -> tuple[float, float]:
 
 
 def run(args) -> int:
-    names = [name.strip() for name in args.vehicle.split(",")]
-    if not all(names):
-        raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
     if not (math.isfinite(args.speed) and args.speed > 0):
         raise SpecificationError(f"--speed must be a finite speed > 0 m/s, got {args.speed:g}")
     if args.radius == 0 or math.isnan(args.radius):
         raise SpecificationError("--radius must be non-zero (inf: straight running); a turn on the spot has no "
                                  "steering frequency response here")
     frequencies = frequency_grid(*_range(args.frequency), points=args.points)
-    results = [frequency_response(vehicle_from_args(args, name), radius=args.radius, speed=args.speed,
-                                  frequency_hz=frequencies) for name in names]
+    results = [frequency_response(vehicle, radius=args.radius, speed=args.speed, frequency_hz=frequencies)
+               for vehicle in vehicles_from_args(args)]
     failed = [r for r in results if not r.success]
     if args.json:
         data = [r.to_dict() for r in results]

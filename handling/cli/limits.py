@@ -9,7 +9,7 @@ import numpy as np
 from ..errors import SpecificationError
 from ..report.text import table
 from ..units import to_shown, to_si
-from .arguments import print_json, add_vehicle_options, number_list, vehicle_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number_list, print_json, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -20,8 +20,7 @@ def register(sub) -> None:
                     "(lift-off, steer angle, wheel spin, sinkage) or the asymptote of a saturated ground. Per "
                     "speed: the tightest radius, the highest lateral acceleration V^2/R and yaw rate V/R there, "
                     "the steering input, the saturated contacts and what limits the turn.")
-    parser.add_argument("--vehicle", required=True,
-                        help="shipped vehicle name(s), comma-separated (see 'handling vehicles'), or TOML path(s)")
+    add_vehicle_argument(parser)
     add_vehicle_options(parser)
     axis = parser.add_mutually_exclusive_group(required=True)
     axis.add_argument("--speed", type=number_list, help="speeds, m/s (> 0): a list or start:stop:step")
@@ -89,12 +88,9 @@ def run(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot)
-    names = [name.strip() for name in args.vehicle.split(",")]
-    if not all(names):
-        raise SpecificationError(f"--vehicle {args.vehicle!r}: empty name in the list")
     speeds = _check(args.speed, "speed") if args.speed is not None else None
     radii = _check(args.radius, "radius", straight=True) if args.radius is not None else None
-    vehicles = [vehicle_from_args(args, name) for name in names]
+    vehicles = vehicles_from_args(args)
     results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args))
                for vehicle in vehicles]
     mode = results[0].mode

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..report.text import table
 from ..units import to_shown
-from .arguments import print_json, add_vehicle_options, number_list, vehicle_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number_list, one_or_list, print_json, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -20,7 +20,7 @@ def register(sub) -> None:
                     "motion resistance and the aerodynamic drag on level ground, and the steepest grade with a "
                     "straight steady state (trims of the full model on the grade) with what stops a steeper one. "
                     "SI in JSON and CSV.")
-    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_argument(parser)
     add_vehicle_options(parser)
     parser.add_argument("--speed", type=number_list, default=number_list("1:18:1"),
                         help="vehicle speeds, m/s (> 0): a list or start:stop:step (default 1:18:1)")
@@ -31,7 +31,7 @@ def register(sub) -> None:
 
 
 #: CSV columns (SI units in the names)
-COLUMNS = ["speed_m_s", "adhesion_effort_N", "engine_effort_N", "available_effort_N", "motion_resistance_N",
+COLUMNS = ["vehicle", "speed_m_s", "adhesion_effort_N", "engine_effort_N", "available_effort_N", "motion_resistance_N",
            "aerodynamic_drag_N", "gradeability_rad", "grade_limited_by"]
 
 
@@ -42,41 +42,48 @@ def run(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot)
-    vehicle = vehicle_from_args(args)
-    result = performance(vehicle, args.speed)
-    rows = result.rows()
+    vehicles = vehicles_from_args(args)
+    results = [performance(vehicle, args.speed) for vehicle in vehicles]
     if args.csv:
+        rows = [row for result in results for row in result.rows()]
         keys = ["speed", "adhesion_effort", "engine_effort", "available_effort", "motion_resistance",
                 "aerodynamic_drag", "gradeability"]
-        columns = [np.array([math.nan if row[k] is None else row[k] for row in rows], dtype=float) for k in keys]
+        columns = [np.array([result.vehicle for result in results for _ in result.rows()], dtype=object)]
+        columns += [np.array([math.nan if row[k] is None else row[k] for row in rows], dtype=float) for k in keys]
         columns.append(np.array([row["grade_limited_by"] for row in rows], dtype=object))
         write_csv(args.csv, COLUMNS, columns)
         args.kept_on_interrupt = f"the diagram is written to {args.csv}" + ("; no figure was written" if args.plot else "")
     if args.json:
-        print_json(args, result.to_dict(), "the diagram is")
+        print_json(args, one_or_list([result.to_dict() for result in results]), "the diagram is")
     elif args.csv:
         print(f"wrote {args.csv}")
     else:
-        print(f"{result.vehicle} on {result.ground}, straight" + ("" if vehicle.powertrain else
-                                                                 " (no powertrain: the engine limit is not checked)"))
-        shown = []
-        for row in rows:
-            grade = row["gradeability"]
-            shown.append([f"{row['speed']:.4g}"] + [
-                "—" if row[k] is None else f"{to_shown('tractive_effort', row[k]):.4g}"
-                for k in ("adhesion_effort", "engine_effort", "motion_resistance", "aerodynamic_drag")] + [
-                "—" if grade is None else f"{to_shown('grade', grade):.3g}",
-                "—" if grade is None else f"{100 * math.tan(grade):.3g}", row["grade_limited_by"].replace("_", " ")])
-        print(table(["V [m/s]", "adhesion [kN]", "engine [kN]", "motion resistance [kN]", "drag [kN]",
-                     "gradeability [deg]", "[%]", "steeper grade limited by"], shown))
+        for vehicle, result in zip(vehicles, results):
+            _print(vehicle, result)
         args.kept_on_interrupt = "the diagram is printed" + ("; no figure was written" if args.plot else "")
     if args.plot:
         from ..report.performance import performance_figure
 
-        performance_figure(result, args.plot)
+        performance_figure(results, args.plot)
         if not args.json:
             print(f"wrote {args.plot}")
-    if not result.success:
+    failed = [result for result in results if not result.success]
+    for result in failed:
         print(f"handling performance: {result.message}", file=sys.stderr)
-        return 1
-    return 0
+    return 1 if failed else 0
+
+
+def _print(vehicle, result) -> None:
+    """The diagram of one vehicle as a table, in the units a person reads."""
+    print(f"{result.vehicle} on {result.ground}, straight" + ("" if vehicle.powertrain else
+                                                             " (no powertrain: the engine limit is not checked)"))
+    shown = []
+    for row in result.rows():
+        grade = row["gradeability"]
+        shown.append([f"{row['speed']:.4g}"] + [
+            "—" if row[k] is None else f"{to_shown('tractive_effort', row[k]):.4g}"
+            for k in ("adhesion_effort", "engine_effort", "motion_resistance", "aerodynamic_drag")] + [
+            "—" if grade is None else f"{to_shown('grade', grade):.3g}",
+            "—" if grade is None else f"{100 * math.tan(grade):.3g}", row["grade_limited_by"].replace("_", " ")])
+    print(table(["V [m/s]", "adhesion [kN]", "engine [kN]", "motion resistance [kN]", "drag [kN]",
+                 "gradeability [deg]", "[%]", "steeper grade limited by"], shown))

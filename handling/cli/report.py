@@ -2,20 +2,12 @@
 
 from __future__ import annotations
 
-import argparse
 import math
 
 from ..errors import SpecificationError
 from ..stability import NEUTRAL_TOLERANCE
 from ..vehicle import shipped_vehicles
-from .arguments import add_vehicle_options, vehicle_from_args
-
-
-def _vehicle_list(text: str) -> list[str]:
-    names = [part.strip() for part in text.split(",")]
-    if not all(names):
-        raise argparse.ArgumentTypeError(f"empty vehicle name in {text!r}")
-    return names
+from .arguments import add_vehicle_argument, add_vehicle_options, vehicle_from_args
 
 
 def register(sub) -> None:
@@ -24,8 +16,7 @@ def register(sub) -> None:
         description="Analyse the vehicles (linear criteria at static conditions and at 100 m / 15 m at 7 m/s, "
                     "constant-radius sweeps at 15, 100 and 1000 m, gains at constant steering input 0.1) and "
                     "write stability_report.md with its PNG figures into --out.")
-    parser.add_argument("--vehicle", type=_vehicle_list, default=None,
-                        help="comma-separated vehicle names or TOML paths (default: all shipped vehicles)")
+    add_vehicle_argument(parser, required=False, default="every shipped vehicle")
     parser.add_argument("--out", required=True, help="output directory (created if missing)")
     parser.add_argument("--quick", action="store_true", help="a reduced speed grid (for CI)")
     parser.add_argument("--tolerance", type=float, default=NEUTRAL_TOLERANCE,

@@ -7,6 +7,8 @@ import json
 import math
 import sys
 
+import numpy as np
+
 from ..errors import SpecificationError
 from ..simulate import MANEUVERS, SimulationOptions, simulator
 from ..simulate import courses
@@ -15,11 +17,13 @@ from ..vehicle import ACKERMANN, SKID, steering_kind
 from ..report.figures import check_figure_path
 from ..report.text import UNDEFINED, json_safe, number, tidy_values
 from ..units import to_shown
-from .arguments import add_vehicle_options, finite_number, non_negative_number, positive_number, vehicle_from_args
+from ..tabular import stack_tables, write_csv
+from .arguments import (add_vehicle_argument, add_vehicle_options, finite_number, non_negative_number, one_or_list,
+                        positive_number, vehicles_from_args)
 
 #: maneuver -> options it uses (beyond --vehicle, --duration and the output options)
 _USES = {
-    "point-turn": {"track_speed", "wheel_speed", "direction", "ramp_time"},
+    "point-turn": {"track_speed_left", "track_speed_right", "wheel_speed_left", "wheel_speed_right", "ramp_time"},
     "constant-radius": {"radius", "speed", "start", "transition"},
     "inner-track-slowdown": {"speed", "start", "slowdown_time", "fraction", "direction"},
     "ramp": {"track_speed", "wheel_speed", "speed", "steer_angle", "sigma", "speed_ramp", "steering_ramp"},
@@ -30,7 +34,10 @@ _USES = {
 _OPTIONAL = ("radius", "speed", "track_speed", "wheel_speed", "step_angle", "step_sigma", "steer_angle", "sigma",
              "amplitude", "frequency",
              "start", "transition", "ramp_time", "slowdown_time", "fraction", "direction", "speed_ramp",
-             "steering_ramp", "input_table")
+             "steering_ramp", "input_table", "track_speed_left", "track_speed_right", "wheel_speed_left",
+             "wheel_speed_right")
+#: a skid steerer's side speeds (a point turn's: equal and opposite, as trim takes them)
+_SIDES = ("track_speed_left", "track_speed_right", "wheel_speed_left", "wheel_speed_right")
 #: closed-loop maneuvers and the options they use
 CLOSED_LOOP = {"lane-change": {"course", "speed", "mirror"}, "path": {"path_file", "speed"},
                "circle": {"radius", "speed"}}
@@ -54,7 +61,7 @@ def register(sub) -> None:
                     "(CSV) and a response figure (PNG). SI units, except the steer angles of Ackermann vehicles, "
                     "which are in degrees here (--step-angle, --steer-angle); skid steerers take sigma "
                     "(--step-sigma, --sigma).")
-    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_argument(parser)
     parser.add_argument("--maneuver", required=True, choices=sorted([*MANEUVERS, *CLOSED_LOOP]),
                         help="open loop: point-turn (skid steerers), constant-radius, inner-track-slowdown (skid), "
                              "ramp (speed ramp, then steering ramp, from rest), step-steer, table (inputs from CSV); "
@@ -83,9 +90,16 @@ def register(sub) -> None:
                         help="vehicle speed, m/s (constant-radius, inner-track-slowdown and step-steer start at "
                              "straight driving at this speed; ramp: reach about this speed)")
     parser.add_argument("--track-speed", type=positive_number,
-                        help="track speed, m/s (point-turn: each side; ramp: final mean track speed)")
+                        help="tracked vehicles: mean track speed (V_left + V_right)/2, m/s (ramp: the final one)")
     parser.add_argument("--wheel-speed", type=positive_number,
-                        help="wheel peripheral speed, m/s, as --track-speed for wheels")
+                        help="wheeled vehicles: wheel peripheral speed (Ackermann) or mean of both sides (skid), m/s "
+                             "(ramp: the final one)")
+    for side in ("left", "right"):
+        parser.add_argument(f"--track-speed-{side}", type=finite_number,
+                            help=f"point-turn, tracked vehicles: the {side} track's speed, m/s (both sides, equal and "
+                                 "opposite: -7 and 7 turns left; default -7 and 7)")
+        parser.add_argument(f"--wheel-speed-{side}", type=finite_number,
+                            help=f"point-turn, skid-steered wheeled vehicles: the {side} side's wheel speed, m/s")
     parser.add_argument(f"--{ACKERMANN.step_option}", dest="step_angle", type=finite_number, metavar="DEG",
                         help="step-steer, Ackermann vehicles: size of the steer-angle step, degrees (default 1.146)")
     parser.add_argument(f"--{SKID.step_option}", dest="step_sigma", type=finite_number, metavar="SIGMA",
@@ -157,6 +171,15 @@ def _maneuver_arguments(args, vehicle) -> dict:
             check_steering(kind, kind.from_display(getattr(args, name)), f"--{option} {getattr(args, name):g}")
     given = {name for name in _OPTIONAL if getattr(args, name) is not None}
     unused = sorted(given - _USES[maneuver])
+    if maneuver == "point-turn" and not kind.point_turn:
+        raise SpecificationError(f"the {vehicle.name} is Ackermann-steered; a point turn needs a skid steerer "
+                                 "(SSWV, 6RWTV, 8RWTV, 10RWTV)")
+    if maneuver == "point-turn" and {"track_speed", "wheel_speed", "direction"} & given:
+        flags = " and ".join("--" + n.replace("_", "-") for n in vehicle.input_names) if not kind.steers_wheels \
+            else "--track-speed-left and --track-speed-right"
+        raise SpecificationError(f"a point turn holds the sides at equal and opposite speeds: give {flags} (e.g. -7 "
+                                 "and 7 turns left), as in trim; --track-speed/--wheel-speed is the mean speed, 0 in "
+                                 "a point turn")
     if unused:
         raise SpecificationError(
             f"--{unused[0].replace('_', '-')} does not apply to the {maneuver} maneuver; it takes "
@@ -171,11 +194,7 @@ def _maneuver_arguments(args, vehicle) -> dict:
     if args.duration is not None:
         kwargs["duration"] = args.duration
     if maneuver == "point-turn":
-        if not kind.point_turn:
-            raise SpecificationError(f"the {vehicle.name} is Ackermann-steered; a point turn needs a skid steerer "
-                                     "(SSWV, 6RWTV, 8RWTV, 10RWTV)")
-        if peripheral is not None:
-            kwargs["track_speed"] = peripheral
+        kwargs.update(_point_turn_sides(args, vehicle))
     elif maneuver == "ramp":
         if peripheral is not None and args.speed is not None:
             raise SpecificationError("give either --speed (vehicle speed) or the final --track-speed/--wheel-speed")
@@ -212,6 +231,26 @@ def _maneuver_arguments(args, vehicle) -> dict:
     if args.speed is not None and maneuver != "ramp":
         kwargs["speed"] = args.speed
     return kwargs
+
+
+def _point_turn_sides(args, vehicle) -> dict:
+    """A point turn's ``track_speed`` and ``direction`` from the side speeds (equal and opposite;
+    none given: the maneuver's default, -7 and 7 m/s)."""
+    given = {name: getattr(args, name) for name in _SIDES if getattr(args, name) is not None}
+    flags = " and ".join("--" + n.replace("_", "-") for n in vehicle.input_names)
+    for name in given:
+        if name not in vehicle.input_names:
+            raise SpecificationError(f"--{name.replace('_', '-')}: the {vehicle.name}'s sides are {flags}")
+    if not given:
+        return {}
+    if len(given) != 2:
+        raise SpecificationError(f"a point turn needs both sides' speeds: {flags} (equal and opposite, e.g. -7 and 7)")
+    left, right = (given[name] for name in vehicle.input_names)
+    if not (right != 0 and math.isclose(left, -right, rel_tol=1e-12, abs_tol=0.0)):
+        raise SpecificationError(f"a point turn holds the sides at equal and opposite speeds, got {left:g} and "
+                                 f"{right:g} m/s; for other side speeds use --maneuver table, or trim them with "
+                                 f"'handling trim {' '.join('--' + n.replace('_', '-') + ' V' for n in vehicle.input_names)}'")
+    return {"track_speed": abs(right), "direction": "left" if right > 0 else "right"}
 
 
 def _refuse_old_names(args) -> None:
@@ -258,11 +297,41 @@ def run(args) -> int:
     for skid steerers; everything else, and the CSV, is SI.
     """
     _refuse_old_names(args)
-    vehicle = vehicle_from_args(args)
+    vehicles = vehicles_from_args(args)
     if args.plot:
         check_figure_path(args.plot)
-    if args.maneuver in CLOSED_LOOP:
-        return _closed_loop(args, vehicle)
+    if args.maneuver not in CLOSED_LOOP:
+        for vehicle in vehicles:  # every vehicle's options checked before any runs
+            _maneuver_arguments(args, vehicle)
+    runs = []  # (result, JSON record, exit status) per vehicle
+    for vehicle in vehicles:
+        plot = per_vehicle_path(args.plot, vehicle.name) if args.plot and len(vehicles) > 1 else args.plot
+        runs.append((_closed_loop if args.maneuver in CLOSED_LOOP else _open_loop)(args, vehicle, plot))
+    if args.csv:
+        results = [result for result, _, _ in runs]
+        if len(results) == 1:
+            results[0].to_csv(args.csv)
+        else:  # one file, a vehicle column first (handling.tabular.stack_tables)
+            write_csv(args.csv, *stack_tables("vehicle", [(r.vehicle, r.names, [np.asarray(r[name], dtype=float)
+                                                                                 for name in r.names]) for r in results]))
+        print(f"time histories: {args.csv}", file=sys.stderr if args.json else sys.stdout)
+    if args.json:
+        print(json.dumps(one_or_list([record for _, record, _ in runs]), indent=2, allow_nan=False))
+    return max(status for _, _, status in runs)
+
+
+def per_vehicle_path(path: str, vehicle: str) -> str:
+    """``path`` with the vehicle's name before its suffix (``out.png`` -> ``out_8RWTV.png``): each
+    vehicle's figure of a command run on several."""
+    import pathlib
+
+    target = pathlib.Path(path)
+    return str(target.with_name(f"{target.stem}_{vehicle}{target.suffix}"))
+
+
+def _open_loop(args, vehicle, plot) -> tuple:
+    """One vehicle through an open-loop maneuver: its result, JSON record and exit status (the
+    summary printed unless ``--json``)."""
     for name in ("course", "path_file", "find_max_speed", "mirror"):
         if getattr(args, name):
             raise SpecificationError(f"--{name.replace('_file', '').replace('_', '-')} is for the closed-loop "
@@ -276,30 +345,24 @@ def run(args) -> int:
         straight = sim.trim(radius=math.inf, speed=args.speed)
         kwargs["speed_input"] = float(straight.outputs["mean_speed_input"])
     result = MANEUVERS[args.maneuver](sim, rate=args.rate, options=options, **kwargs)
-    if args.csv:
-        result.to_csv(args.csv)
-    if args.plot and len(result.t):
+    if plot and len(result.t):
         from ..report.response import plot_response
 
-        plot_response(result, args.plot)
+        plot_response(result, plot)
     summary = tidy_values(result.summary()) if len(result.t) else {}
-    if args.json:
-        print(json.dumps({"vehicle": result.vehicle, "maneuver": result.maneuver, "success": result.success,
-                          "message": result.message, "final": json_safe(summary), "metrics": json_safe(result.metrics)},
-                         indent=2, allow_nan=False))
-    else:
+    record = {"vehicle": result.vehicle, "maneuver": result.maneuver, "success": result.success,
+              "message": result.message, "final": json_safe(summary), "metrics": json_safe(result.metrics)}
+    if not args.json:
         _print_summary(result, summary)
-    if args.csv:
-        print(f"time histories: {args.csv}", file=sys.stderr if args.json else sys.stdout)
-    if args.plot and len(result.t):
-        print(f"response figure: {args.plot}", file=sys.stderr if args.json else sys.stdout)
+    if plot and len(result.t):
+        print(f"response figure: {plot}", file=sys.stderr if args.json else sys.stdout)
     if not result.success:
-        print(f"handling simulate: {result.message}", file=sys.stderr)
-        return 1
-    return 0
+        print(f"handling simulate: {result.vehicle}: {result.message}", file=sys.stderr)
+        return result, record, 1
+    return result, record, 0
 
 
-def _closed_loop(args, vehicle) -> int:
+def _closed_loop(args, vehicle, plot) -> tuple:
     """``--maneuver lane-change|path|circle``: a driver follows the course (handling.simulate.closed_loop)."""
     from ..simulate.closed_loop import find_max_speed, follow, reach_of, run_duration
     from ..simulate.driver import load_driver
@@ -358,18 +421,15 @@ def _closed_loop(args, vehicle) -> int:
             result = follow(vehicle, course, speed, driver=driver, duration=args.duration, rate=args.rate,
                             to_end=not (maneuver == "circle" and args.duration is not None))
         extra = {}
-    if args.csv:
-        result.to_csv(args.csv)
-    if args.plot and len(result.t):
+    if plot and len(result.t):
         from ..report.course import course_figure
 
-        course_figure(result, course, vehicle, args.plot)
+        course_figure(result, course, vehicle, plot)
     metrics = {**{k: v for k, v in result.metrics.items()}, **extra}
-    if args.json:
-        print(json.dumps({"vehicle": result.vehicle, "maneuver": result.maneuver, "course": course.name,
-                          "driver": "optimal" if optimal else driver.name, "success": result.success, "message": result.message,
-                          "metrics": json_safe(metrics)}, indent=2, allow_nan=False))
-    else:
+    record = {"vehicle": result.vehicle, "maneuver": result.maneuver, "course": course.name,
+              "driver": "optimal" if optimal else driver.name, "success": result.success, "message": result.message,
+              "metrics": json_safe(metrics)}
+    if not args.json:
         print(f"{result.vehicle}: {result.maneuver}")
         print(f"  {result.message}")
         if "max_speed" in extra:
@@ -382,22 +442,22 @@ def _closed_loop(args, vehicle) -> int:
               f"{to_shown('max_sideslip', metrics['max_sideslip']):.3g} deg")
         if "max_ltr" in metrics:
             print("  " + roll_summary(metrics))
-    for label, value in (("time histories", args.csv), ("course figure", args.plot)):
-        if value:
-            print(f"{label}: {value}", file=sys.stderr if args.json else sys.stdout)
+    if plot and len(result.t):
+        print(f"course figure: {plot}", file=sys.stderr if args.json else sys.stdout)
     if not result.success and "max_speed" not in extra:
-        print(f"handling simulate: {result.message}", file=sys.stderr)
-        return 1
+        print(f"handling simulate: {result.vehicle}: {result.message}", file=sys.stderr)
+        return result, record, 1
     # what was asked for does not hold (exit 1, as trim's point without a steady state): the course
     # not passed, or no entry speed that passes it
     if "max_speed" in extra and extra["max_speed"] is None:
-        print(f"handling simulate: no entry speed tried passes {course.name}", file=sys.stderr)
-        return 1
+        print(f"handling simulate: {result.vehicle}: no entry speed tried passes {course.name}", file=sys.stderr)
+        return result, record, 1
     if "max_speed" not in extra and not metrics["passed"]:
         left = ", ".join(v["lane"] + " (" + v["side"] + ")" for v in metrics["boundary_violations"]) or "none"
-        print(f"handling simulate: {course.name} not passed at {speed:g} m/s (lanes left: {left})", file=sys.stderr)
-        return 1
-    return 0
+        print(f"handling simulate: {result.vehicle}: {course.name} not passed at {speed:g} m/s (lanes left: {left})",
+              file=sys.stderr)
+        return result, record, 1
+    return result, record, 0
 
 
 def roll_summary(metrics: dict) -> str:

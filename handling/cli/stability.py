@@ -11,7 +11,7 @@ from ..report.text import json_safe, number as shown, table, tidy_values
 from ..stability import NEUTRAL_TOLERANCE, StabilityAnalyser, StabilityResult
 from ..vehicle import steering_kind
 from ..units import to_shown
-from .arguments import add_vehicle_options, number, number_list, vehicle_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number, number_list, one_or_list, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -23,7 +23,7 @@ def register(sub) -> None:
                     "stability factor K (or K_skid), equivalent wheelbase and characteristic/critical "
                     "speed, the modes of the exact Jacobian, and the vehicle parameters that change the "
                     "steering input and S most.")
-    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_argument(parser)
     parser.add_argument("--radius", type=number_list, required=True,
                         help="turn radius R, m (+ left, - right, inf = straight); a list or start:stop:step")
     parser.add_argument("--speed", type=number_list, required=True, help="vehicle speed V, m/s; a list or start:stop:step")
@@ -41,21 +41,23 @@ def run(args) -> int:
         raise SpecificationError(f"--tolerance must be a finite number >= 0, got {args.tolerance:g}")
     if args.top < 0:
         raise SpecificationError(f"--top must be >= 0, got {args.top}")
-    vehicle = vehicle_from_args(args)
-    analyser = StabilityAnalyser(vehicle, tolerance=args.tolerance)
-    points = [(radius, speed) for radius in args.radius for speed in args.speed]  # the radius the outer loop
-    results = [analyser.at_trim(radius=radius, speed=speed) for radius, speed in points]
+    # the vehicle the outermost loop, then the radius, then the speed
+    points = [(vehicle, radius, speed) for vehicle in vehicles_from_args(args) for radius in args.radius
+              for speed in args.speed]
+    analysers = {id(vehicle): StabilityAnalyser(vehicle, tolerance=args.tolerance) for vehicle, _, _ in points}
+    results = [analysers[id(vehicle)].at_trim(radius=radius, speed=speed) for vehicle, radius, speed in points]
     if args.json:
         records = [json_safe(result.to_dict()) for result in results]
-        print(json.dumps(records[0] if len(records) == 1 else records, indent=2, allow_nan=False))
+        print(json.dumps(one_or_list(records), indent=2, allow_nan=False))
     failed = 0
-    for (radius, speed), result in zip(points, results):
+    for (vehicle, radius, speed), result in zip(points, results):
         if not result.success:
             failed += 1
-            print(f"handling stability: R = {radius:g} m, V = {speed:g} m/s: {result.message}", file=sys.stderr)
+            print(f"handling stability: {vehicle.name}, R = {radius:g} m, V = {speed:g} m/s: {result.message}",
+                  file=sys.stderr)
         elif not args.json:
             if len(points) > 1:
-                print(f"{'=' * 8} R = {radius:g} m, V = {speed:g} m/s")
+                print(f"{'=' * 8} {vehicle.name}, R = {radius:g} m, V = {speed:g} m/s")
             print(format_result(result, args.top))
     return 1 if failed else 0
 

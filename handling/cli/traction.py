@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 from ..model.traction import TractionResult, traction
 from ..report.text import table
-from .arguments import print_json, add_vehicle_options, number_list, positive_number, vehicle_from_args
+from .arguments import (add_vehicle_argument, add_vehicle_options, number_list, one_or_list, positive_number, print_json,
+                        vehicles_from_args)
 
 
 def register(sub) -> None:
@@ -17,7 +20,7 @@ def register(sub) -> None:
                     "V_p and the vehicle at V = V_p (1 - i): per slip i the tractive effort (the shear "
                     "forces), the motion resistance (compaction plus the running gear's internal resistance on "
                     "soft ground, rolling resistance on firm ground), the drawbar pull (their difference) and the deepest sinkage. Vehicle totals, SI.")
-    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_argument(parser)
     add_vehicle_options(parser)
     parser.add_argument("--slip", type=number_list, default=number_list("0:1:0.05"),
                         help="slips i = 1 - V/V_p in [0, 1]: a list or start:stop:step (default 0:1:0.05)")
@@ -60,29 +63,34 @@ def run(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot)
-    vehicle = vehicle_from_args(args)
-    result = traction(vehicle, args.slip, _peripheral_speed(args, vehicle))
+    vehicles = vehicles_from_args(args)
+    results = [traction(vehicle, args.slip, _peripheral_speed(args, vehicle)) for vehicle in vehicles]
     if args.csv:
-        write_csv(args.csv, [_csv_name(name) for name in TractionResult.COLUMNS],
-                  [getattr(result, name) for name in TractionResult.COLUMNS])
+        vehicle_column = np.array([r.vehicle for r in results for _ in r.slip], dtype=object)
+        write_csv(args.csv, ["vehicle"] + [_csv_name(name) for name in TractionResult.COLUMNS],
+                  [vehicle_column] + [np.concatenate([np.asarray(getattr(r, name)) for r in results])
+                                      for name in TractionResult.COLUMNS])
         args.kept_on_interrupt = f"the curve is written to {args.csv}" + ("; no figure was written" if args.plot else "")
     if args.json:
-        print_json(args, result.to_dict(), "the curve is")
+        print_json(args, one_or_list([result.to_dict() for result in results]), "the curve is")
     elif args.csv:
         print(f"wrote {args.csv}")
     else:
-        print(f"{result.vehicle} on {result.ground}, straight, static loads, V_p = {result.peripheral_speed:g} m/s")
-        rows = [[f"{row['slip']:.3g}", f"{row['tractive_effort'] / 1e3:.4g}", f"{row['compaction_resistance'] / 1e3:.4g}",
-                 f"{row['drawbar_pull'] / 1e3:.4g}", f"{row['sinkage'] * 1e3:.4g}"] for row in result.rows()]
-        print(table(["slip i [-]", "tractive effort [kN]", "motion resistance [kN]", "drawbar pull [kN]",
-                     "sinkage [mm]"], rows))
+        for result in results:
+            print(f"{result.vehicle} on {result.ground}, straight, static loads, V_p = {result.peripheral_speed:g} m/s")
+            rows = [[f"{row['slip']:.3g}", f"{row['tractive_effort'] / 1e3:.4g}",
+                     f"{row['compaction_resistance'] / 1e3:.4g}", f"{row['drawbar_pull'] / 1e3:.4g}",
+                     f"{row['sinkage'] * 1e3:.4g}"] for row in result.rows()]
+            print(table(["slip i [-]", "tractive effort [kN]", "motion resistance [kN]", "drawbar pull [kN]",
+                         "sinkage [mm]"], rows))
         args.kept_on_interrupt = "the curve is printed" + ("; no figure was written" if args.plot else "")
     if args.plot:
         from ..report.traction import traction_figure
 
-        traction_figure([result], args.plot)
+        traction_figure(results, args.plot)
         if not args.json:
             print(f"wrote {args.plot}")
-    if not result.success:  # say why the curve is not to be trusted (sunk too deep, non-finite forces)
-        print(f"handling traction: {result.message}", file=sys.stderr)
-    return 0 if result.success else 1
+    failed = [result for result in results if not result.success]
+    for result in failed:  # say why the curve is not to be trusted (sunk too deep, non-finite forces)
+        print(f"handling traction: {result.vehicle}: {result.message}", file=sys.stderr)
+    return 1 if failed else 0

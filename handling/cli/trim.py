@@ -16,12 +16,12 @@ import numpy as np
 from ..errors import SpecificationError
 from ..model.linearise import stable_states
 from ..report.text import json_safe
-from ..report.trims import (SCREENFUL, contact_table, grid_summary, json_records, summary_table, write_trim_csv)
+from ..report.trims import SCREENFUL, contact_table, grid_summary, json_records, summary_table, write_trims_csv
 from ..trim import TrimBatch, TrimEngine
 from ..trim.engine import compile_for, progress_bar
 from ..units import to_si
 from ..vehicle import ACKERMANN, SKID
-from .arguments import Ordered, add_vehicle_options, count, finite_number, number_list, vehicle_from_args
+from .arguments import Ordered, add_vehicle_argument, add_vehicle_options, count, finite_number, number_list, vehicles_from_args
 
 #: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
 #: kilobyte of outputs in memory).
@@ -61,7 +61,7 @@ def register(sub) -> None:
                     "list (15,100,1000) or a range start:stop:step (stop included); the cross "
                     "product is trimmed, the first option given the outer loop. Radius is signed: + left, - right, inf straight. A grid larger than "
                     f"a screen ({SCREENFUL} points) prints a summary unless --table is given.")
-    parser.add_argument("--vehicle", required=True, help="shipped vehicle name (see 'handling vehicles') or TOML path")
+    add_vehicle_argument(parser)
     parser.add_argument("--radius", type=number_list, action=Ordered, help="turn radius R, m (+ left, - right, inf = straight)")
     parser.add_argument("--speed", type=number_list, action=Ordered, help="vehicle speed V, m/s")
     parser.add_argument("--track-speed", type=number_list, action=Ordered,
@@ -98,10 +98,6 @@ def register(sub) -> None:
                              "driving, and return that branch's state (see 'handling equilibria')")
     add_vehicle_options(parser)
     parser.set_defaults(func=run)
-
-
-def _vehicle(args):
-    return vehicle_from_args(args)
 
 
 def _axes(args, vehicle) -> list[tuple[str, list[float]]]:
@@ -163,9 +159,11 @@ def _unfinished(engine, spec) -> TrimBatch:
 def _keep_on_interrupt(args, batch, kind, model, what: str) -> None:
     """Write every row of ``batch`` (the unfinished ones with reason ``interrupted``) to ``--csv``
     and say so, or say how many points finished when there is no ``--csv``."""
-    finished, total = int(np.sum(batch.reasons != "interrupted")), len(batch)
+    trims = [*getattr(args, "trimmed", []), (batch, kind, model.output_units)]  # the vehicles finished before too
+    finished = sum(int(np.sum(b.reasons != "interrupted")) for b, _, _ in trims)
+    total = sum(len(b) for b, _, _ in trims)
     if args.csv:
-        write_trim_csv(args.csv, batch, kind, model.output_units, contacts=args.contacts)
+        write_trims_csv(args.csv, trims, contacts=args.contacts)
         args.kept_on_interrupt = (f"all {total} rows are written to {args.csv}: the {finished} points {what} with "
                                   f"their results, the other {total - finished} with reason 'interrupted'")
     else:
@@ -241,8 +239,9 @@ NO_POWERTRAIN = ("no powertrain (none in the vehicle file, or --no-powertrain): 
                  "drive are not checked (only the ground and the model's validity limit a steady state)")
 
 
-def run(args) -> int:
-    vehicle = _vehicle(args)
+def _trim(args, vehicle):
+    """Every point of the grid on ``vehicle`` (with ``--equilibria`` the branch checks): the
+    engine, the batch and the checks (None without)."""
     kind = vehicle.steering_kind
     (outer_name, outer), (inner_name, inner) = _axes(args, vehicle)
     size = len(outer) * len(inner)
@@ -253,33 +252,36 @@ def run(args) -> int:
                                  "written chunk by chunk")
     engine = TrimEngine(vehicle, max_points=max(args.max_points, 1))  # --max-points is the engine's bound too
     spec = engine.specification({outer_name: np.repeat(outer, len(inner)), inner_name: np.tile(inner, len(outer))})
-    model = engine.model
     if args.equilibria and {outer_name, inner_name} != {"radius", "speed"}:
         raise SpecificationError("--equilibria needs the points as --radius and --speed")
     if args.equilibria and size > MAX_EQUILIBRIA:
         raise SpecificationError(f"--equilibria on {size:,} points would take about {0.2 * size:.0f} s; it is for "
                                  f"up to {MAX_EQUILIBRIA} points (one steady-state search each)")
-    batch = _solve_in_blocks(args, engine, spec, kind, model)
+    batch = _solve_in_blocks(args, engine, spec, kind, engine.model)
     checks = _branch_checks(args, engine, batch, kind) if args.equilibria else None
-    written = []
-    if args.csv:
-        write_trim_csv(args.csv, batch, kind, model.output_units, contacts=args.contacts)
-        written.append(args.csv)
-        args.kept_on_interrupt = f"every point was finished and written to {args.csv}"
-    if args.quiet:
-        pass
-    elif args.json:
-        records = json_records(batch, kind)
-        stable = stable_states(model, batch.w, engine.p, compiled=compile_for(len(batch), None))
-        for k, record in enumerate(records):
-            record["vehicle"] = vehicle.name
-            # stable: the linearisation at the steady state; other_steady_states: searched with --equilibria only
-            record.update(stable=bool(stable[k]) if batch.success[k] else None, other_steady_states=None)
-            if checks is not None:
-                record.update(checks[k].to_dict())
-        print(json.dumps(json_safe(records[0] if len(records) == 1 else records), indent=2, allow_nan=False))
-    elif len(batch) <= SCREENFUL or args.table:
-        print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
+    return engine, batch, checks
+
+
+def _json_records(engine, batch, checks) -> list:
+    """The points of one vehicle as JSON records, with their stability and (``--equilibria``)
+    the other steady states."""
+    records = json_records(batch, engine.vehicle.steering_kind)
+    stable = stable_states(engine.model, batch.w, engine.p, compiled=compile_for(len(batch), None))
+    for k, record in enumerate(records):
+        record["vehicle"] = engine.vehicle.name
+        # stable: the linearisation at the steady state; other_steady_states: searched with --equilibria only
+        record.update(stable=bool(stable[k]) if batch.success[k] else None, other_steady_states=None)
+        if checks is not None:
+            record.update(checks[k].to_dict())
+    return records
+
+
+def _print_trims(args, engine, batch, checks, written) -> None:
+    """One vehicle's points as a table (a summary beyond a screenful), per contact for one point."""
+    vehicle, model, spec = engine.vehicle, engine.model, batch.spec
+    kind = vehicle.steering_kind
+    print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
+    if len(batch) <= SCREENFUL or args.table:
         print(summary_table(batch, kind, model))
         if checks is not None:
             print(_branch_table(spec, checks, kind))
@@ -291,17 +293,46 @@ def run(args) -> int:
         for path in written:
             print(f"wrote {path}")
     else:
-        print(f"{vehicle.name}: steady-state trims ({kind.name} steering, {vehicle.contact} contact)")
         print(grid_summary(batch, kind, written))
-    if vehicle.powertrain is None and not args.quiet and not args.json:
+    if vehicle.powertrain is None:
         print(NO_POWERTRAIN)
-    failed = batch.failures()
-    for k in failed[:LISTED_FAILURES]:
-        print(f"handling trim: {spec.describe(k)}: {batch.messages[k]}", file=sys.stderr)
-    if len(failed) > LISTED_FAILURES:
-        print(f"handling trim: ... and {len(failed) - LISTED_FAILURES} more points without a steady state "
-              "(each with its reason in the CSV or JSON)", file=sys.stderr)
-    if failed:
-        print(f"handling trim: {len(failed)} of {len(batch)} points have no steady state", file=sys.stderr)
+
+
+def run(args) -> int:
+    vehicles = vehicles_from_args(args)
+    for vehicle in vehicles:  # every vehicle's options checked before any is trimmed
+        _axes(args, vehicle)
+    args.trimmed = []  # (batch, steering kind, output units) of every vehicle finished, for an interrupt
+    trimmed = []
+    for vehicle in vehicles:
+        engine, batch, checks = _trim(args, vehicle)
+        trimmed.append((engine, batch, checks))
+        args.trimmed.append((batch, vehicle.steering_kind, engine.model.output_units))
+    written = []
+    if args.csv:
+        write_trims_csv(args.csv, args.trimmed, contacts=args.contacts)
+        written.append(args.csv)
+        args.kept_on_interrupt = f"every point was finished and written to {args.csv}"
+    if args.quiet:
+        pass
+    elif args.json:
+        records = [record for engine, batch, checks in trimmed for record in _json_records(engine, batch, checks)]
+        print(json.dumps(json_safe(records[0] if len(records) == 1 else records), indent=2, allow_nan=False))
+    else:
+        for k, (engine, batch, checks) in enumerate(trimmed):  # the files written named after the last
+            _print_trims(args, engine, batch, checks, written if k == len(trimmed) - 1 else [])
+    failures = 0
+    for engine, batch, _ in trimmed:
+        failed = batch.failures()
+        failures += len(failed)
+        where = f"{engine.vehicle.name}, " if len(trimmed) > 1 else ""
+        for k in failed[:LISTED_FAILURES]:
+            print(f"handling trim: {where}{batch.spec.describe(k)}: {batch.messages[k]}", file=sys.stderr)
+        if len(failed) > LISTED_FAILURES:
+            print(f"handling trim: {where}... and {len(failed) - LISTED_FAILURES} more points without a steady state "
+                  "(each with its reason in the CSV or JSON)", file=sys.stderr)
+    if failures:
+        total = sum(len(batch) for _, batch, _ in trimmed)
+        print(f"handling trim: {failures} of {total} points have no steady state", file=sys.stderr)
         return 1
     return 0

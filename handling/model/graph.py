@@ -105,7 +105,7 @@ class VehicleModel:
     differential on each axle, V_L,i = V_w − d_i and V_R,i = V_w + d_i with d solved in the
     graph for equal drive torque, F_x,L,i = F_x,R,i (massless wheels: torque = r_w F_x), at the
     loads of the current accelerations — so inside the load/acceleration loop. Per axle the
-    condition is one monotone equation in d_i, bracketed by |d_i − d0,i| < |c_i| (d0 the
+    condition is one monotone equation in d_i, bracketed by ``|d_i − d0,i| < |c_i|`` (d0 the
     kinematic split, c the common sliding speed); ``options.differential_iterations`` (default
     8) unrolled safeguarded Newton steps solve it (exact CasADi Jacobian, bisection when a
     Newton step leaves the bracket, ``casadi.if_else`` only), and the load loop then takes at
@@ -313,6 +313,7 @@ class _Assembly:
         self.positions = [par[f"position_{i + 1}"] for i in range(n)]
         self.speed = ca.sqrt(u * u + v * v)
         self.speed_smooth = physics.smooth_abs(self.speed, eps)
+        self.speed_scale = eps
         #: the driveline: its own unknowns, equations and load loop (:mod:`handling.model.drivelines`)
         self.drive = DRIVELINES[vehicle.driveline or "locked"](self)
         self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
@@ -471,7 +472,7 @@ class _Assembly:
             ("speed", self.speed),
             ("sideslip", ca.atan2(v, u)),
             ("radius", self.speed / r),
-            ("curvature", r / self.speed_smooth),
+            ("curvature", r / ca.fmax(self.speed, self.speed_scale)),  # exact r/V above the speed scale
             ("longitudinal_acceleration", accel[0]),
             ("lateral_acceleration", accel[1]),
             ("yaw_acceleration", yaw_acceleration),

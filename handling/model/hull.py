@@ -32,7 +32,7 @@ OUTPUTS = (
     Variable("speed", "m/s", "V = √(u² + v²)"),
     Variable("sideslip", "rad", "β = atan2(v, u)"),
     Variable("radius", "m", "R = V/r (3.45)"),
-    Variable("curvature", "1/m", "r/|V|, smoothed at rest"),
+    Variable("curvature", "1/m", "κ = r/V, exact above the speed scale (0.01 m/s); r/0.01 below it"),
     Variable("longitudinal_acceleration", "m/s^2", "a_x = u̇ − v r"),
     Variable("lateral_acceleration", "m/s^2", "a_y = v̇ + u r, body y"),
     Variable("yaw_acceleration", "rad/s^2", "ṙ"),
@@ -55,7 +55,9 @@ def direction_margin(u, v) -> list:
     return [("wrong_direction", None, u / ca.fmax(ca.sqrt(u ** 2 + v ** 2), 1e-9))]
 
 
+#: The hull's six state names, in the order of the state vector: ``u, v, r, X, Y, psi``.
 STATE_NAMES = names(STATES)
+#: The SI unit of each of :data:`STATE_NAMES`.
 STATE_UNITS = tuple(v.unit for v in STATES)
 
 __all__ = ["OUTPUTS", "STATES", "STATE_NAMES", "STATE_UNITS", "STEERING_UNIT", "direction_margin"]

@@ -52,10 +52,10 @@ def course_figure(result, course, vehicle, path, title: str | None = None):
     bottom.plot(s_axis, result.outputs["steering_command"] * factor, color="tab:blue", alpha=0.35,
                 label="commanded")
     other = bottom.twinx()
-    other.plot(s_axis, result.outputs["lateral_acceleration"], color="tab:green", label="a_y [m/s²]")
+    other.plot(s_axis, result.outputs["lateral_acceleration"], color="tab:green", label="a_y (body) [m/s²]")
     bottom.set_xlabel("path coordinate s [m]")
     bottom.set_ylabel(unit)
-    other.set_ylabel("a_y [m/s²]")
+    other.set_ylabel("a_y (body) [m/s²]")
     bottom.grid(True, alpha=0.3)
     lines = bottom.get_legend_handles_labels()
     more = other.get_legend_handles_labels()

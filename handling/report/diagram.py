@@ -33,7 +33,7 @@ def diagram_figure(diagrams: Sequence, path, title: str | None = None):
     """Left: lateral acceleration V²/R against the steering input at a fixed mean speed input
     (the bifurcation picture), stable solid, unstable dashed, turning points of the steering input
     (saddle-node bifurcations) as circles, changes of stability as crosses. Right: the handling
-    diagram at the fixed speed, a_y against L_eq/R − steering input, its tightest turn as a star.
+    diagram at the fixed speed, V²/R against L_eq/R − steering input, its tightest turn as a star.
     One row per steering kind (δ in degrees, σ), one line per
     :class:`~handling.limits.diagram.SteadyStateDiagram`; saved atomically."""
     kinds = [k for k in (ACKERMANN, SKID) if any(_kind(d) is k for d in diagrams)] or [SKID]
@@ -65,7 +65,7 @@ def diagram_figure(diagrams: Sequence, path, title: str | None = None):
         right.set_xlabel(f"L_eq/R − {unit} (speed held)")
         right.axvline(0.0, color="black", linewidth=0.8)
         for ax in (left, right):
-            ax.set_ylabel("lateral acceleration V²/R [m/s²]")
+            ax.set_ylabel("centripetal acceleration V²/R [m/s²]")
             ax.grid(True, alpha=0.3)
         left.legend(fontsize=7)
     handles = [Line2D([], [], color="black", linestyle="-", label="stable"),
@@ -93,7 +93,7 @@ def diagram_section(diagrams, name: str, speed: float, md_table) -> str:
         def shown(value, kind=kind):
             return f"{kind.to_display(value):.3g}" + ("°" if kind.display_unit == "deg" else "")
 
-        folds = "; ".join(f"{d.symbol} {shown(f['steering_input'])} at a_y {f['lateral_acceleration']:.3g}"
+        folds = "; ".join(f"{d.symbol} {shown(f['steering_input'])} at V²/R {f['lateral_acceleration']:.3g}"
                           for f in along.folds) or "none"
         k = at.tightest
         if all(along.stable):
@@ -103,14 +103,14 @@ def diagram_section(diagrams, name: str, speed: float, md_table) -> str:
         else:
             stability = "no"
         rows.append([d.vehicle, folds, stability,
-                     f"{abs(1 / at.curvature[k]):.4g} m, a_y {abs(at.lateral_acceleration[k]):.3g} m/s², "
+                     f"{abs(1 / at.curvature[k]):.4g} m, V²/R {abs(at.lateral_acceleration[k]):.3g} m/s², "
                      f"{'stable' if at.stable[k] else 'unstable'}",
                      "the end of the range followed" if along.end == "bound" else along.end.replace("_", " ")])
     lines = ["", "## Appendix: steady states along the steering input", "",
              f"From straight driving at {speed:g} m/s, the branch of steady states followed by continuation "
              "(handling.limits.steady_state_diagram): left, along the steering input with the mean speed input held "
              "(the driver's inputs; a turning point of the input is a saddle-node bifurcation, det A = 0); right, "
-             "the handling diagram at the speed held — a_y against L_eq/R − steering input, L_eq the low-speed "
+             "the handling diagram at the speed held — V²/R against L_eq/R − steering input, L_eq the low-speed "
              "steering input per curvature (neutral on the axis, understeer to its left).", "",
              f"![steady states]({name})", "",
              md_table(["vehicle", "saddle-nodes along the input", "stable all along",

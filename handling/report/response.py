@@ -141,7 +141,7 @@ def _panel_sideslip_and_lateral_acceleration(ax, result) -> None:
     twin = ax.twinx()
     twin.plot(t, result.outputs["lateral_acceleration"], color="tab:red", linestyle="--")
     _floor_range(twin, result.outputs["lateral_acceleration"], 1e-3)
-    twin.set_ylabel("lateral acceleration a_y [m/s²]", color="tab:red")
+    twin.set_ylabel("lateral acceleration a_y (body) [m/s²]", color="tab:red")
     ax.set_title("sideslip (V > 0.01 m/s) and lateral acceleration")
 
 

@@ -232,7 +232,7 @@ def _figure_gradient(studies, grid, tolerance, path):
                     **_line_style(s))
             ax.plot(ay, sweep.column("static_margin_linear"), color=s.colour, linestyle=":", linewidth=1.5,
                     label=f"{s.label} linear")
-        ax.set_xlabel("lateral acceleration a_y [m/s²]")
+        ax.set_xlabel("lateral acceleration a_y (body) [m/s²]")
         ax.set_ylabel("static margin −S/(C L) [-] (+ understeer)")
         ax.set_title(f"R = {radius:g} m: trims (solid) vs linear criteria (dotted)")
         ax.grid(True, alpha=0.3)
@@ -248,7 +248,7 @@ def _figure_gradient(studies, grid, tolerance, path):
                 values = kind.to_display(gradient)
                 ax.plot(sweep.column("lateral_acceleration"), values, color=s.colour, label=s.label, **_line_style(s))
             ax.axhline(0.0, color="black", linewidth=0.8)
-            ax.set_xlabel("lateral acceleration a_y [m/s²]")
+            ax.set_xlabel("lateral acceleration a_y (body) [m/s²]")
             ax.set_ylabel(f"d{kind.symbol}/da_y [{_per_lateral_acceleration(kind)}]")
             ax.set_title(f"R = {radius:g} m, understeer gradient ({kind.name} steering)")
             ax.grid(True, alpha=0.3)

@@ -69,7 +69,7 @@ def _points_lines(studies, grid, section) -> list:
     """The linear criteria at the operating points (S, SM, K, L_eq, the eigenvalues)."""
     lines: list = []
     lines += [section("Linear criteria at the operating points"), ""]
-    headers = ["vehicle", "point", "steering input", "a_y [m/s²]", "S [kN m/rad]", "SM", "SM (load transfer)",
+    headers = ["vehicle", "point", "steering input", "a_y (body) [m/s²]", "S [kN m/rad]", "SM", "SM (load transfer)",
                "class", "K [s²/m²]", "K published [s²/m²]", "L_eq [m]", "char./crit. speed [m/s]",
                "eigenvalues [1/s]", "stable"]
     rows = []

@@ -54,7 +54,7 @@ def tidy_values(values: dict) -> dict:
     straight driving (r = κ = 0, R = ∞, and lateral quantities below :data:`NOISE_LATERAL` are 0);
     a speed below :data:`NOISE_SPEED` is none (V = u = v = 0, R = 0, sideslip undefined, a lateral
     acceleration below :data:`NOISE_LATERAL` 0); a ground position X, Y below
-    :data:`NOISE_POSITION` is 0.
+    :data:`NOISE_POSITION` is 0. Turning on the spot (no speed, a yaw rate) is R = 0 and κ = ±∞.
     """
     scalar = not isinstance(values.get("speed"), np.ndarray)
     arrays = {name: np.atleast_1d(np.asarray(value, dtype=float)).copy() for name, value in values.items()
@@ -82,6 +82,9 @@ def tidy_values(values: dict) -> dict:
         for name in ("u", "v", "speed"):
             set_(name, still, 0.0)
         set_("radius", still & ~straight, 0.0)
+        if "curvature" in arrays and yaw in arrays:  # turning on the spot: R = 0, κ = ±∞ (null in JSON)
+            turning = still & ~straight
+            arrays["curvature"][turning] = np.copysign(math.inf, arrays[yaw][turning])
         set_("sideslip", still, math.nan)
     for name, array in arrays.items():
         values[name] = float(array[0]) if scalar and array.size == 1 else array

@@ -24,7 +24,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..tabular import write_csv
+from ..tabular import stack_tables, write_csv
 from ..units import label, shown_unit, to_shown
 from ..trim import SHORT_REASONS, TrimBatch, TrimResult
 from ..trim.acceptance import short_reason
@@ -156,6 +156,20 @@ def write_trim_csv(path, batch: TrimBatch, kind: SteeringKind, units: dict[str, 
     write_csv(path, names, columns)
 
 
+def write_trims_csv(path, trims: Sequence[tuple[TrimBatch, SteeringKind, dict[str, str]]],
+                    contacts: bool = False) -> None:
+    """Write the batches of several vehicles to one CSV: :func:`csv_table` of each under a first
+    column ``vehicle``, the union of their columns (one vehicle: :func:`write_trim_csv`'s table,
+    no ``vehicle`` column); see :func:`handling.tabular.stack_tables`."""
+    if len(trims) == 1:
+        write_trim_csv(path, *trims[0], contacts=contacts)
+        return
+    tables = [(batch.vehicle, *csv_table(batch, kind, units, contacts)) for batch, kind, units in trims]
+    names, columns = stack_tables("vehicle", tables)
+    last = names.index("message")  # the message last, as in one vehicle's table
+    write_csv(path, names[:last] + names[last + 1:] + ["message"], columns[:last] + columns[last + 1:] + [columns[last]])
+
+
 def _json_number(value):
     value = float(value)
     return value if math.isfinite(value) else None
@@ -195,7 +209,7 @@ def summary_table(batch: TrimBatch, kind: SteeringKind, model=None) -> str:
     columns = quantities(batch, kind, values)
     display = {"radius": "R [m]", "curvature": "curvature [1/m]", "speed": "V [m/s]", "steering_input": kind.label,
                "mean_speed_input": "mean speed input [m/s]", "yaw_rate": label("yaw_rate"),
-               "lateral_acceleration": "a_y [m/s^2]", "steer_angle": label("steer_angle", "steer angle δ")}
+               "lateral_acceleration": "a_y (body) [m/s^2]", "steer_angle": label("steer_angle", "steer angle δ")}
     headers = [display.get(key, f"{key} [m/s]") for key, _, _ in columns]
     headers += [label("sideslip"), label("torque_left", "torque L"), label("torque_right", "torque R")]
     engine = "engine_power" in values
