@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 from ..errors import PathError, SpecificationError
@@ -26,6 +27,55 @@ def check_figure_path(path) -> Path:
     return path
 
 
+class LayoutWarning(UserWarning):
+    """A figure drawn with something outside its canvas (a clipped title, label or legend); the
+    test suite turns it into an error (pyproject.toml's ``filterwarnings``)."""
+
+
+#: How far, inches, a drawn artist may reach past the canvas before it counts as outside.
+LAYOUT_SLACK = 0.02
+
+
+def layout_problems(figure) -> list[str]:
+    """What of ``figure`` is drawn outside its canvas: the figure's tight bounding box (every
+    visible artist that takes part in the layout — titles, labels, tick labels, legends) against
+    the canvas, and each axes' title and labels.
+
+    Returns
+    -------
+    list of str
+        One line per problem, naming the text and the side it crosses; empty when all is inside.
+    """
+    renderer = figure.canvas.get_renderer()
+    width, height = figure.get_size_inches()
+    dpi = figure.dpi
+    problems = []
+    texts = [figure._suptitle] if getattr(figure, "_suptitle", None) is not None else []
+    for ax in figure.axes:
+        if ax.get_visible():
+            texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
+            legend = ax.get_legend()
+            if legend is not None:
+                texts.append(legend)
+    for artist in texts:
+        if not artist.get_visible() or (hasattr(artist, "get_text") and not artist.get_text().strip()):
+            continue
+        box = artist.get_window_extent(renderer)
+        sides = [side for side, out in (("left", box.x0 < -LAYOUT_SLACK * dpi),
+                                        ("right", box.x1 > (width + LAYOUT_SLACK) * dpi),
+                                        ("bottom", box.y0 < -LAYOUT_SLACK * dpi),
+                                        ("top", box.y1 > (height + LAYOUT_SLACK) * dpi)) if out]
+        if sides:
+            name = artist.get_text() if hasattr(artist, "get_text") else type(artist).__name__.lower()
+            problems.append(f"{name[:60]!r} crosses the canvas's {' and '.join(sides)} edge")
+    tight = figure.get_tightbbox(renderer)
+    if not problems and tight is not None and (tight.x0 < -LAYOUT_SLACK or tight.y0 < -LAYOUT_SLACK
+                                               or tight.x1 > width + LAYOUT_SLACK or tight.y1 > height + LAYOUT_SLACK):
+        problems.append(f"the drawn artists span {tight.x0:.2f}..{tight.x1:.2f} x {tight.y0:.2f}..{tight.y1:.2f} in "
+                        f"on a {width:.2f} x {height:.2f} in canvas")
+    return problems
+
+
 def save_figure(figure, path, dpi: int = 110) -> Path:
     """Save a matplotlib figure to ``path`` (PNG, PDF or SVG by its extension), atomically.
 
@@ -37,9 +87,12 @@ def save_figure(figure, path, dpi: int = 110) -> Path:
         If the file cannot be written.
     """
     path = check_figure_path(path)
+    figure.set_dpi(dpi)  # drawn at the figure's own dpi: the layout checked below is the one saved
     with atomic_write(path, "wb", "figure file") as handle:
         figure.savefig(handle, dpi=dpi, format=path.suffix[1:].lower())
+    for problem in layout_problems(figure):  # the layout as drawn (savefig has laid it out)
+        warnings.warn(f"{path.name}: {problem}", LayoutWarning, stacklevel=2)
     return path
 
 
-__all__ = ["FORMATS", "PathError", "check_figure_path", "save_figure"]
+__all__ = ["FORMATS", "LayoutWarning", "PathError", "check_figure_path", "layout_problems", "save_figure"]

@@ -216,44 +216,56 @@ def _figure_gains(studies, path, extra: Sequence[VehicleStudy] = ()):
 
 
 def _figure_gradient(studies, grid, tolerance, path):
+    """Per steering kind two rows over the radii: the static margin −S/(C L) of the trims (solid)
+    and of the linear criteria (dotted) with the neutral band, and the understeer gradient
+    d(steering input)/da_y — each kind on its own scale (the ASWV's margin is two orders of
+    magnitude above the skid steerers'), the legend beside the row."""
     plt = _pyplot()
     kinds = [k for k in (SKID, ACKERMANN) if any(s.vehicle.steering_kind is k for s in studies)]
-    rows = 1 + len(kinds)
-    fig, axes = plt.subplots(rows, len(grid.radii), figsize=(5.2 * len(grid.radii), 3.3 * rows), squeeze=False)
-    for col, radius in enumerate(grid.radii):
-        ax = axes[0][col]
-        ax.axhspan(-tolerance, tolerance, color=_CLASS_COLOURS[NEUTRAL], alpha=0.5, label="neutral band")
-        for s in studies:
-            sweep = s.radius_sweeps[radius]
-            if not sweep.points:
-                continue
-            ay = sweep.column("lateral_acceleration")
-            ax.plot(ay, sweep.column("static_margin_trim"), color=s.colour, label=f"{s.label} trims",
-                    **_line_style(s))
-            ax.plot(ay, sweep.column("static_margin_linear"), color=s.colour, linestyle=":", linewidth=1.5,
-                    label=f"{s.label} linear")
-        ax.set_xlabel("lateral acceleration a_y (body) [m/s²]")
-        ax.set_ylabel("static margin −S/(C L) [-] (+ understeer)")
-        ax.set_title(f"R = {radius:g} m: trims (solid) vs linear criteria (dotted)")
-        ax.grid(True, alpha=0.3)
-        if col == 0:
-            ax.legend(fontsize=6, ncol=2)
-        for row, kind in enumerate(kinds, start=1):
-            ax = axes[row][col]
-            for s in studies:
-                if s.vehicle.steering_kind is not kind or not s.radius_sweeps[radius].points:
-                    continue
+    rows = 2 * len(kinds)
+    fig, axes = plt.subplots(rows, len(grid.radii), figsize=(4.6 * len(grid.radii) + 1.6, 2.9 * rows), squeeze=False)
+    for pair, kind in enumerate(kinds):
+        members = [s for s in studies if s.vehicle.steering_kind is kind]
+        margin_row, gradient_row = axes[2 * pair], axes[2 * pair + 1]
+        for col, radius in enumerate(grid.radii):
+            ax = margin_row[col]
+            ax.axhspan(-tolerance, tolerance, color=_CLASS_COLOURS[NEUTRAL], alpha=0.5, label="neutral band")
+            for s in members:
                 sweep = s.radius_sweeps[radius]
-                gradient = sweep.column("gradient")
-                values = kind.to_display(gradient)
-                ax.plot(sweep.column("lateral_acceleration"), values, color=s.colour, label=s.label, **_line_style(s))
+                if not sweep.points:
+                    continue
+                ay = sweep.column("lateral_acceleration")
+                ax.plot(ay, sweep.column("static_margin_trim"), color=s.colour, label=f"{s.label} trims",
+                        marker=".", markersize=5, **_line_style(s))
+                ax.plot(ay, sweep.column("static_margin_linear"), color=s.colour, linestyle=":", linewidth=1.5,
+                        label=f"{s.label} linear")
+            ax.set_ylabel("static margin [-]\n(+ understeer)")
+            ax.set_title(f"{kind.name}, R = {radius:g} m: static margin", fontsize=10)
+            ax = gradient_row[col]
+            for s in members:
+                sweep = s.radius_sweeps[radius]
+                if not sweep.points:
+                    continue
+                ax.plot(sweep.column("lateral_acceleration"), kind.to_display(sweep.column("gradient")),
+                        color=s.colour, label=s.label, marker=".", markersize=5, **_line_style(s))
             ax.axhline(0.0, color="black", linewidth=0.8)
-            ax.set_xlabel("lateral acceleration a_y (body) [m/s²]")
-            ax.set_ylabel(f"d{kind.symbol}/da_y [{_per_lateral_acceleration(kind)}]")
-            ax.set_title(f"R = {radius:g} m, understeer gradient ({kind.name} steering)")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8)
-    _title(fig, "Understeer gradient against lateral acceleration (ISO 4138 constant radius)")
+            ax.set_ylabel(f"d{kind.symbol}/da_y\n[{_per_lateral_acceleration(kind)}]")
+            ax.set_title(f"{kind.name}, R = {radius:g} m: understeer gradient", fontsize=10)
+        for row in (margin_row, gradient_row):
+            for ax in row:
+                ax.set_xlabel("a_y (body) [m/s²]")
+                ax.grid(True, alpha=0.3)
+            handles, labels = row[0].get_legend_handles_labels()
+            for ax in row[1:]:  # every vehicle drawn in some panel of the row, each once
+                for handle, label in zip(*ax.get_legend_handles_labels()):
+                    if label not in labels:
+                        handles.append(handle)
+                        labels.append(label)
+            if handles:
+                row[-1].legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                               borderaxespad=0.0)
+    _title(fig, "Understeer against lateral acceleration (ISO 4138 constant radius): the static margin −S/(C L) "
+                "of the trims (solid) and of the linear criteria (dotted), and the understeer gradient")
     save_figure(fig, path)
     plt.close(fig)
 
@@ -422,7 +434,7 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
     ----------
     vehicles : sequence
         Shipped names, TOML paths or :class:`~handling.vehicle.Vehicle` objects.
-    out_dir : path
+    out_dir : path-like
         Created if missing.
     quick : bool
         A reduced grid (:data:`QUICK_GRID`) for CI.
