@@ -104,3 +104,27 @@ def test_simulate_of_two_vehicles_writes_one_csv_and_a_figure_each(tmp_path, cap
     for name in ("6RWTV", "8RWTV"):
         assert (tmp_path / f"run_{name}.png").read_bytes()[:4] == b"\x89PNG"
     assert not figure.exists()
+
+
+def test_long_commands_show_progress_on_a_terminal_only(capsys, monkeypatch):
+    """A bar on stderr over the points (stability, equilibria), the vehicles (simulate, performance,
+    frequency-response), the speeds or radii (limits) and the report's stages — none off a terminal
+    or with --quiet."""
+    import sys
+
+    from handling.cli.arguments import progress
+    from handling.limits import limits
+
+    class Args:
+        quiet = False
+
+    assert list(progress(Args(), [1, 2, 3], "points")) == [1, 2, 3]
+    assert capsys.readouterr().err == ""  # stderr is not a terminal here
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    assert list(progress(Args(), [1, 2, 3], "points")) == [1, 2, 3]
+    assert "0/3 [" in capsys.readouterr().err  # the bar started (leave=False clears it at the end)
+    Args.quiet = True
+    assert list(progress(Args(), [1, 2, 3], "points")) == [1, 2, 3]
+    assert capsys.readouterr().err == ""
+    limits("8rwtv", speeds=[4.0, 8.0], progress=True)
+    assert "/2 [" in capsys.readouterr().err

@@ -262,6 +262,22 @@ def vehicles_from_args(args) -> list:
     return [vehicle_from_args(args, name) for name in args.vehicle]
 
 
+def progress(args, items, unit: str):
+    """``items`` one by one, with a progress bar on stderr while they run (tqdm, on a terminal
+    only; none for a single item, with ``--quiet`` or ``--no-progress``)."""
+    from ..trim.engine import progress_bar
+
+    items = list(items)
+    quiet = getattr(args, "quiet", False) or getattr(args, "no_progress", False)
+    bar = progress_bar(len(items), False if quiet or len(items) < 2 else None, unit)
+    try:
+        for item in items:
+            yield item
+            bar.update(1)
+    finally:
+        bar.close()
+
+
 def one_or_list(records: list):
     """A command's JSON: the one record, or the list of them (several vehicles or points)."""
     return records[0] if len(records) == 1 else records

@@ -8,7 +8,7 @@ import math
 from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..units import to_shown
-from .arguments import add_vehicle_argument, add_vehicle_options, number_list, one_or_list, vehicles_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number_list, one_or_list, progress, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -38,7 +38,7 @@ def run(args) -> int:
             raise SpecificationError(f"--speed {speed:g}: give a speed > 0 m/s")
     points = [(vehicle, radius, speed) for vehicle in vehicles_from_args(args) for radius in args.radius
               for speed in args.speed]
-    results = [equilibria(vehicle, radius, speed) for vehicle, radius, speed in points]
+    results = [equilibria(vehicle, radius, speed) for vehicle, radius, speed in progress(args, points, "points")]
     if args.json:
         records = [json_safe(result.to_dict()) for result in results]
         print(json.dumps(one_or_list(records), indent=2, allow_nan=False))

@@ -12,7 +12,7 @@ from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..stability.frequency import DEFAULT_FREQUENCIES, DEFAULT_POINTS, frequency_grid, frequency_response, shown_gain
 from ..tabular import write_csv
-from .arguments import add_vehicle_argument, add_vehicle_options, number, vehicles_from_args
+from .arguments import add_vehicle_argument, add_vehicle_options, number, progress, vehicles_from_args
 
 
 def register(sub) -> None:
@@ -62,7 +62,7 @@ def run(args) -> int:
                                  "steering frequency response here")
     frequencies = frequency_grid(*_range(args.frequency), points=args.points)
     results = [frequency_response(vehicle, radius=args.radius, speed=args.speed, frequency_hz=frequencies)
-               for vehicle in vehicles_from_args(args)]
+               for vehicle in progress(args, vehicles_from_args(args), "vehicles")]
     failed = [r for r in results if not r.success]
     if args.json:
         data = [r.to_dict() for r in results]

@@ -91,8 +91,9 @@ def run(args) -> int:
     speeds = _check(args.speed, "speed") if args.speed is not None else None
     radii = _check(args.radius, "radius", straight=True) if args.radius is not None else None
     vehicles = vehicles_from_args(args)
-    results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args))
-               for vehicle in vehicles]
+    quiet = getattr(args, "quiet", False)
+    results = [limits(vehicle, speeds=speeds, radii=radii, direction=args.direction, trimmer=_trimmer(vehicle, args),
+                      progress=False if quiet else None) for vehicle in vehicles]
     mode = results[0].mode
     if args.csv:
         rows = [p.to_dict(mode) for r in results for p in r.points]

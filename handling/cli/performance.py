@@ -9,7 +9,8 @@ import numpy as np
 
 from ..report.text import table
 from ..units import to_shown
-from .arguments import add_vehicle_argument, add_vehicle_options, number_list, one_or_list, print_json, vehicles_from_args
+from .arguments import (add_vehicle_argument, add_vehicle_options, number_list, one_or_list, print_json, progress,
+                        vehicles_from_args)
 
 
 def register(sub) -> None:
@@ -43,7 +44,7 @@ def run(args) -> int:
     if args.plot:
         check_figure_path(args.plot)
     vehicles = vehicles_from_args(args)
-    results = [performance(vehicle, args.speed) for vehicle in vehicles]
+    results = [performance(vehicle, args.speed) for vehicle in progress(args, vehicles, "vehicles")]
     if args.csv:
         rows = [row for result in results for row in result.rows()]
         keys = ["speed", "adhesion_effort", "engine_effort", "available_effort", "motion_resistance",

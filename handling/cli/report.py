@@ -36,7 +36,8 @@ def run(args) -> int:
     written: list = []
     try:
         report = write_report(vehicles, args.out, quick=args.quick, tolerance=args.tolerance,
-                              variant=not args.no_variant, written=written)
+                              variant=not args.no_variant, written=written,
+                              progress=False if getattr(args, "quiet", False) else None)
     except KeyboardInterrupt:
         if written:  # the figures are complete files; the report that refers to them is not written
             args.kept_on_interrupt = (f"{len(written)} figures were written ({', '.join(p.name for p in written)} in "

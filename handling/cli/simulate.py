@@ -19,7 +19,7 @@ from ..report.text import UNDEFINED, json_safe, number, tidy_values
 from ..units import to_shown
 from ..tabular import stack_tables, write_csv
 from .arguments import (add_vehicle_argument, add_vehicle_options, finite_number, non_negative_number, one_or_list,
-                        positive_number, vehicles_from_args)
+                        positive_number, progress, vehicles_from_args)
 
 #: maneuver -> options it uses (beyond --vehicle, --duration and the output options)
 _USES = {
@@ -304,7 +304,7 @@ def run(args) -> int:
         for vehicle in vehicles:  # every vehicle's options checked before any runs
             _maneuver_arguments(args, vehicle)
     runs = []  # (result, JSON record, exit status) per vehicle
-    for vehicle in vehicles:
+    for vehicle in progress(args, vehicles, "vehicles"):
         plot = per_vehicle_path(args.plot, vehicle.name) if args.plot and len(vehicles) > 1 else args.plot
         runs.append((_closed_loop if args.maneuver in CLOSED_LOOP else _open_loop)(args, vehicle, plot))
     if args.csv:

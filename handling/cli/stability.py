@@ -11,7 +11,8 @@ from ..report.text import json_safe, number as shown, table, tidy_values
 from ..stability import NEUTRAL_TOLERANCE, StabilityAnalyser, StabilityResult
 from ..vehicle import steering_kind
 from ..units import to_shown
-from .arguments import add_vehicle_argument, add_vehicle_options, number, number_list, one_or_list, vehicles_from_args
+from .arguments import (add_vehicle_argument, add_vehicle_options, number, number_list, one_or_list, progress,
+                        vehicles_from_args)
 
 
 def register(sub) -> None:
@@ -45,7 +46,8 @@ def run(args) -> int:
     points = [(vehicle, radius, speed) for vehicle in vehicles_from_args(args) for radius in args.radius
               for speed in args.speed]
     analysers = {id(vehicle): StabilityAnalyser(vehicle, tolerance=args.tolerance) for vehicle, _, _ in points}
-    results = [analysers[id(vehicle)].at_trim(radius=radius, speed=speed) for vehicle, radius, speed in points]
+    results = [analysers[id(vehicle)].at_trim(radius=radius, speed=speed)
+               for vehicle, radius, speed in progress(args, points, "points")]
     if args.json:
         records = [json_safe(result.to_dict()) for result in results]
         print(json.dumps(one_or_list(records), indent=2, allow_nan=False))

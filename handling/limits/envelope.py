@@ -21,6 +21,7 @@ from ..numbers import finite, positive, real_array
 from ..trim import Trimmer
 from ..trim.acceptance import friction_utilisation
 from ..trim.branch_equations import SATURATED, limit_text, limited_by
+from ..trim.engine import progress_bar
 from ..trim.options import TrimOptions
 from ..trim.residual import robust_start
 from .continuation import Branch, BranchEnd
@@ -60,7 +61,7 @@ class LimitPoint:
     saturated_contacts : list of str
         Contacts using at least :data:`SATURATED` of their friction, most used first.
     utilisation : dict
-        |F|/(μ_max F_z) of every contact.
+        ``|F|/(μ_max F_z)`` of every contact.
     exact : bool
         Whether the limit was located on its own equations (False: the last verified state
         before it, within one continuation step).
@@ -137,12 +138,12 @@ class LimitsResult:
 
 
 def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options: TrimOptions | None = None,
-           trimmer: Trimmer | None = None) -> LimitsResult:
+           trimmer: Trimmer | None = None, progress: bool | None = False) -> LimitsResult:
     """The limits of the branch of steady states connected to straight driving.
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     speeds : sequence of float, optional
         m/s (> 0): for each, the tightest radius of the branch from straight driving at that speed.
     radii : sequence of float, optional
@@ -155,6 +156,8 @@ def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options
         The validity limits (steer angle, wheel slip) — those of the trims.
     trimmer : Trimmer, optional
         Reuse a trimmer of the vehicle.
+    progress : bool or None
+        A progress bar on stderr over the speeds or radii (None: when stderr is a terminal).
 
     Returns
     -------
@@ -185,8 +188,15 @@ def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options
     mode = "speed" if speeds is not None else "radius"
     values = [positive(v, "speed") for v in real_array(speeds, "speeds")] if speeds is not None else [
         _radius(r) for r in real_array(radii, "radii")]
-    points = [_limit_at_speed(engine, value, sign) if mode == "speed" else _limit_on_radius(engine, value, sign)
-              for value in values]
+    bar = progress_bar(len(values), progress if len(values) > 1 else False, "speeds" if mode == "speed" else "radii")
+    points = []
+    try:
+        for value in values:
+            points.append(_limit_at_speed(engine, value, sign) if mode == "speed"
+                          else _limit_on_radius(engine, value, sign))
+            bar.update(1)
+    finally:
+        bar.close()
     return LimitsResult(engine.vehicle.name, engine.vehicle.ground.label, mode, points)
 
 

@@ -38,6 +38,7 @@ from ..stability import (GAIN_STEERING_INPUT, NEUTRAL, NEUTRAL_TOLERANCE, OVERST
                         ConstantInputSweep, ConstantRadiusSweep, StabilityAnalyser, StabilityResult)
 from ..vehicle import ACKERMANN, SKID, SteeringKind, Vehicle, load_vehicle, steering_kind
 from ..limits import steady_state_diagram
+from ..trim.engine import progress_bar
 from ..stability.frequency import frequency_response
 from .diagram import diagram_figure, diagram_section
 from .frequency import REPORT_SPEEDS, bode_figure, frequency_section
@@ -427,7 +428,7 @@ def _claims(studies: list[VehicleStudy], variant: VehicleStudy | None, grid: Rep
 # =============================================================================== the writer
 def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: float = NEUTRAL_TOLERANCE,
                  grid: ReportGrid | None = None, variant: bool = True, compiled: bool = False,
-                 written: list | None = None) -> Report:
+                 written: list | None = None, progress: bool | None = False) -> Report:
     """Analyse the vehicles and write ``stability_report.md`` and its PNG figures into ``out_dir``.
 
     Parameters
@@ -450,6 +451,9 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
     written : list, optional
         Each file is appended to it as soon as it is written (so that a caller interrupted half
         way can say which files are complete).
+    progress : bool or None
+        A progress bar on stderr over the vehicles' studies and the figures (None: when stderr is
+        a terminal).
     """
     written = [] if written is None else written
     if not str(out_dir).strip():
@@ -467,6 +471,17 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
     except OSError as error:
         raise path_error(out, error, "create the output folder") from None
     loaded = [load_vehicle(v) for v in vehicles]
+    with_variant = variant and any(v.name == "ASWV" for v in loaded)
+    # the stages: each vehicle's study (and the variant's), then the figures, diagrams and responses
+    bar = progress_bar(len(loaded) + 8 + 2 * with_variant, progress, "stages")
+    try:
+        return _write_report(loaded, out, grid, tolerance, quick, variant, compiled, written, bar)
+    finally:
+        bar.close()
+
+
+def _write_report(loaded, out, grid, tolerance, quick, variant, compiled, written, bar) -> Report:
+    """:func:`write_report` once its arguments are checked, ``bar`` moved on per stage."""
     studies, spare = [], iter(_SPARE_COLOURS)
     seen = set()
     for vehicle in loaded:
@@ -476,6 +491,7 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
         seen.add(label)
         colour = VEHICLE_COLOURS.get(label) or next(spare, "black")
         studies.append(study(vehicle, grid, tolerance, label=label, colour=colour, compiled=compiled))
+        bar.update(1)
     variant_study = None
     base = next((s for s in studies if s.label == "ASWV"), None)
     if variant and base is not None:
@@ -483,6 +499,7 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
                                                                                 shape=VARIANT_SHAPES))
         variant_study = study(modified, grid, tolerance, label="ASWV E=12/10.7/9.4", colour="tab:cyan",
                               model=base.analyser.model, compiled=compiled)
+        bar.update(1)
 
     figures = []
 
@@ -491,6 +508,7 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
         draw(*args, path)
         figures.append(path)
         written.append(path)
+        bar.update(1)
         return name
 
     names = {
@@ -502,12 +520,14 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
     if variant_study is not None:
         names["variant"] = figure("shape_exponent_variant.png", _figure_variant, base, variant_study)
     diagrams = [steady_state_diagram(s.vehicle, DIAGRAM_SPEED, trimmer=s.analyser.trimmer) for s in studies]
+    bar.update(1)
     names["diagram"] = figure("steady_states.png", diagram_figure, diagrams)
     thesis = [s for s in studies if s.vehicle in _THESIS_VEHICLES]
     claims = _claims(thesis, variant_study if base in thesis else None, grid) if thesis else []
     speeds = REPORT_SPEEDS[1:2] if quick else REPORT_SPEEDS
     responses = {(s.label, speed): frequency_response(s.vehicle, speed=speed, trimmer=s.analyser.trimmer)
                  for s in studies for speed in speeds}
+    bar.update(1)
     middle = speeds[len(speeds) // 2]
     names["frequency"] = figure("frequency_response.png", bode_figure,
                                 [r for (_, speed), r in responses.items() if speed == middle])
