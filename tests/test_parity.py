@@ -200,3 +200,34 @@ def test_a_wheel_that_lifts_off_during_continuation_is_one_failed_point_through_
     rows = sweep.read_results(tmp_path / "out").to_pylist()
     # with the shipped CG the last point saturates instead (6.25 of 7.35 m/s^2 reached)
     assert [r["reason"] for r in rows] == ["ok"] * 3 + ["no_steady_state"] + ["ok"] * 3 + ["lift_off"]
+
+
+def test_points_beyond_a_speeds_branch_end_share_its_path_and_keep_their_answer(monkeypatch):
+    """A grid that crosses the limit follows the branch from straight driving once per speed
+    (TrimEngine._robust_pass, RobustSolver.beyond): the ASWV on 8-30 m at 6, 9 and 12 m/s has ten
+    points beyond its steer lock or engine power, three paths; each of those points gets the
+    reason, the message and the nearest steady state its own single trim gives."""
+    from handling.trim import TrimEngine
+    from handling.trim.robust import RobustSolver
+
+    calls = {"solve": 0, "beyond": 0}
+    for name in calls:
+        original = getattr(RobustSolver, name)
+
+        def counted(self, *args, _original=original, _name=name, **kwargs):
+            calls[_name] += 1
+            return _original(self, *args, **kwargs)
+        monkeypatch.setattr(RobustSolver, name, counted)
+    engine = TrimEngine("aswv")
+    radii, speeds = np.array([8.0, 10.0, 12.0, 15.0, 20.0, 30.0]), np.array([6.0, 9.0, 12.0])
+    spec = engine.specification({"radius": np.repeat(radii, 3), "speed": np.tile(speeds, 6)})
+    batch = engine.run(spec)
+    beyond = [k for k in np.flatnonzero(~batch.success) if batch.reasons[k] != "friction_limit"]
+    assert len(beyond) == 10 and set(batch.reasons[beyond]) == {"steer_lock", "engine_power"}
+    assert calls == {"solve": 3, "beyond": 7}  # one path per speed; the other seven points derived
+    for k in beyond:
+        alone = engine.run(spec.subset([k])).point(0)
+        point = batch.point(int(k))
+        assert (point.reason, point.message) == (alone.reason, alone.message)
+        for key, value in alone.closest.outputs.items():
+            assert point.closest.outputs[key] == pytest.approx(value, rel=1e-9, abs=1e-9), key

@@ -256,7 +256,7 @@ def test_the_performance_command_writes_json_csv_and_a_figure(tmp_path, capsys):
     assert main(["performance", "--vehicle", "6rwtv", "--speed", "2,8", "--csv", str(tmp_path / "p.csv"),
                  "--plot", str(tmp_path / "p.png")]) == 0
     header = (tmp_path / "p.csv").read_text().splitlines()[0]
-    assert header.startswith("speed_m_s,adhesion_effort_N,engine_effort_N") and (tmp_path / "p.png").stat().st_size > 10_000
+    assert header.startswith("vehicle,speed_m_s,adhesion_effort_N,engine_effort_N") and (tmp_path / "p.png").stat().st_size > 10_000
     capsys.readouterr()
     assert main(["performance", "--vehicle", "8rwtv", "--speed", "5", "--thesis"]) == 0
     assert "no powertrain" in capsys.readouterr().out

@@ -330,7 +330,7 @@ def test_traction_and_terrain_on_the_command_line(tmp_path, capsys):
     csv_path, plot = tmp_path / "pull.csv", tmp_path / "pull.png"
     assert main(["traction", "--vehicle", "aswv", "--terrain", "sandy_loam", "--csv", str(csv_path),
                  "--plot", str(plot)]) == 0
-    assert csv_path.read_text().splitlines()[0] == ("slip,tractive_effort_N,compaction_resistance_N,drawbar_pull_N,"
+    assert csv_path.read_text().splitlines()[0] == ("vehicle,slip,tractive_effort_N,compaction_resistance_N,drawbar_pull_N,"
                                                     "sinkage_m")
     assert plot.stat().st_size > 10_000
     assert main(["traction", "--vehicle", "8rwtv", "--slip", "1.5"]) == 2

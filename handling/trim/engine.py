@@ -95,7 +95,7 @@ class TrimEngine:
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     model_options : ModelOptions, optional
     options : TrimOptions, optional
     model : VehicleModel, optional
@@ -338,11 +338,25 @@ class TrimEngine:
 
     def _robust_pass(self, points: RunPoints, remaining: list, guesses, continuation: bool) -> None:
         """The robust path for each point of ``remaining``, one by one (a point leaves the list
-        once decided: on Ctrl-C the rest are marked interrupted)."""
+        once decided: on Ctrl-C the rest are marked interrupted).
+
+        A path from straight driving is followed once per branch: where one point's path ended (a
+        fold, a validity margin, or its straight-driving start failing), every other point of the
+        same branch beyond that end gets the outcome its own path would reach there — after its own
+        Newton solve from its guess, as :meth:`RobustSolver.solve` starts —, without following the
+        path again (:meth:`RobustSolver.beyond`): a grid that crosses the limit costs a path per
+        speed, not per point beyond it."""
         spec, codes, messages = points.spec, points.codes, points.messages
+        ends: dict = {}  # the branch -> where its path ended
         while remaining:
             k = remaining[0]
-            outcome = self.robust.solve(spec.subset([k]), guesses[:, k], float(points.direction[k]), continuation)
+            one, direction = spec.subset([k]), float(points.direction[k])
+            group = self.robust.group(one, direction) if continuation else None
+            outcome = self.robust.beyond(one, guesses[:, k], direction, ends[group]) if group in ends else None
+            if outcome is None:
+                outcome = self.robust.solve(one, guesses[:, k], direction, continuation)
+                if group is not None and outcome.ended is not None:
+                    ends.setdefault(group, outcome.ended)
             points.iterations[k], points.steps[k] = outcome.iterations, outcome.steps
             codes[k], messages[k] = outcome.code, outcome.message
             if outcome.code == "ok":

@@ -75,6 +75,9 @@ class Outcome:
     closest : tuple or None
         On failure after continuation: ``(w, y, specification point)`` of the nearest verified
         steady state along the path.
+    ended : BranchEnd or None
+        On a failure at the end of the path's branch, or at its straight-driving start: where, so
+        that the other points beyond it are decided without their own path (:meth:`RobustSolver.beyond`).
     """
 
     code: str
@@ -85,6 +88,42 @@ class Outcome:
     iterations: int = 0
     steps: int = 0
     closest: tuple | None = None
+    ended: "BranchEnd | None" = None
+
+
+@dataclass(frozen=True)
+class BranchEnd:
+    """Where the path of one point ended, for every point whose path is the same branch beyond it.
+
+    Attributes
+    ----------
+    group : tuple
+        :meth:`RobustSolver.group` of the points that share the branch (the keys, the held value,
+        the side and the direction of travel).
+    free_end : float or None
+        The branch's free quantity (the curvature, or the steering input) at the end; None where
+        the path failed at its straight-driving start (every point of the group fails alike).
+    code, kind : str
+        The outcome's reason, and the end's own kind (a margin's reason, or a fold).
+    w, y : numpy.ndarray or None
+        The state and the outputs at the end.
+    ended : tuple or None
+        ``(kind, w, y, values)`` of a margin end (None: a fold or the saturation asymptote).
+    contact : str or None
+        The contact whose margin ends the path, where known.
+    message : str
+        The outcome's message of a failure at the start (independent of the point).
+    """
+
+    group: tuple
+    free_end: float | None
+    code: str
+    kind: str = ""
+    w: np.ndarray | None = None
+    y: np.ndarray | None = None
+    ended: tuple | None = None
+    contact: str | None = None
+    message: str = ""
 
 
 class RobustSolver:
@@ -153,6 +192,47 @@ class RobustSolver:
         steady = np.array(layout.outputs(self.model, layout.start(self.model, w, self.p), self.p)).ravel()
         return next((m.reason for m in kinematic if steady[self.model.output_index(m.output)] < 0), None)
 
+    # ------------------------------------------------------------------ points beyond a known end
+    def group(self, spec: Specification, direction: float) -> tuple | None:
+        """The points whose robust path is the same branch: the path's keys (a branch of
+        :data:`PATH_BRANCHES`), its straight-driving start (the held quantity's value), the side
+        of the free quantity and the direction of travel; None where the path is not such a branch
+        (two turning quantities, a start that is no straight driving)."""
+        keys, target = spec.keys, spec.values[:, 0]
+        path = PATH_BRANCHES.get(tuple(keys))
+        origin = straight_origin(self.vehicle, keys, target)
+        if path is None or origin is None or target[path[1]] == origin[path[1]]:
+            return None
+        return (tuple(keys), float(target[path[2]]), math.copysign(1.0, target[path[1]] - origin[path[1]]),
+                float(direction))
+
+    def beyond(self, spec: Specification, guess: np.ndarray, direction: float, end: BranchEnd) -> Outcome | None:
+        """The outcome of :meth:`solve` for a point of ``end.group`` that lies beyond ``end``, without
+        following its own path from straight driving: the Newton solve from ``guess`` first (as
+        :meth:`solve` does), then — the branch from straight driving ends before the point — the
+        end's reason, and the message and nearest steady state :meth:`solve` gives there. None
+        where the point is not beyond the end (its own path decides it)."""
+        keys, target = spec.keys, spec.values[:, 0].copy()
+        if self.group(spec, direction) != end.group:
+            return None
+        mode, free, held = PATH_BRANCHES[tuple(keys)]
+        origin = straight_origin(self.vehicle, keys, target)
+        scale = float(target[free] - origin[free])
+        if end.free_end is not None and abs(scale) < abs(end.free_end - origin[free]):
+            return None  # before the end: its path may well arrive
+        w, residual, iterations = self._attempt(keys, target, guess)
+        code, y = self._check(keys, target, w, residual, direction)
+        if code == "ok":
+            return Outcome("ok", _success_message(w), w, residual, y, iterations, 1)
+        if end.free_end is None:  # the straight-driving start fails: the same for every point of the group
+            return Outcome(end.code, end.message, iterations=iterations, steps=1, ended=end)
+        lam_end = float((end.free_end - origin[free]) / scale)
+        here = origin + lam_end * (target - origin)
+        ended = None if end.ended is None else (end.ended[0], end.ended[1], end.ended[2], here)
+        return Outcome(end.code, self._failure_message(spec, end.y, lam_end, ended, end.contact),
+                       iterations=iterations, steps=1, closest=(end.w, end.y, dict(zip(keys, here.tolist()))),
+                       ended=end)
+
     # ------------------------------------------------------------------ the path
     def solve(self, spec: Specification, guess: np.ndarray, direction: float, continuation: bool = True) -> Outcome:
         """Trim one point (``spec`` of one point) from ``guess``.
@@ -202,15 +282,23 @@ class RobustSolver:
         code, y_origin = self._check(keys, origin, w_prev, residual, direction)
         if code == "not_converged":
             code = self._beyond_kinematic_limit(start_guess) or code
+        group = self.group(spec, direction) if keys == spec.keys else None
+
+        def at_start(outcome: Outcome) -> Outcome:  # the same for every point of the group: kept for them
+            if group is not None:
+                outcome.ended = BranchEnd(group, None, outcome.code, message=outcome.message)
+            return outcome
+
         if code == "too_deep":
             wider = "a wider or longer track" if self.vehicle.contact == "track" else "a wider or larger wheel"
-            return Outcome("too_deep", f"no steady state: even driving straight {self._too_deep(y_origin)} "
-                           f"({REASONS['too_deep']}); {wider}, a lighter vehicle or firmer ground",
-                           iterations=iterations, steps=steps)
+            return at_start(Outcome("too_deep", f"no steady state: even driving straight {self._too_deep(y_origin)} "
+                                    f"({REASONS['too_deep']}); {wider}, a lighter vehicle or firmer ground",
+                                    iterations=iterations, steps=steps))
         asked = keys == spec.keys or speed_asked(spec) is not None  # the path's speed is the turn's own
         if code in self.model.part_reasons and asked:  # the vehicle cannot even drive straight at that speed
-            return Outcome(code, f"no steady state: even driving straight {_straight_terms(keys, origin, None)}: "
-                           f"{reason_text(self.model, code)}", iterations=iterations, steps=steps)
+            return at_start(Outcome(code, f"no steady state: even driving straight "
+                                    f"{_straight_terms(keys, origin, None)}: {reason_text(self.model, code)}",
+                                    iterations=iterations, steps=steps))
         if code not in ("ok", "at_rest"):  # the path may start at rest (a turn on the spot)
             why = (f"the solver did not converge there, residual {residual:.3g}: the grade or the ground may allow no "
                    "straight driving at all, or the vehicle's parameters are inconsistent"
@@ -218,9 +306,9 @@ class RobustSolver:
             implied = None if keys == spec.keys else (
                 "the speed the turn asked for implies" if speed_asked(spec) is not None
                 else "the speed of the first guess for this turn")
-            return Outcome("no_steady_state", "no steady state found: there is none even for straight driving "
-                           f"{_straight_terms(keys, origin, implied)} ({why})",
-                           iterations=iterations, steps=steps)
+            return at_start(Outcome("no_steady_state", "no steady state found: there is none even for straight "
+                                    f"driving {_straight_terms(keys, origin, implied)} ({why})",
+                                    iterations=iterations, steps=steps))
         lam, step, w_last, lam_last = 0.0, 0.25, w_prev, 0.0
         w_before, lam_before = None, None
         rejected = None  # (code, w, y, values) of the last converged step that failed verification
@@ -258,11 +346,14 @@ class RobustSolver:
                     here = origin + lam_end * (target - origin)
                     w_end = self.model.trim_layout.steady(end.z)
                     ended = None if end.margin is None else (end.kind, w_end, end.y, here)
-                    return Outcome(end.kind if self._ends_the_way(end.kind) else "no_steady_state",
-                                   self._failure_message(spec, end.y, lam_end, ended,
-                                                         None if end.margin is None else end.margin.contact),
+                    contact = None if end.margin is None else end.margin.contact
+                    code = end.kind if self._ends_the_way(end.kind) else "no_steady_state"
+                    free = PATH_BRANCHES[tuple(keys)][1]
+                    return Outcome(code, self._failure_message(spec, end.y, lam_end, ended, contact),
                                    iterations=iterations, steps=steps,
-                                   closest=(w_end, end.y, dict(zip(keys, here.tolist()))))
+                                   closest=(w_end, end.y, dict(zip(keys, here.tolist()))),
+                                   ended=None if group is None else BranchEnd(
+                                       group, float(here[free]), code, end.kind, w_end, end.y, ended, contact))
             step *= 0.5
             if step < self.options.min_step:
                 here = origin + lam * (target - origin)
