@@ -6,11 +6,12 @@ The package is layered; each layer imports only the ones before it (checked by a
 
 with the foundation modules beneath them all: :mod:`handling.errors`, :mod:`handling.notices`,
 :mod:`handling.interrupts`, :mod:`handling.numbers`, :mod:`handling.tabular`,
-:mod:`handling.inputs` and :mod:`handling.units`. README.md's layout table says what each layer
+:mod:`handling.inputs`, :mod:`handling.units` and :mod:`handling.typing`. README.md's layout table says what each layer
 holds. ``docs/design.md`` gives the conventions, the modelling decisions and the default
 parameters, and §13 how the code is put together.
 """
 
+#: The package's version (as installed: ``importlib.metadata.version("handling")``).
 __version__ = "0.2.0"
 
 from .errors import HandlingError, SimulationError, SpecificationError, TerrainError, TrimError, VehicleError  # noqa: E402

@@ -7,6 +7,9 @@ error that the package raises on purpose with one ``except`` clause, and tell ba
 
 from __future__ import annotations
 
+__all__ = ["HandlingError", "PathError", "SimulationError", "SpecificationError", "TerrainError", "TrimError",
+           "VehicleError"]
+
 
 class HandlingError(Exception):
     """Base class of every error raised on purpose by :mod:`handling`."""
@@ -28,7 +31,7 @@ class VehicleError(HandlingError, ValueError):
     #: what the source is called in the message
     described = "vehicle"
 
-    def __init__(self, reason: str, key: str | None = None, source: str | None = None):
+    def __init__(self, reason: str, key: str | None = None, source: str | None = None) -> None:
         self.reason = reason
         self.key = key
         self.source = source

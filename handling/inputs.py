@@ -69,7 +69,7 @@ def read_toml(path: str | os.PathLike, error: type[Exception], kind: str, *,
 
     Parameters
     ----------
-    path : path
+    path : path-like
         The file.
     error : exception class
         The reader's error (:class:`~handling.errors.VehicleError`,
@@ -206,7 +206,9 @@ def as_float(value: Any, key: str, error: Callable[[str, str], Exception] = _spe
     try:
         number = float(value)
     except OverflowError:
-        raise error(f"is too large for a floating-point number ({_show_int(int(value))}, at most about "
+        # typeshed's numbers.Real truncates to an integral protocol, not to int; int() takes any Real
+        whole = int(value)  # type: ignore[call-overload]
+        raise error(f"is too large for a floating-point number ({_show_int(whole)}, at most about "
                     f"{LARGEST:.3g}); give a value in range, in SI units", key) from None
     except (TypeError, ValueError):
         raise error(f"must be a number, got {type(value).__name__} {_show(value)}", key) from None

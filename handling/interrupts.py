@@ -14,6 +14,9 @@ from __future__ import annotations
 import contextlib
 import signal
 import threading
+from collections.abc import Iterator
+from types import FrameType
+from typing import NoReturn
 
 _PENDING = threading.Event()
 _SIGNAL: list[int] = []
@@ -23,7 +26,7 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, handled like Ctrl-C (the finished work is kept)."""
 
 
-def _handler(signum, frame):
+def _handler(signum: int, frame: FrameType | None) -> NoReturn:
     _PENDING.set()
     _SIGNAL[:] = [signum]
     raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
@@ -71,7 +74,7 @@ class SolverCall:
 
     __slots__ = ("error",)
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.error: RuntimeError | None = None
 
     @property
@@ -80,7 +83,7 @@ class SolverCall:
 
 
 @contextlib.contextmanager
-def solver_call():
+def solver_call() -> Iterator[SolverCall]:
     """A CasADi call whose failure is an answer (the solver did not converge), not an error.
 
     Within the block a ``RuntimeError`` is recorded in the yielded :class:`SolverCall` and
@@ -112,7 +115,7 @@ def solver_call():
 
 
 @contextlib.contextmanager
-def watch():
+def watch() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM raise ``KeyboardInterrupt`` (SIGTERM as
     :class:`Terminated`) and are remembered, so that :func:`check` re-raises them wherever CasADi
     turned them into another error. Only in the main thread; elsewhere it does nothing."""

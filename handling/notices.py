@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import sys
 import threading
+from typing import TextIO
 
 logger = logging.getLogger("handling")
 
@@ -37,16 +38,16 @@ def info(message: str) -> None:
 class _StderrHandler(logging.StreamHandler):
     """Writes to whatever ``sys.stderr`` is at the time (tests and the CLI replace it)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__()
         self.setFormatter(logging.Formatter("handling: %(message)s"))
 
     @property
-    def stream(self):
+    def stream(self) -> TextIO:
         return sys.stderr
 
     @stream.setter
-    def stream(self, value):  # logging.StreamHandler sets it in __init__
+    def stream(self, value: TextIO) -> None:  # logging.StreamHandler sets it in __init__
         pass
 
 

@@ -13,7 +13,7 @@ refused. (Vehicle-file values have their own checks, which name the file and the
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -25,12 +25,12 @@ def _error(reason: str, name: str) -> SpecificationError:
     return SpecificationError(f"{name} {reason}")
 
 
-def finite(value, name: str) -> float:
+def finite(value: Any, name: str) -> float:
     """A finite real number (booleans, strings and integers too large for a float refused)."""
     return as_float(value, name, _error)
 
 
-def positive(value, name: str) -> float:
+def positive(value: Any, name: str) -> float:
     """A finite number > 0."""
     number = finite(value, name)
     if not number > 0:
@@ -38,7 +38,7 @@ def positive(value, name: str) -> float:
     return number
 
 
-def non_negative(value, name: str) -> float:
+def non_negative(value: Any, name: str) -> float:
     """A finite number >= 0."""
     number = finite(value, name)
     if number < 0:
@@ -87,6 +87,10 @@ def _is_nan(item: Any) -> bool:
     return isinstance(item, (float, np.floating)) and math.isnan(item)
 
 
+@overload
+def flag(value: Any, name: str, *, none: Literal[False]) -> bool: ...
+@overload
+def flag(value: Any, name: str, *, none: bool = True) -> bool | None: ...
 def flag(value: Any, name: str, *, none: bool = True) -> bool | None:
     """``True``, ``False`` (Python or NumPy booleans) or, with ``none``, None — nothing else
     (``compiled="yes"`` would be truthy and ``compiled="no"`` too)."""
@@ -98,6 +102,10 @@ def flag(value: Any, name: str, *, none: bool = True) -> bool | None:
     raise SpecificationError(f"{name} must be {allowed}, got {type(value).__name__} {value!r:.60}")
 
 
+@overload
+def count(value: Any, name: str, *, minimum: int = 1, none: Literal[False]) -> int: ...
+@overload
+def count(value: Any, name: str, *, minimum: int = 1, none: bool = True) -> int | None: ...
 def count(value: Any, name: str, *, minimum: int = 1, none: bool = True) -> int | None:
     """A whole number >= ``minimum`` (Python or NumPy integers; booleans and floats refused), or
     None when ``none``."""

@@ -21,20 +21,21 @@ import os
 import pathlib
 import sys
 import threading
-from typing import IO, Iterator, Sequence
+from typing import IO, Any, Iterator, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import PathError
 
 
-def path_error(path, error: OSError, doing: str = "write") -> PathError:
+def path_error(path: str | os.PathLike[str], error: OSError, doing: str = "write") -> PathError:
     """A :class:`PathError` for an operating-system error on ``path``."""
     reason = error.strerror or str(error)
     return PathError(f"cannot {doing} {str(path)!r}: {reason}")
 
 
-def check_file_name(path, what: str = "file") -> None:
+def check_file_name(path: str | os.PathLike[str], what: str = "file") -> None:
     """Refuse a name that cannot be a file: empty, or ending in a path separator (a folder).
 
     Raises
@@ -60,7 +61,7 @@ standard_output: contextvars.ContextVar = contextvars.ContextVar("standard_outpu
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", what: str = "file") -> Iterator[IO]:
+def atomic_write(path: str | os.PathLike[str], mode: str = "w", what: str = "file") -> Iterator[IO[Any]]:
     """Open ``path`` for writing so that it appears only when complete (``-``: standard output).
 
     Raises
@@ -78,7 +79,7 @@ def atomic_write(path, mode: str = "w", what: str = "file") -> Iterator[IO]:
     check_file_name(path, what)
     target = pathlib.Path(path)
     text = "b" not in mode
-    kwargs = {"encoding": "utf-8", "newline": ""} if text else {}
+    kwargs: dict[str, Any] = {"encoding": "utf-8", "newline": ""} if text else {}
     try:
         special = target.exists() and not target.is_file() and not target.is_dir()
         if target.is_symlink() and not special:  # write the link's target; the link stays
@@ -107,7 +108,7 @@ def atomic_write(path, mode: str = "w", what: str = "file") -> Iterator[IO]:
             temporary.unlink()
 
 
-def remove_stale_temporaries(folder) -> int:
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> int:
     """Remove the temporary files that writers killed before their rename left in ``folder`` (the
     ``.NAME.PID.THREAD.tmp`` of :func:`atomic_write` whose process is no longer alive); returns how
     many. A live writer's file is left alone."""
@@ -132,7 +133,7 @@ def remove_stale_temporaries(folder) -> int:
     return removed
 
 
-def _arrow_column(values):
+def _arrow_column(values: ArrayLike) -> Any:
     import pyarrow as pa
 
     array = np.asarray(values)
@@ -200,7 +201,8 @@ def stack_tables(key: str, tables: Sequence[tuple[str, Sequence[str], Sequence]]
     return names, stacked
 
 
-def write_csv(path, names: Sequence[str], columns: Sequence, header_lines: Sequence[str] = ()) -> None:
+def write_csv(path: str | os.PathLike[str], names: Sequence[str], columns: Sequence[ArrayLike],
+              header_lines: Sequence[str] = ()) -> None:
     """Write named columns to ``path`` as CSV (see :func:`csv_bytes`), atomically.
 
     Raises

@@ -24,9 +24,17 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, overload
 
 import numpy as np
+
+from .typing import FloatArray, Quantity
+
+__all__ = ["ANGLE", "ANGULAR_RATE", "COHESIVE_MODULUS", "CORNERING_STIFFNESS", "FORCE", "FRICTIONAL_MODULUS", "POWER",
+           "QUANTITY_UNITS", "ROLL_GRADIENT", "SINKAGE", "STANDARD_GRAVITY", "STRESS", "TORQUE", "UNITS", "Unit", "label",
+           "shown_unit", "to_shown", "to_si", "unit_of"]
 
 
 @dataclass(frozen=True)
@@ -60,16 +68,16 @@ class Unit:
     inverse: float
     quantities: tuple[str, ...]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not math.isclose(self.factor * self.inverse, 1.0, rel_tol=1e-15):
             raise ValueError(f"the {self.kind} factors {self.factor!r} and {self.inverse!r} are not reciprocal")
 
-    def to_shown(self, value):
+    def to_shown(self, value: Quantity) -> Quantity:
         """``value`` (SI: a float or an array) in the shown unit."""
         # an exact power of ten (1e3 N per kN) divides: x / 1e3 is correctly rounded, x * 1e-3 is not
         return value / self.inverse if float(self.inverse).is_integer() else value * self.factor
 
-    def to_si(self, value):
+    def to_si(self, value: Quantity) -> Quantity:
         """``value`` (shown unit: a float or an array) in SI."""
         return value / self.factor if float(self.factor).is_integer() else value * self.inverse
 
@@ -82,9 +90,10 @@ ANGLE = Unit("angle", "rad", "deg", 180.0 / math.pi, math.pi / 180.0, (
 #: Angular rates: degrees per second (the yaw rate).
 ANGULAR_RATE = Unit("angular rate", "rad/s", "deg/s", 180.0 / math.pi, math.pi / 180.0, (
     "yaw_rate", "max_yaw_rate", "roll_rate"))
+#: Standard gravity, m/s², the g of a roll gradient in degrees per g.
+STANDARD_GRAVITY = 9.80665
 #: The roll gradient, roll angle per lateral acceleration: degrees per standard g (9.80665 m/s²), as
 #: roll gradients are quoted.
-STANDARD_GRAVITY = 9.80665
 ROLL_GRADIENT = Unit("roll gradient", "rad s^2/m", "deg/g", 180.0 / math.pi * STANDARD_GRAVITY,
                      math.pi / 180.0 / STANDARD_GRAVITY, ("roll_gradient",))
 #: Forces: kN (contact forces, drawbar pull, tractive effort).
@@ -103,8 +112,9 @@ CORNERING_STIFFNESS = Unit("cornering stiffness", "N/rad", "kN/rad", 1e-3, 1e3, 
 SINKAGE = Unit("sinkage", "m", "mm", 1e3, 1e-3, ("sinkage",))
 #: Stresses: kPa (the terrain's cohesion).
 STRESS = Unit("stress", "Pa", "kPa", 1e-3, 1e3, ("cohesion",))
-#: The terrain's Bekker moduli: kN/m^(n+1) and kN/m^(n+2).
+#: The terrain's Bekker cohesive modulus: kN/m^(n+1).
 COHESIVE_MODULUS = Unit("cohesive modulus", "N/m^(n+1)", "kN/m^(n+1)", 1e-3, 1e3, ("cohesive_modulus",))
+#: The terrain's Bekker frictional modulus: kN/m^(n+2).
 FRICTIONAL_MODULUS = Unit("frictional modulus", "N/m^(n+2)", "kN/m^(n+2)", 1e-3, 1e3, ("frictional_modulus",))
 
 #: Every kind shown in another unit than SI.
@@ -140,7 +150,11 @@ def unit_of(name: str) -> Unit | None:
     return unit
 
 
-def to_shown(name: str, value):
+@overload
+def to_shown(name: str, value: float) -> float: ...
+@overload
+def to_shown(name: str, value: FloatArray | Sequence[float]) -> FloatArray: ...
+def to_shown(name: str, value: float | FloatArray | Sequence[float]) -> float | FloatArray:
     """The SI ``value`` of the quantity ``name`` in the unit a person reads.
 
     Parameters
@@ -156,11 +170,15 @@ def to_shown(name: str, value):
         The value in the shown unit (unchanged for a quantity shown in SI).
     """
     unit = unit_of(name)
-    value = value if np.isscalar(value) or isinstance(value, np.ndarray) else np.asarray(value, dtype=float)
-    return value if unit is None else unit.to_shown(value)
+    number: Any = value if np.isscalar(value) or isinstance(value, np.ndarray) else np.asarray(value, dtype=float)
+    return number if unit is None else unit.to_shown(number)
 
 
-def to_si(name: str, value):
+@overload
+def to_si(name: str, value: float) -> float: ...
+@overload
+def to_si(name: str, value: FloatArray | Sequence[float]) -> FloatArray: ...
+def to_si(name: str, value: float | FloatArray | Sequence[float]) -> float | FloatArray:
     """The ``value`` of the quantity ``name`` given in its shown unit, in SI.
 
     Parameters
@@ -176,8 +194,8 @@ def to_si(name: str, value):
         The value in SI (unchanged for a quantity shown in SI).
     """
     unit = unit_of(name)
-    value = value if np.isscalar(value) or isinstance(value, np.ndarray) else np.asarray(value, dtype=float)
-    return value if unit is None else unit.to_si(value)
+    number: Any = value if np.isscalar(value) or isinstance(value, np.ndarray) else np.asarray(value, dtype=float)
+    return number if unit is None else unit.to_si(number)
 
 
 def shown_unit(name: str, si: str = "") -> str:

@@ -20,7 +20,7 @@ import handling
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SOURCE = ROOT / "handling"
-FOUNDATION = {"errors", "notices", "interrupts", "numbers", "tabular", "inputs", "units"}
+FOUNDATION = {"errors", "notices", "interrupts", "numbers", "tabular", "inputs", "units", "typing"}
 LAYERS = ["vehicle", "model", "trim", "simulate", "stability", "limits", "design", "report", "sweep", "cli"]
 OUTSIDE = {"handling", "handling.batch", "handling.__main__"}
 

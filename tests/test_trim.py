@@ -277,3 +277,24 @@ def test_straight_driving_that_has_no_steady_state_is_said_in_the_quantities_giv
     assert "straight driving at 5 m/s" in given.message and "speed input" not in given.message
     assert "at 5 m/s (the speed the turn asked for implies)" in implied.message
     assert "speed input" not in implied.message
+
+
+def test_trim_keeps_its_engine_between_calls_and_forgets_it_with_the_caches():
+    """A loop of trim() calls builds the vehicle's engine once (handling.trim.trimmer._ENGINES);
+    handling.clear_caches() empties it; the answers are the same either way."""
+    import sys
+
+    import handling
+
+    front = sys.modules["handling.trim.trimmer"]  # (handling.trim.trimmer is also the function's name)
+
+    handling.clear_caches()
+    assert not front._ENGINES
+    first = trim("8rwtv", radius=100.0, speed=7.0)
+    engines = dict(front._ENGINES)
+    again = trim("8rwtv", radius=100.0, speed=7.0)
+    assert len(engines) == 1 and dict(front._ENGINES) == engines  # the same engine, not a second
+    assert again.inputs == first.inputs and again.message == first.message
+    handling.clear_caches()
+    assert not front._ENGINES
+    assert trim("8rwtv", radius=100.0, speed=7.0).inputs == first.inputs

@@ -6,8 +6,17 @@ import argparse
 import dataclasses
 import math
 import re
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Iterator
+    from typing import Any
+    from ..vehicle import Vehicle
+    from ..vehicle.files import VehicleLike
+
+_T = TypeVar("_T")
 
 #: Most values one list or range option may expand to (their product is checked by the command).
 MAX_VALUES = 1_000_000
@@ -103,7 +112,8 @@ class Ordered(argparse.Action):
     """Stores the value and remembers the order in which such options were given
     (``namespace.order``), e.g. which of two grid axes is the outer one."""
 
-    def __call__(self, parser, namespace, values, option_string=None):
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
         setattr(namespace, self.dest, values)
         order = list(getattr(namespace, "order", None) or [])
         if self.dest in order:
@@ -223,7 +233,7 @@ def add_vehicle_options(parser: argparse.ArgumentParser) -> None:
                              "and a wheel's lift-off ends the model's validity instead of rollover")
 
 
-def on_slope(vehicle, grade=None, cross_slope=None):
+def on_slope(vehicle: Vehicle, grade: float | None = None, cross_slope: float | None = None) -> Vehicle:
     """The vehicle on the road grade ``grade`` and the cross slope ``cross_slope`` (degrees,
     ``--grade`` and ``--cross-slope``; None: the vehicle's own)."""
     from ..errors import SpecificationError
@@ -241,7 +251,7 @@ def on_slope(vehicle, grade=None, cross_slope=None):
         else vehicle
 
 
-def vehicle_from_args(args, vehicle=None):
+def vehicle_from_args(args: argparse.Namespace, vehicle: VehicleLike | None = None) -> Vehicle:
     """The vehicle of ``--vehicle`` (or ``vehicle``) loaded, on ``--terrain`` when one is given,
     without its powertrain with ``--no-powertrain``, its suspensions in roll with ``--no-roll``, its
     contacts' relaxation lengths with ``--no-lag`` (all three: ``--thesis``),
@@ -257,12 +267,12 @@ def vehicle_from_args(args, vehicle=None):
     return vehicle if args.terrain is None else with_terrain(vehicle, args.terrain)
 
 
-def vehicles_from_args(args) -> list:
+def vehicles_from_args(args: argparse.Namespace) -> list[Vehicle]:
     """Every vehicle of ``--vehicle`` as :func:`vehicle_from_args` loads it, in the order given."""
     return [vehicle_from_args(args, name) for name in args.vehicle]
 
 
-def progress(args, items, unit: str):
+def progress(args: argparse.Namespace, items: Iterable[_T], unit: str) -> Iterator[_T]:
     """``items`` one by one, with a progress bar on stderr while they run (tqdm, on a terminal
     only; none for a single item, with ``--quiet`` or ``--no-progress``)."""
     from ..trim.engine import progress_bar
@@ -278,12 +288,12 @@ def progress(args, items, unit: str):
         bar.close()
 
 
-def one_or_list(records: list):
+def one_or_list(records: list[_T]) -> _T | list[_T]:
     """A command's JSON: the one record, or the list of them (several vehicles or points)."""
     return records[0] if len(records) == 1 else records
 
 
-def print_json(args, data, what: str) -> None:
+def print_json(args: argparse.Namespace, data: Any, what: str) -> None:
     """Print ``data`` as JSON (SI, null where undefined) — the command's one output on stdout; a
     ``--csv FILE`` written beside it is named on stderr. ``what``: the thing printed, for the
     interrupt message ("the curve is")."""

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 from ..report.text import json_safe, table
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "design", help="choose vehicle parameters within bounds so that targets hold (IPOPT on the trim equations)",
         description="Reads a design specification (TOML: vehicle, [vary] bounds, [[hold]] turns, [[targets]], "
@@ -21,11 +22,11 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def _number(value) -> str:
+def _number(value: float | None) -> str:
     return "—" if value is None or value != value else f"{value:.6g}"
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..design import design
 
     result = design(args.spec, out=args.out)

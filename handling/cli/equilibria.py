@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
+from typing import TYPE_CHECKING
 
 from ..errors import SpecificationError
 from ..report.text import json_safe, table
 from ..units import to_shown
 from .arguments import add_vehicle_argument, add_vehicle_options, number_list, one_or_list, progress, vehicles_from_args
 
+if TYPE_CHECKING:
+    from ..limits import EquilibriaResult
+    from ..vehicle import Vehicle
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "equilibria", help="every steady state at a radius and speed, with its stability and branch",
         description="Finds the steady states at one radius and speed within the model's validity by deflated "
@@ -27,7 +33,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..limits import equilibria
 
     for radius in args.radius:
@@ -48,7 +54,7 @@ def run(args) -> int:
     return 0 if all(result.success for result in results) else 1
 
 
-def _print(result, vehicle) -> None:
+def _print(result: EquilibriaResult, vehicle: Vehicle) -> None:
     print(result.message)
     kind = vehicle.steering_kind
     rows = []

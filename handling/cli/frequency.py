@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,8 +16,12 @@ from ..stability.frequency import DEFAULT_FREQUENCIES, DEFAULT_POINTS, frequency
 from ..tabular import write_csv
 from .arguments import add_vehicle_argument, add_vehicle_options, number, progress, vehicles_from_args
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from ..stability.frequency import FrequencyResponse
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "frequency-response", help="gain and phase of yaw rate, lateral acceleration, sideslip and roll per steering "
                                    "input against frequency (ISO 7401)",
@@ -40,7 +46,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def _range(text) -> tuple[float, float]:
+def _range(text: str | None) -> tuple[float, float]:
     """``--frequency LOW:HIGH`` in Hz (default :data:`DEFAULT_FREQUENCIES`)."""
     if text is None:
         return DEFAULT_FREQUENCIES
@@ -54,7 +60,7 @@ def _range(text) -> tuple[float, float]:
     return low, high
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.speed) and args.speed > 0):
         raise SpecificationError(f"--speed must be a finite speed > 0 m/s, got {args.speed:g}")
     if args.radius == 0 or math.isnan(args.radius):
@@ -84,13 +90,13 @@ def run(args) -> int:
     return 1 if failed else 0
 
 
-def summary(result) -> str:
+def summary(result: FrequencyResponse) -> str:
     """The characteristic values of every response, one row each, in the units a person reads."""
     rows = []
     for name, response in result.responses.items():
         factor, unit = shown_gain(name, result.steering_unit)
 
-        def f(value, digits=4):
+        def f(value: float, digits: int = 4) -> str:
             return f"{value:.{digits}g}" if math.isfinite(value) else "—"
         rows.append([name.replace("_", " "), f"{factor * response.steady_state_gain:.4g} {unit}",
                      f(response.resonance_frequency), f(response.peak_ratio, 3), f(response.bandwidth),
@@ -102,7 +108,7 @@ def summary(result) -> str:
             + (f"\nlateral acceleration lags the yaw rate by {lag:.3g} s at 1 Hz" if math.isfinite(lag) else ""))
 
 
-def _write_csv(path, results) -> None:
+def _write_csv(path: str, results: Sequence[FrequencyResponse]) -> None:
     names, columns = ["vehicle", "frequency_hz"], []
     vehicles = np.concatenate([[r.vehicle] * r.frequency_hz.size for r in results])
     columns += [vehicles.astype(object), np.concatenate([r.frequency_hz for r in results])]

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,8 +13,12 @@ from ..report.text import table
 from ..units import to_shown, to_si
 from .arguments import add_vehicle_argument, add_vehicle_options, number_list, print_json, vehicles_from_args
 
+if TYPE_CHECKING:
+    from ..trim import Trimmer
+    from ..vehicle import Vehicle
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "limits", help="tightest steady radius per speed (or highest speed per radius), and what limits it",
         description="Follows the branch of steady states connected to straight driving (pseudo-arclength "
@@ -52,7 +58,7 @@ COLUMNS = {
 }
 
 
-def _check(values, name, straight: bool = False):
+def _check(values: list[float], name: str, straight: bool = False) -> list[float]:
     for value in values:
         if not (value > 0 and (math.isfinite(value) or straight)):
             also = " (or inf: driving straight, the top speed)" if straight else ""
@@ -60,9 +66,10 @@ def _check(values, name, straight: bool = False):
     return values
 
 
-def _trimmer(vehicle, args):
+def _trimmer(vehicle: Vehicle, args: argparse.Namespace) -> Trimmer | None:
     """The trims the limits are followed on: with the controllability caps of ``--max-sideslip``
-    and ``--max-yaw-rate`` as a model part (:mod:`handling.model.controllability`)."""
+    and ``--max-yaw-rate`` as a model part (:mod:`handling.model.controllability`); None
+    without caps."""
     from ..model import ModelOptions
     from ..model.controllability import ControllabilityLimit
     from ..trim import Trimmer
@@ -81,7 +88,7 @@ def _trimmer(vehicle, args):
     return Trimmer(vehicle, ModelOptions(parts=(ControllabilityLimit(**caps),)))
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..limits import limits
     from ..report.figures import check_figure_path
     from ..tabular import write_csv

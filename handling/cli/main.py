@@ -9,12 +9,16 @@ import logging
 import os
 import sys
 import traceback
+from typing import TYPE_CHECKING
 
 from .. import __version__, interrupts, notices, tabular
 from ..errors import HandlingError
 from . import (design, equilibria, frequency, limits, performance, report, simulate, stability, sweep, terrains,
                traction, trim, vehicles)
 from .arguments import attach_negative_values, check_output_paths, value_options
+
+if TYPE_CHECKING:
+    from typing import NoReturn
 
 COMMANDS = [vehicles, terrains, trim, simulate, stability, frequency, limits, performance, equilibria, design, report, sweep,
             traction]
@@ -26,7 +30,7 @@ OK, NO_ANSWER, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser that raises instead of exiting, so that main() returns the status."""
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         raise _UsageError(f"{self.prog}: error: {message}\n{self.format_usage().strip()}")
 
 
@@ -83,10 +87,10 @@ def main(argv: list[str] | None = None) -> int:
                 check_output_paths(args)
                 status = _run(args)
             except Exception as error:  # an interrupt a C extension reported as another error
-                stop = interrupts.disguised(error)
-                if stop is None:
+                interrupt = interrupts.disguised(error)
+                if interrupt is None:
                     raise
-                raise stop from error
+                raise interrupt from error
         sys.stdout.flush()
         return status
     except KeyboardInterrupt as stop:
@@ -126,7 +130,7 @@ class _ClosedStream:
 
     closed = False
 
-    def __init__(self, name: str):
+    def __init__(self, name: str) -> None:
         self.name = name
 
     def write(self, text: str) -> int:
@@ -166,7 +170,7 @@ def _closed_streams() -> None:
             setattr(sys, attribute, _ClosedStream(name))
 
 
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
     """The command; with ``--csv -`` its table goes to standard output and everything else it
     prints to stderr (one stream, one content); with ``--quiet`` nothing else goes anywhere."""
     dash = getattr(args, "csv", None) == tabular.STANDARD_OUTPUT

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,8 +14,12 @@ from ..units import to_shown
 from .arguments import (add_vehicle_argument, add_vehicle_options, number_list, one_or_list, print_json, progress,
                         vehicles_from_args)
 
+if TYPE_CHECKING:
+    from ..limits.performance import PerformanceResult
+    from ..vehicle import Vehicle
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "performance", help="tractive effort against speed (engine and adhesion limits, resistances) and gradeability",
         description="Straight driving per vehicle speed: the largest tractive effort the ground gives (adhesion) and "
@@ -36,7 +42,7 @@ COLUMNS = ["vehicle", "speed_m_s", "adhesion_effort_N", "engine_effort_N", "avai
            "aerodynamic_drag_N", "gradeability_rad", "grade_limited_by"]
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..limits.performance import performance
     from ..report.figures import check_figure_path
     from ..tabular import write_csv
@@ -74,7 +80,7 @@ def run(args) -> int:
     return 1 if failed else 0
 
 
-def _print(vehicle, result) -> None:
+def _print(vehicle: Vehicle, result: PerformanceResult) -> None:
     """The diagram of one vehicle as a table, in the units a person reads."""
     print(f"{result.vehicle} on {result.ground}, straight" + ("" if vehicle.powertrain else
                                                              " (no powertrain: the engine limit is not checked)"))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 from ..errors import SpecificationError
@@ -10,7 +11,7 @@ from ..vehicle import shipped_vehicles
 from .arguments import add_vehicle_argument, add_vehicle_options, vehicle_from_args
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "report", help="write the stability-factor report (Markdown with PNG plots)",
         description="Analyse the vehicles (linear criteria at static conditions and at 100 m / 15 m at 7 m/s, "
@@ -27,7 +28,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..report.stability import write_report
 
     if not math.isfinite(args.tolerance) or args.tolerance < 0:

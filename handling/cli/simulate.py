@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,12 @@ from ..units import to_shown
 from ..tabular import stack_tables, write_csv
 from .arguments import (add_vehicle_argument, add_vehicle_options, finite_number, non_negative_number, one_or_list,
                         positive_number, progress, vehicles_from_args)
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+    from typing import Any
+    from ..simulate import SimulationResult
+    from ..vehicle import Vehicle
 
 #: maneuver -> options it uses (beyond --vehicle, --duration and the output options)
 _USES = {
@@ -47,7 +54,7 @@ _STEERING = {"step_angle": ACKERMANN.step_option, "step_sigma": SKID.step_option
              "sigma": SKID.option}
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the ``simulate`` parser to the CLI's sub-parsers.
 
     Parameters
@@ -153,7 +160,7 @@ def _pair(text: str) -> tuple[float, float]:
     return values
 
 
-def _maneuver_arguments(args, vehicle) -> dict:
+def _maneuver_arguments(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     """The keyword arguments of the maneuver function, in SI."""
     maneuver = args.maneuver
     kind = vehicle.steering_kind
@@ -233,7 +240,7 @@ def _maneuver_arguments(args, vehicle) -> dict:
     return kwargs
 
 
-def _point_turn_sides(args, vehicle) -> dict:
+def _point_turn_sides(args: argparse.Namespace, vehicle: Vehicle) -> dict[str, Any]:
     """A point turn's ``track_speed`` and ``direction`` from the side speeds (equal and opposite;
     none given: the maneuver's default, -7 and 7 m/s)."""
     given = {name: getattr(args, name) for name in _SIDES if getattr(args, name) is not None}
@@ -253,7 +260,7 @@ def _point_turn_sides(args, vehicle) -> dict:
     return {"track_speed": abs(right), "direction": "left" if right > 0 else "right"}
 
 
-def _refuse_old_names(args) -> None:
+def _refuse_old_names(args: argparse.Namespace) -> None:
     """``--table`` and ``--tolerance`` meant other things here than in trim and stability."""
     if args.old_table is not None:
         raise SpecificationError("simulate's input table is --input-table FILE (--table prints every row in trim)")
@@ -262,7 +269,7 @@ def _refuse_old_names(args) -> None:
                                  "neutral band of stability and report)")
 
 
-def _options(args) -> SimulationOptions:
+def _options(args: argparse.Namespace) -> SimulationOptions:
     values = {"method": args.method}
     if args.integrator_tolerance is not None:
         if args.method != "cvodes":
@@ -276,7 +283,7 @@ def _options(args) -> SimulationOptions:
     return SimulationOptions(**values)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     """Run ``handling simulate``.
 
     Parameters
@@ -329,7 +336,8 @@ def per_vehicle_path(path: str, vehicle: str) -> str:
     return str(target.with_name(f"{target.stem}_{vehicle}{target.suffix}"))
 
 
-def _open_loop(args, vehicle, plot) -> tuple:
+def _open_loop(args: argparse.Namespace, vehicle: Vehicle,
+               plot: str | None) -> tuple[SimulationResult, dict[str, Any], int]:
     """One vehicle through an open-loop maneuver: its result, JSON record and exit status (the
     summary printed unless ``--json``)."""
     for name in ("course", "path_file", "find_max_speed", "mirror"):
@@ -343,7 +351,7 @@ def _open_loop(args, vehicle, plot) -> tuple:
         if not (math.isfinite(args.speed) and args.speed > 0):
             raise SpecificationError(f"--speed must be > 0 m/s, got {args.speed:g}")
         straight = sim.trim(radius=math.inf, speed=args.speed)
-        kwargs["speed_input"] = float(straight.outputs["mean_speed_input"])
+        kwargs["speed_input"] = float(straight.solution()[2]["mean_speed_input"])
     result = MANEUVERS[args.maneuver](sim, rate=args.rate, options=options, **kwargs)
     if plot and len(result.t):
         from ..report.response import plot_response
@@ -362,7 +370,8 @@ def _open_loop(args, vehicle, plot) -> tuple:
     return result, record, 0
 
 
-def _closed_loop(args, vehicle, plot) -> tuple:
+def _closed_loop(args: argparse.Namespace, vehicle: Vehicle,
+                 plot: str | None) -> tuple[SimulationResult, dict[str, Any], int]:
     """``--maneuver lane-change|path|circle``: a driver follows the course (handling.simulate.closed_loop)."""
     from ..simulate.closed_loop import find_max_speed, follow, reach_of, run_duration
     from ..simulate.driver import load_driver
@@ -469,7 +478,7 @@ def roll_summary(metrics: dict) -> str:
             f"{to_shown('max_roll_angle', metrics['max_roll_angle']):.3g} deg; wheels lifted: {lifts}")
 
 
-def _print_summary(result, summary) -> None:
+def _print_summary(result: SimulationResult, summary: Mapping[str, Any]) -> None:
     print(f"{result.vehicle}: {result.maneuver}")
     print(f"  {result.message}")
     if summary:
@@ -490,7 +499,7 @@ def _print_summary(result, summary) -> None:
             gain = metrics["gain"] * (to_shown(name, 1.0) if name == "yaw_rate" else 1.0) / kind.to_display(1.0)
             unit = "deg/s" if name == "yaw_rate" else "m/s^2"
             per = "deg" if kind.display_unit == "deg" else kind.gain_unit
-            def seconds(key):
+            def seconds(key: str) -> str:
                 value = metrics[key]
                 return f"{value:.4g} s" if math.isfinite(value) else ("— (no lag)" if key in metrics.get("reasons", {})
                                                                        else "—")

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
+from typing import TYPE_CHECKING
 
-from ..errors import SpecificationError
+from ..errors import SpecificationError, TrimError
 from ..report.text import json_safe, number as shown, table, tidy_values
 from ..stability import NEUTRAL_TOLERANCE, StabilityAnalyser, StabilityResult
 from ..vehicle import steering_kind
@@ -14,8 +16,11 @@ from ..units import to_shown
 from .arguments import (add_vehicle_argument, add_vehicle_options, number, number_list, one_or_list, progress,
                         vehicles_from_args)
 
+if TYPE_CHECKING:
+    from ..vehicle import SteeringKind
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "stability", help="understeer/oversteer, stiffnesses, stability factor and modes at a turn",
         description="Trim a steady turn and report, at that operating point: the numeric cornering "
@@ -37,7 +42,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if not args.tolerance >= 0 or not math.isfinite(args.tolerance):
         raise SpecificationError(f"--tolerance must be a finite number >= 0, got {args.tolerance:g}")
     if args.top < 0:
@@ -64,8 +69,8 @@ def run(args) -> int:
     return 1 if failed else 0
 
 
-def _steering_text(result: StabilityResult, kind) -> str:
-    return f"{kind.quantity} {kind.format(result.trim.outputs['steering_input'], 5)}"
+def _steering_text(outputs: dict[str, float], kind: SteeringKind) -> str:
+    return f"{kind.quantity} {kind.format(outputs['steering_input'], 5)}"
 
 
 def _powertrain_text(out: dict) -> str:
@@ -100,12 +105,18 @@ def _roll_lines(result: StabilityResult) -> list[str]:
 
 def format_result(result: StabilityResult, top: int = 5) -> str:
     """The plain-text stability report of one trim (SI; angles in degrees, labelled)."""
-    out = tidy_values({**result.trim.outputs, "r": result.trim.state["r"]})
+    lin, eff, lin_model, sides = result.linear, result.linear_effective, result.linearisation, \
+        result.side_longitudinal_stiffness
+    axles, axles_effective = result.axle_cornering_stiffness, result.axle_cornering_stiffness_effective
+    if result.trim is None or lin is None or eff is None or lin_model is None or sides is None or axles is None \
+            or axles_effective is None:
+        raise TrimError(result.message)  # a point without a steady state has no report
+    state, _, outputs = result.trim.solution()
+    out = tidy_values({**outputs, "r": state["r"]})
     kind = steering_kind(result.steering)
-    lin, eff = result.linear, result.linear_effective
     lines = [f"{result.vehicle} ({result.steering} steering) at R = {shown(out['radius'], 5)} m, V = "
              f"{shown(out['speed'], 4)} m/s: steady state, a_y = {shown(out['lateral_acceleration'], 4)} m/s^2, "
-             f"{_steering_text(result, kind)}",
+             f"{_steering_text(outputs, kind)}",
              "",
              f"Classification (Bayar, numeric stiffnesses at the trim; neutral if |S|/(C L) <= {lin.tolerance:g}): "
              f"{lin.classification.upper()}",
@@ -125,12 +136,11 @@ def format_result(result: StabilityResult, top: int = 5) -> str:
     lines += ["", _powertrain_text(out)]
     lines += ["", "Per axle (C = -dFy/dalpha with slip and load held; C_eff with the loads following):"]
     rows = [[str(i + 1), f"{lin.positions[i]:+.4g}",
-             f"{to_shown('cornering_stiffness', result.axle_cornering_stiffness[i]):.5g}",
-             f"{to_shown('cornering_stiffness', result.axle_cornering_stiffness_effective[i]):.5g}",
+             f"{to_shown('cornering_stiffness', axles[i]):.5g}",
+             f"{to_shown('cornering_stiffness', axles_effective[i]):.5g}",
              f"{lin.steer_ratios[i]:.4g}"]
             for i in range(len(lin.positions))]
     lines.append(table(["axle", "x [m]", "C [kN/rad]", "C_eff [kN/rad]", "steer ratio"], rows))
-    sides = result.side_longitudinal_stiffness
     lines += ["", f"Longitudinal slip stiffness dFx/ds per side: left "
                   f"{to_shown('longitudinal_stiffness', sides['left']):.5g} kN, "
                   f"right {to_shown('longitudinal_stiffness', sides['right']):.5g} kN (per unit slip)", "", "Per contact:"]
@@ -141,7 +151,6 @@ def format_result(result: StabilityResult, top: int = 5) -> str:
             for c in result.contacts]
     lines.append(table(["contact", "Fz [kN]", "slip [-]", "slip angle [deg]", "C [kN/rad]", "C_eff [kN/rad]",
                         "C_s [kN]"], rows))
-    lin_model = result.linearisation
     lines += _roll_lines(result)
     lines += ["", f"Modes of the exact Jacobian in ({', '.join(lin_model.state_names)}): "
                   f"{'stable' if lin_model.stable else 'UNSTABLE'}"]

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from ..sweep import INSTALL_HINT, MAX_POINTS, MAX_VARIANTS, check_scheduler, load_spec, run_sweep, show_value
 from .arguments import add_vehicle_options, count
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "sweep", help="trim the cross product of vehicle variants and operating points (locally or on Dask)",
         description="Sweep a design space: the specification (TOML) names the base vehicle, the vehicle-file "
@@ -40,7 +41,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.scheduler is not None:
         check_scheduler(args.scheduler)
     spec = load_spec(args.spec, max_variants=args.max_variants, max_points=args.max_points, terrain=args.terrain,

@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import argparse
 import json
+from typing import TYPE_CHECKING
 
 from ..report.text import json_safe
 from ..units import label, to_shown
 from ..vehicle.terrain import TERRAIN_UNITS, load_terrain, shipped_terrains
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+    from typing import Any
+    from ..vehicle import Terrain
 
 #: the columns of the listing: header (in the unit shown, :mod:`handling.units`) and key
 _COLUMNS = (
@@ -19,7 +26,7 @@ _COLUMNS = (
 )
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser("terrains", help="list the shipped soft-ground terrains or show one",
                             description="List the shipped soft-ground terrains (Bekker, Mohr-Coulomb and "
                                         "Janosi-Hanamoto parameters), or show the parameters of one (a "
@@ -30,14 +37,14 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def _entry(terrain) -> dict:
+def _entry(terrain: Terrain) -> dict[str, Any]:
     """A terrain's file keys (SI) and its friction angle in degrees."""
     data = terrain.to_dict()
     data["friction_angle_deg"] = to_shown("friction_angle", terrain.friction_angle)
     return data
 
 
-def _table(terrains) -> None:
+def _table(terrains: Iterable[Terrain]) -> None:
     rows = [[t.name] + [f"{to_shown(key, getattr(t, key)):g}" for _, key in _COLUMNS] for t in terrains]
     header = ["name"] + [title for title, _ in _COLUMNS]
     widths = [max(len(cell) for cell in column) for column in zip(header, *rows)]
@@ -46,7 +53,7 @@ def _table(terrains) -> None:
         print("  ".join(cells).rstrip())
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.show is None:
         terrains = [load_terrain(name) for name in shipped_terrains()]
         if args.json:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,8 +13,11 @@ from ..report.text import table
 from .arguments import (add_vehicle_argument, add_vehicle_options, number_list, one_or_list, positive_number, print_json,
                         vehicles_from_args)
 
+if TYPE_CHECKING:
+    from ..vehicle import Vehicle
 
-def register(sub) -> None:
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "traction", help="drawbar pull, tractive effort, motion resistance and sinkage against slip",
         description="Straight driving under the static loads, every track or wheel at the peripheral speed "
@@ -41,7 +45,7 @@ def _csv_name(name: str) -> str:
     return name if unit == "-" else f"{name}_{unit.replace('/', '_')}"
 
 
-def _peripheral_speed(args, vehicle) -> float:
+def _peripheral_speed(args: argparse.Namespace, vehicle: Vehicle) -> float:
     """V_p from ``--track-speed`` or ``--wheel-speed``, whichever the vehicle has (default 1 m/s)."""
     from ..errors import SpecificationError
 
@@ -57,7 +61,7 @@ def _peripheral_speed(args, vehicle) -> float:
     return 1.0 if value is None else value
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..report.figures import check_figure_path
     from ..tabular import write_csv
 

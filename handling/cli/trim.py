@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,15 @@ from ..trim.engine import compile_for, progress_bar
 from ..units import to_si
 from ..vehicle import ACKERMANN, SKID
 from .arguments import Ordered, add_vehicle_argument, add_vehicle_options, count, finite_number, number_list, vehicles_from_args
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from typing import Any
+    from ..limits import BranchCheck
+    from ..model import VehicleModel
+    from ..trim import Specification
+    from ..typing import FloatArray
+    from ..vehicle import SteeringKind, Vehicle
 
 #: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
 #: kilobyte of outputs in memory).
@@ -54,7 +64,7 @@ MAX_EQUILIBRIA = 1000
 BLOCK = 16384
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser(
         "trim", help="steady-state steering input for given turns",
         description="Solve steady-state turns: give exactly two of the quantities below, each a "
@@ -100,7 +110,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def _axes(args, vehicle) -> list[tuple[str, list[float]]]:
+def _axes(args: argparse.Namespace, vehicle: Vehicle) -> list[tuple[str, list[float]]]:
     kind = vehicle.steering_kind
     if args.steering_input is not None:
         raise SpecificationError(f"--steering-input is not an option any more: its unit changed with the vehicle. "
@@ -138,13 +148,13 @@ def _axes(args, vehicle) -> list[tuple[str, list[float]]]:
     return axes
 
 
-def _unfinished(engine, spec) -> TrimBatch:
+def _unfinished(engine: TrimEngine, spec: Specification) -> TrimBatch:
     """The points of ``spec`` as a batch of rows that were never solved (reason ``interrupted``)."""
     from ..trim import REASONS
 
     model, n = engine.model, len(spec)
 
-    def empty(rows):
+    def empty(rows: int) -> FloatArray:
         return np.full((rows, n), np.nan)
 
     return TrimBatch(vehicle=engine.vehicle.name, spec=spec, w=empty(model.trim_layout.base),
@@ -156,7 +166,8 @@ def _unfinished(engine, spec) -> TrimBatch:
                      contact_names=list(model.contact_names), state_names=list(model.state_names))
 
 
-def _keep_on_interrupt(args, batch, kind, model, what: str) -> None:
+def _keep_on_interrupt(args: argparse.Namespace, batch: TrimBatch, kind: SteeringKind, model: VehicleModel,
+                       what: str) -> None:
     """Write every row of ``batch`` (the unfinished ones with reason ``interrupted``) to ``--csv``
     and say so, or say how many points finished when there is no ``--csv``."""
     trims = [*getattr(args, "trimmed", []), (batch, kind, model.output_units)]  # the vehicles finished before too
@@ -170,7 +181,8 @@ def _keep_on_interrupt(args, batch, kind, model, what: str) -> None:
         args.kept_on_interrupt = f"{finished} of {total} points had been {what} (none written: no --csv)"
 
 
-def _solve_in_blocks(args, engine, spec, kind, model):
+def _solve_in_blocks(args: argparse.Namespace, engine: TrimEngine, spec: Specification, kind: SteeringKind,
+                     model: VehicleModel) -> TrimBatch:
     """The grid in blocks of :data:`BLOCK` points; on Ctrl-C or SIGTERM every row is written to
     ``--csv`` — the finished points with their results, the rest with reason ``interrupted`` —
     and the interrupt passed on, so that the command says so and exits 130."""
@@ -195,13 +207,14 @@ def _solve_in_blocks(args, engine, spec, kind, model):
     return done[0] if len(done) == 1 else TrimBatch.concatenate(done)
 
 
-def _branch_checks(args, engine, batch, kind):
+def _branch_checks(args: argparse.Namespace, engine: TrimEngine, batch: TrimBatch,
+                   kind: SteeringKind) -> list[BranchCheck]:
     """:func:`handling.limits.check_trim` at every point; the batch takes the connected states.
     On Ctrl-C or SIGTERM the points checked are kept, the others become ``interrupted`` (their
     trim is not what the search would have given), and every row is written to ``--csv``."""
     from ..limits import check_trim
 
-    checks = []
+    checks: list[BranchCheck] = []
     try:
         for k in range(len(batch)):
             check = check_trim(engine, batch.point(k))
@@ -211,15 +224,15 @@ def _branch_checks(args, engine, batch, kind):
     except KeyboardInterrupt:
         rest = np.arange(len(checks), len(batch))
         unchecked = _unfinished(engine, batch.spec.subset(rest))
-        for j, k in enumerate(rest):
-            batch.set_point(int(k), unchecked.point(j))
-            batch.closest.pop(int(k), None)
+        for j, k in enumerate(rest.tolist()):
+            batch.set_point(k, unchecked.point(j))
+            batch.closest.pop(k, None)
         _keep_on_interrupt(args, batch, kind, engine.model, "searched")
         raise
     return checks
 
 
-def _branch_table(spec, checks, kind) -> str:
+def _branch_table(spec: Specification, checks: Sequence[BranchCheck], kind: SteeringKind) -> str:
     from ..report.text import table
 
     rows = []
@@ -239,7 +252,7 @@ NO_POWERTRAIN = ("no powertrain (none in the vehicle file, or --no-powertrain): 
                  "drive are not checked (only the ground and the model's validity limit a steady state)")
 
 
-def _trim(args, vehicle):
+def _trim(args: argparse.Namespace, vehicle: Vehicle) -> tuple[TrimEngine, TrimBatch, list[BranchCheck] | None]:
     """Every point of the grid on ``vehicle`` (with ``--equilibria`` the branch checks): the
     engine, the batch and the checks (None without)."""
     kind = vehicle.steering_kind
@@ -262,7 +275,8 @@ def _trim(args, vehicle):
     return engine, batch, checks
 
 
-def _json_records(engine, batch, checks) -> list:
+def _json_records(engine: TrimEngine, batch: TrimBatch,
+                  checks: Sequence[BranchCheck] | None) -> list[dict[str, Any]]:
     """The points of one vehicle as JSON records, with their stability and (``--equilibria``)
     the other steady states."""
     records = json_records(batch, engine.vehicle.steering_kind)
@@ -276,7 +290,8 @@ def _json_records(engine, batch, checks) -> list:
     return records
 
 
-def _print_trims(args, engine, batch, checks, written) -> None:
+def _print_trims(args: argparse.Namespace, engine: TrimEngine, batch: TrimBatch,
+                 checks: Sequence[BranchCheck] | None, written: Sequence[str]) -> None:
     """One vehicle's points as a table (a summary beyond a screenful), per contact for one point."""
     vehicle, model, spec = engine.vehicle, engine.model, batch.spec
     kind = vehicle.steering_kind
@@ -298,7 +313,7 @@ def _print_trims(args, engine, batch, checks, written) -> None:
         print(NO_POWERTRAIN)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     vehicles = vehicles_from_args(args)
     for vehicle in vehicles:  # every vehicle's options checked before any is trimmed
         _axes(args, vehicle)

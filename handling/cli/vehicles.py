@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 from ..report.text import json_safe
 from ..vehicle import load_vehicle, shipped_vehicles, vehicle_toml
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = sub.add_parser("vehicles", help="list the shipped vehicles or show one",
                             description="List the shipped vehicles, or show the resolved parameters of "
                                         "one (a shipped name or a TOML path).")
@@ -17,7 +18,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.show is None:
         rows = []
         for name in shipped_vehicles():

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -29,25 +30,23 @@ from .. import interrupts
 from ..errors import SpecificationError
 from ..trim.branch_equations import KEYS, branch_functions, unknown_count
 from ..trim.validity import margins
-from ..model import VehicleModel, shared_model
+from ..model import VehicleModel
 from ..model.linear import LINEAR_QUANTITIES
 from ..stability.stiffness import criteria_function
 from ..trim import Trimmer
 from ..trim.residual import robust_residual, robust_start
+from ..typing import FloatArray
+from ..vehicle import Vehicle
+from .spec import DesignSpec, Free, Point, design_model
 
 #: IPOPT settings (quiet; exact Hessian from CasADi)
-IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 300,
+IPOPT: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 300,
          "ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-10}
 #: a scaled parameter this close to 0 or 1 is at its bound; a margin this small is active
 ACTIVE = 1e-6
 #: the validity margins of a design are kept at least this far inside (per unit weight, rad, slip):
 #: a design on a limit (a wheel just lifting off) is then still a steady state its trims accept
 INSIDE = 1e-8
-
-
-def design_model(vehicle) -> VehicleModel:
-    """The graph a design of ``vehicle`` is solved on (the registry's, shared with its trims)."""
-    return shared_model(vehicle)
 
 
 @dataclass
@@ -67,7 +66,7 @@ class Solution:
 class DesignProblem:
     """The NLP of a :class:`~handling.design.spec.DesignSpec` on its vehicle's graph."""
 
-    def __init__(self, spec):
+    def __init__(self, spec: DesignSpec) -> None:
         self.spec = spec
         self.vehicle = spec.vehicle
         self.model = design_model(self.vehicle)
@@ -79,11 +78,11 @@ class DesignProblem:
         self.index = {name: k for k, name in enumerate(self.model.parameter_names)}
         self.xi0 = np.array([np.clip((self._value(f) - f.lower) / (f.upper - f.lower), 0.0, 1.0) for f in spec.free])
 
-    def _value(self, free) -> float:
+    def _value(self, free: Free) -> float:
         return float(np.mean([self.p0[self.index[e]] for e in free.entries]))
 
     # ------------------------------------------------------------------ symbols
-    def parameters(self, xi):
+    def parameters(self, xi: ca.MX | ca.DM) -> ca.MX | ca.DM:
         """p(ξ): the base vehicle's p with the free entries set (symbols or numbers)."""
         p = ca.MX(ca.DM(self.p0)) if isinstance(xi, ca.MX) else ca.DM(self.p0)
         entries = []
@@ -95,7 +94,7 @@ class DesignProblem:
             p[i] = value
         return p
 
-    def quantity(self, name, z, p, xi):
+    def quantity(self, name: str, z: Any, p: ca.MX | ca.DM, xi: ca.MX | ca.DM) -> Any:
         """A named quantity at the trim z (or a free parameter)."""
         model = self.model
         for k, free in enumerate(self.spec.free):
@@ -111,7 +110,7 @@ class DesignProblem:
         return layout.outputs(model, z, p)[model.output_index(name)]
 
     # ------------------------------------------------------------------ starts
-    def start(self):
+    def start(self) -> list[FloatArray]:
         """Trims of the base design at every point, as z vectors (the NLP's start)."""
         out = []
         for point in self.points:
@@ -121,23 +120,24 @@ class DesignProblem:
                     f"design specification {self.spec.source!r}: the {self.vehicle.name} as given has no steady state "
                     f"at {point.describe()} ({result.message}); a design starts from a vehicle that holds every point "
                     "— choose a point it can hold, or start from a vehicle file closer to the design")
-            w = np.array([result.state["u"], result.state["v"], result.state["r"],
-                          *[result.inputs[k] for k in self.model.input_names]])
+            state, inputs, _ = result.solution()
+            w = np.array([state["u"], state["v"], state["r"], *[inputs[k] for k in self.model.input_names]])
             out.append(robust_start(self.model, w, self.p0))
         return out
 
-    def value(self, name, point, z, xi) -> float:
+    def value(self, name: str, point: Point | None, z: FloatArray | None, xi: FloatArray) -> float:
         """A quantity's number at the trim z of ``point`` for the design ξ."""
-        return float(self.quantity(name, ca.DM(z) if point is not None else None, self.parameters(ca.DM(xi)),
+        return float(self.quantity(name, None if point is None or z is None else ca.DM(z), self.parameters(ca.DM(xi)),
                                    ca.DM(xi)))
 
     # ------------------------------------------------------------------ the NLP
-    def _nlp(self, least_squares: bool):
+    def _nlp(self, least_squares: bool) -> tuple[dict[str, ca.MX], FloatArray, FloatArray, list[tuple[Any, ...]]]:
         k, n = len(self.spec.free), self.n
         xi = ca.MX.sym("xi", k)
         zs = [ca.MX.sym(f"z{j}", n) for j in range(len(self.points))]
         p = self.parameters(xi)
-        g, lbg, ubg, labels = [], [], [], []
+        g, lbg, ubg = [], [], []
+        labels: list[tuple[Any, ...]] = []  # ("trim", point), ("margin", point, Margin) or ("target", Target)
         for j, point in enumerate(self.points):
             kappa = 1.0 / point.radius
             g.append(robust_residual(self.model, KEYS)(zs[j], ca.vertcat(kappa, point.speed, p)))
@@ -202,16 +202,16 @@ class DesignProblem:
         x = np.array(out["x"]).ravel()
         x[:k] = np.clip(x[:k], 0.0, 1.0)  # IPOPT's bounds hold to its tolerance
         g = np.array(out["g"]).ravel()
-        xi, z = x[:k], [x[k + j * self.n: k + (j + 1) * self.n] for j in range(len(self.points))]
+        xi, trims = x[:k], [x[k + j * self.n: k + (j + 1) * self.n] for j in range(len(self.points))]
         violation = float(max(np.max(lbg - g, initial=0.0), np.max(g - ubg, initial=0.0)))
         bounds = [(f, "lower" if xi[i] < ACTIVE else "upper") for i, f in enumerate(self.spec.free)
                   if xi[i] < ACTIVE or xi[i] > 1 - ACTIVE]
         active = [(label[1], label[2]) for label, value, lo in zip(labels, g, lbg)
                   if label[0] == "margin" and value - lo < ACTIVE]
-        return Solution(bool(stats["success"]) and violation < 1e-7, stats["return_status"], xi, z,
+        return Solution(bool(stats["success"]) and violation < 1e-7, stats["return_status"], xi, trims,
                         int(stats["iter_count"]), bounds, active, violation)
 
-    def vehicle_of(self, xi):
+    def vehicle_of(self, xi: FloatArray) -> Vehicle:
         """The designed vehicle: the base vehicle's file with the free keys set."""
         from ..vehicle import vehicle_from_dict
 

@@ -12,8 +12,11 @@ holding) and what stops it: the bounds and the validity margins active there.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 
 from ..errors import VehicleError
@@ -21,9 +24,9 @@ from ..model.linear import LINEAR_QUANTITIES
 from ..stability import analyser
 from ..tabular import atomic_write, path_error
 from ..trim import Trimmer
-from ..vehicle import load_vehicle, vehicle_toml
+from ..vehicle import Vehicle, load_vehicle, vehicle_toml
 from .problem import DesignProblem
-from .spec import DesignSpec, read_spec
+from .spec import DesignSpec, Point, Target, read_spec
 
 #: a verified target counts as met within this (absolute, or relative to the value)
 MET = 1e-6
@@ -70,11 +73,11 @@ class DesignResult:
 
     success: bool
     message: str
-    vehicle: object = None
-    parameters: dict = field(default_factory=dict)
-    targets: list = field(default_factory=list)
+    vehicle: Vehicle | None = None
+    parameters: dict[str, Any] = field(default_factory=dict)
+    targets: list[TargetRow] = field(default_factory=list)
     objective: TargetRow | None = None
-    stopped_by: list = field(default_factory=list)
+    stopped_by: list[str] = field(default_factory=list)
     path: Path | None = None
     iterations: int = 0
 
@@ -87,11 +90,11 @@ class DesignResult:
                 "stopped_by": list(self.stopped_by), "iterations": self.iterations}
 
 
-def _clean(value):
+def _clean(value: float | None) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def _measure(vehicle, name: str, point, free_values: dict) -> float:
+def _measure(vehicle: Vehicle, name: str, point: Point | None, free_values: Mapping[str, float]) -> float:
     """A quantity of the vehicle, measured the way a user would: trim, then the stability analysis."""
     if point is None:
         return float(free_values[name])
@@ -101,16 +104,17 @@ def _measure(vehicle, name: str, point, free_values: dict) -> float:
     if name in LINEAR_QUANTITIES:
         return float(getattr(analyser(vehicle).at_trim(radius=point.radius, speed=point.speed,
                                                        sensitivities=False).check().linear, name))
-    if name in result.inputs:
-        return float(result.inputs[name])
+    state, inputs, outputs = result.solution()
+    if name in inputs:
+        return float(inputs[name])
     if name in ("u", "v", "r"):
-        return float(result.state[name])
+        return float(state[name])
     if name == "steering_input":
         return float(result.steering_input)
-    return float(result.outputs[name])
+    return float(outputs[name])
 
 
-def _met(target, value) -> bool:
+def _met(target: Target, value: float) -> bool:
     if not math.isfinite(value):
         return False
     if target.value is not None:
@@ -118,7 +122,7 @@ def _met(target, value) -> bool:
     return target.lower - MET * max(1.0, abs(target.lower)) <= value <= target.upper + MET * max(1.0, abs(target.upper))
 
 
-def design(spec, out=None) -> DesignResult:
+def design(spec: DesignSpec | str | os.PathLike[str], out: str | os.PathLike[str] | None = None) -> DesignResult:
     """Solve a design specification (a :class:`DesignSpec` or a path) and, on success, write the
     vehicle file ``out`` (default: nothing written) and verify it (see the module docstring)."""
     spec = read_spec(spec) if not isinstance(spec, DesignSpec) else spec

@@ -31,16 +31,18 @@ what to do.
 from __future__ import annotations
 
 import math
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Mapping
 
 from ..errors import PathError, SpecificationError
 from ..inputs import as_float, read_toml
-from ..model import VehicleModel
+from ..model import VehicleModel, shared_model
 from ..model.linear import LINEAR_QUANTITIES
 from ..vehicle import Vehicle, load_vehicle, with_terrain
-from ..vehicle.files import part_switches
+from ..vehicle.files import VehicleLike, part_switches
 
 #: keys of the top level, of a target and of the objective
 TOP_KEYS = ("vehicle", "terrain", "powertrain", "roll", "lag", "vary", "hold", "targets", "objective", "description")
@@ -125,13 +127,14 @@ class DesignSpec:
     def points(self) -> list[Point]:
         """The distinct operating points (held turns, targets, objective), in order of appearance."""
         seen = list(dict.fromkeys(self.hold))
-        for item in [*self.targets, *([self.objective] if self.objective else [])]:
+        items: list[Target | Objective] = [*self.targets, *([self.objective] if self.objective else [])]
+        for item in items:
             if item.point is not None and item.point not in seen:
                 seen.append(item.point)
         return seen
 
 
-def _error(source, key, reason) -> SpecificationError:
+def _error(source: str, key: str | None, reason: str) -> SpecificationError:
     return SpecificationError(f"design specification {source!r}: " + (f"key '{key}': " if key else "") + reason)
 
 
@@ -144,11 +147,11 @@ def quantities(model: VehicleModel) -> dict[str, str]:
     return out
 
 
-def _number(value, key, source) -> float:
+def _number(value: Any, key: str, source: str) -> float:
     return as_float(value, key, lambda reason, name: _error(source, name, reason))
 
 
-def _name(value, key, source) -> str:
+def _name(value: Any, key: str, source: str) -> str:
     """A quantity's name: one string (not a list: a target or the objective holds one quantity)."""
     if not isinstance(value, str):
         shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:60] + "..."
@@ -157,7 +160,7 @@ def _name(value, key, source) -> str:
     return value
 
 
-def _point(table, key, source) -> Point:
+def _point(table: Mapping[str, Any], key: str, source: str) -> Point:
     if "radius" not in table or "speed" not in table:
         raise _error(source, key, "needs radius and speed (the operating point, m and m/s)")
     radius, speed = _number(table["radius"], f"{key}.radius", source), _number(table["speed"], f"{key}.speed", source)
@@ -168,7 +171,7 @@ def _point(table, key, source) -> Point:
     return Point(radius, speed)
 
 
-def _free(key, bounds, vehicle: Vehicle, model: VehicleModel, source) -> Free:
+def _free(key: str, bounds: Any, vehicle: Vehicle, model: VehicleModel, source: str) -> Free:
     match = re.fullmatch(r"\s*(?:(hull|axles|ground|environment|suspension)\.)?([a-z_]+)\s*(?:\[\s*(\d+)\s*\])?\s*", key)
     if match is None:
         raise _error(source, f"vary.{key}", "is not a vehicle-file key (e.g. cg_height, shape[1], positions[2])")
@@ -183,7 +186,7 @@ def _free(key, bounds, vehicle: Vehicle, model: VehicleModel, source) -> Free:
     if axle is not None:
         if not 1 <= axle <= n:
             raise _error(source, f"vary.{key}", f"axle {axle} does not exist: the {vehicle.name} has axles 1 to {n}")
-        entries = (f"{stem}_{axle}",)
+        entries: tuple[str, ...] = (f"{stem}_{axle}",)
     elif stem in model.parameter_names:
         entries = (stem,)
     else:
@@ -202,7 +205,12 @@ def _free(key, bounds, vehicle: Vehicle, model: VehicleModel, source) -> Free:
     return Free(key.strip(), section, name, axle, entries, lower, upper)
 
 
-def read_spec(path) -> DesignSpec:
+def design_model(vehicle: VehicleLike) -> VehicleModel:
+    """The graph a design of ``vehicle`` is solved on (the registry's, shared with its trims)."""
+    return shared_model(vehicle)
+
+
+def read_spec(path: str | os.PathLike[str]) -> DesignSpec:
     """Read and check a design specification file (see the module docstring)."""
     path = Path(path)
     data = read_toml(path, SpecificationError, "design specification", unreadable=PathError)
@@ -211,8 +219,6 @@ def read_spec(path) -> DesignSpec:
 
 def spec_from_dict(data: dict, source: str = "<dict>", base: Path | None = None) -> DesignSpec:
     """A :class:`DesignSpec` from the parsed contents of a specification file."""
-    from .problem import design_model
-
     for key in data:
         if key not in TOP_KEYS:
             raise _error(source, key, f"unknown key; allowed: {', '.join(TOP_KEYS)}")

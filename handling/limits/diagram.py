@@ -22,6 +22,7 @@ driving or end at a validity limit) and linearises the dynamics at every point (
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,8 @@ from ..model import LinearCriteria
 from ..model.linearise import linearise
 from ..trim import Trimmer
 from ..trim.residual import robust_start
+from ..typing import FloatArray
+from ..vehicle.files import VehicleLike
 from .continuation import Branch, BranchEnd
 
 
@@ -109,7 +112,7 @@ class SteadyStateDiagram:
                 "along_input": self.along_input.to_dict(), "at_speed": self.at_speed.to_dict()}
 
 
-def steady_state_diagram(vehicle, speed: float, *, direction: str = "left", trimmer: Trimmer | None = None,
+def steady_state_diagram(vehicle: VehicleLike, speed: float, *, direction: str = "left", trimmer: Trimmer | None = None,
                          max_points: int = 400) -> SteadyStateDiagram:
     """Both traces of the module docstring from straight driving at ``speed``; at most
     ``max_points`` points of each are linearised."""
@@ -117,9 +120,8 @@ def steady_state_diagram(vehicle, speed: float, *, direction: str = "left", trim
     sign = 1.0 if direction == "left" else -1.0
     model, p = engine.model, engine.p
     kind = model.steering
-    straight = engine.solve(radius=math.inf, speed=speed).check()
-    w = np.array([straight.state["u"], straight.state["v"], straight.state["r"],
-                  *[straight.inputs[name] for name in model.input_names]])
+    state, inputs, _ = engine.solve(radius=math.inf, speed=speed).check().solution()
+    w = np.array([state["u"], state["v"], state["r"], *[inputs[name] for name in model.input_names]])
     z = robust_start(model, w, p)
     mean = float(kind.mean_speed_input(*model.trim_layout.inputs(w)))
     along = Branch(model, p, "steering_input", mean, engine.options)
@@ -135,7 +137,7 @@ def steady_state_diagram(vehicle, speed: float, *, direction: str = "left", trim
                               along_trace, at_trace)
 
 
-def _describe(engine, Y):
+def _describe(engine: Trimmer, Y: FloatArray) -> tuple[float, float, float, float, float]:
     """Steering input, curvature, speed and the least damped eigenvalue's real part at Y."""
     model, p = engine.model, engine.p
     lin = linearise(model, model.trim_layout.model_state(model, Y, p), model.trim_layout.inputs(Y), p)
@@ -144,8 +146,8 @@ def _describe(engine, Y):
             max(e.real for e in lin.eigenvalues), min(abs(e) for e in lin.eigenvalues))
 
 
-def _trace(engine, branch: Branch, end: BranchEnd, sign: float, max_points: int) -> Trace:
-    kept = range(len(end.path))
+def _trace(engine: Trimmer, branch: Branch, end: BranchEnd, sign: float, max_points: int) -> Trace:
+    kept: Iterable[int] = range(len(end.path))
     if len(end.path) > max_points:
         kept = np.unique(np.linspace(0, len(end.path) - 1, max_points).astype(int))
     # the path with its exact folds in place (each after the step it was found on)

@@ -15,15 +15,18 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import SpecificationError
 from ..numbers import finite, positive, real_array
-from ..trim import Trimmer
+from ..trim import Trimmer, TrimResult
 from ..trim.acceptance import friction_utilisation
 from ..trim.branch_equations import SATURATED, limit_text, limited_by
 from ..trim.engine import progress_bar
 from ..trim.options import TrimOptions
 from ..trim.residual import robust_start
+from ..typing import FloatArray
+from ..vehicle.files import VehicleLike
 from .continuation import Branch, BranchEnd
 
 #: the speed at which a branch along speed starts on its radius, m/s
@@ -96,7 +99,7 @@ class LimitPoint:
 
     def to_dict(self, mode: str) -> dict:
         """JSON-ready (SI; None where undefined): per speed (``mode="speed"``) or per radius (``"radius"``)."""
-        def clean(value):
+        def clean(value: float) -> float | None:
             return float(value) if math.isfinite(value) else None
 
         head = ({"speed": clean(self.speed), "tightest_radius": clean(abs(self.radius))} if mode == "speed"
@@ -137,8 +140,9 @@ class LimitsResult:
                 "limits": [point.to_dict(self.mode) for point in self.points]}
 
 
-def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options: TrimOptions | None = None,
-           trimmer: Trimmer | None = None, progress: bool | None = False) -> LimitsResult:
+def limits(vehicle: VehicleLike, speeds: ArrayLike | None = None, radii: ArrayLike | None = None, *,
+           direction: str = "left", options: TrimOptions | None = None, trimmer: Trimmer | None = None,
+           progress: bool | None = False) -> LimitsResult:
     """The limits of the branch of steady states connected to straight driving.
 
     Parameters
@@ -204,7 +208,7 @@ def limits(vehicle, speeds=None, radii=None, *, direction: str = "left", options
 STRAIGHT_YAW_RATE = 1e-12
 
 
-def _radius(value) -> float:
+def _radius(value: object) -> float:
     """|R|: finite, or inf for straight driving (the top speed)."""
     value = abs(float(value)) if isinstance(value, (int, float)) and math.isinf(value) else abs(finite(value, "radius"))
     if value == 0:
@@ -212,13 +216,13 @@ def _radius(value) -> float:
     return value
 
 
-def _start(engine: Trimmer, radius: float, speed: float):
+def _start(engine: Trimmer, radius: float, speed: float) -> tuple[FloatArray | None, TrimResult]:
     """z of a verified trim (radius, speed), or the failed trim result."""
     result = engine.solve(radius=radius, speed=speed)
     if not result.success:
         return None, result
-    w = np.array([result.state["u"], result.state["v"], result.state["r"],
-                  *[result.inputs[name] for name in engine.model.input_names]])
+    state, inputs, _ = result.solution()
+    w = np.array([state["u"], state["v"], state["r"], *[inputs[name] for name in engine.model.input_names]])
     # the robust path's unknowns, polished on the branch equations (the speed differences of open
     # differentials are solved there, not taken from the trim)
     return robust_start(engine.model, w, engine.p), result

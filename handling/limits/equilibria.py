@@ -29,14 +29,18 @@ from ..model.linearise import linearise
 from ..inputs import as_float
 from ..numbers import count, finite, positive
 from ..errors import SpecificationError, TrimError
-from ..trim import Trimmer
+from ..model import VehicleModel
+from ..trim import TrimEngine, Trimmer, TrimResult
 from ..trim.acceptance import REASONS, verify
 from ..trim.connected import Traces, connected_branch
 from ..trim.residual import robust_residual, robust_start
 from ..trim.spec import Specification
 from ..trim.validity import steady_outputs
 from ..trim.branch_equations import KEYS, scales, unknown_count
+from ..typing import FloatArray
 from ..units import to_shown, to_si
+from ..vehicle import SteeringKind
+from ..vehicle.files import VehicleLike
 
 #: most roots one deflated solve keeps away from
 DEFLATION_SLOTS = 12
@@ -67,7 +71,7 @@ class Equilibrium:
     state : dict
         u, v, r.
     wheel_slip : float
-        The largest |s_x| of any contact (a spinning or locked wheel or track).
+        The largest ``|s_x|`` of any contact (a spinning or locked wheel or track).
     """
 
     steering_input: float
@@ -116,15 +120,15 @@ class EquilibriaResult:
                 "message": self.message, "equilibria": [e.to_dict() for e in self.equilibria]}
 
 
-def _deflated_solver(model, slots: int) -> ca.Function:
+def _deflated_solver(model: VehicleModel, slots: int) -> ca.Function:
     """Newton on the deflated trim residual: ``(z0, [c, p, roots, mask, scale]) -> z``."""
-    def build():
+    def build() -> ca.Function:
         n = unknown_count(model)
         z = ca.SX.sym("z", n)
         c, p = ca.SX.sym("c", 2), ca.SX.sym("p", len(model.parameter_names))
         roots, mask, scale = ca.SX.sym("roots", n, slots), ca.SX.sym("mask", slots), ca.SX.sym("scale", n)
         G = robust_residual(model, KEYS)(z, ca.vertcat(c, p))
-        factor = 1
+        factor: ca.SX | int = 1
         for k in range(slots):
             distance = ca.sumsqr((z - roots[:, k]) / scale)
             factor = factor * (1 + mask[k] / distance)
@@ -136,13 +140,13 @@ def _deflated_solver(model, slots: int) -> ca.Function:
     return model.function(("trim_deflated", slots), build)
 
 
-def equilibria(vehicle, radius: float, speed: float, *, starts: int = STEERING_STARTS,
-               trimmer: Trimmer | None = None) -> EquilibriaResult:
+def equilibria(vehicle: VehicleLike, radius: float, speed: float, *, starts: int = STEERING_STARTS,
+               trimmer: TrimEngine | None = None) -> EquilibriaResult:
     """Every steady state found at a radius and speed (see the module docstring).
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     radius : float
         m, signed (+ left); not 0 and finite (straight driving: ``inf`` is accepted too).
     speed : float
@@ -170,7 +174,7 @@ def equilibria(vehicle, radius: float, speed: float, *, starts: int = STEERING_S
     spec = Specification(KEYS, c[:, None], KEYS, c[:, None])
     found: list[np.ndarray] = []
 
-    def accept(z) -> bool:
+    def accept(z: FloatArray | None) -> bool:
         if z is None or not np.all(np.isfinite(z)):
             return False
         G = np.array(robust_residual(model, KEYS)(z, np.concatenate([c, p]))).ravel()
@@ -190,8 +194,8 @@ def equilibria(vehicle, radius: float, speed: float, *, starts: int = STEERING_S
         accept(z)
     result = engine.solve(radius=radius, speed=speed)
     if result.success:
-        w = np.array([result.state["u"], result.state["v"], result.state["r"],
-                      *[result.inputs[name] for name in model.input_names]])
+        state, inputs, _ = result.solution()
+        w = np.array([state["u"], state["v"], state["r"], *[inputs[name] for name in model.input_names]])
         accept(_newton(model, robust_start(model, w, p), c, p, found, scale))
     for guess in _starts(engine, curvature, speed, starts):
         accept(_newton(model, robust_start(model, guess, p), c, p, found, scale))
@@ -212,11 +216,12 @@ def equilibria(vehicle, radius: float, speed: float, *, starts: int = STEERING_S
     return EquilibriaResult(engine.vehicle.name, radius, speed, out)
 
 
-def _outputs(model, z, p) -> np.ndarray:
+def _outputs(model: VehicleModel, z: FloatArray, p: FloatArray) -> FloatArray:
     return np.array(steady_outputs(model, z, p)).ravel()
 
 
-def _newton(model, z0, c, p, found, scale):
+def _newton(model: VehicleModel, z0: FloatArray, c: FloatArray, p: FloatArray, found: list[FloatArray],
+            scale: FloatArray) -> FloatArray | None:
     """A root of the deflated system from z0 (None if it did not converge)."""
     n = unknown_count(model)
     slots = DEFLATION_SLOTS
@@ -230,7 +235,7 @@ def _newton(model, z0, c, p, found, scale):
     return None if call.failed else z
 
 
-def _starts(engine: Trimmer, curvature: float, speed: float, count: int) -> list[np.ndarray]:
+def _starts(engine: TrimEngine, curvature: float, speed: float, count: int) -> list[np.ndarray]:
     """First guesses w over steering inputs and sideslips."""
     kind = engine.vehicle.steering_kind
     limit = kind.steering_limit(engine.options.max_steer_angle)
@@ -243,7 +248,7 @@ def _starts(engine: Trimmer, curvature: float, speed: float, count: int) -> list
     return guesses
 
 
-def _crossings(engine: Trimmer, curvature: float, speed: float) -> list[np.ndarray]:
+def _crossings(engine: TrimEngine, curvature: float, speed: float) -> list[np.ndarray]:
     """The states where the branch connected to straight driving at ``speed`` has ``curvature``: the
     branch every trim's certificate traces (:class:`handling.trim.connected.Traces`), polished at
     each crossing."""
@@ -287,10 +292,10 @@ class BranchCheck:
         Whether the solver's root was off the branch and has been replaced.
     """
 
-    result: object
+    result: TrimResult
     stable: bool | None
     connected: bool | None
-    other_steady_states: list
+    other_steady_states: list[Equilibrium]
     replaced: bool = False
 
     def to_dict(self) -> dict:
@@ -300,7 +305,7 @@ class BranchCheck:
                                         for e in self.other_steady_states]}
 
 
-def check_trim(trimmer: Trimmer, result) -> BranchCheck:
+def check_trim(trimmer: TrimEngine, result: TrimResult) -> BranchCheck:
     """The steady states at a trim's radius and speed, and whether the trim is the connected one
     (``handling trim --equilibria``). A trim that failed for a reason other than ``not_connected``
     is returned as it is; one that failed with it (its root had no certificate,
@@ -309,7 +314,8 @@ def check_trim(trimmer: Trimmer, result) -> BranchCheck:
     if not result.success and not (result.reason == "not_connected" and {"radius", "speed"} <= set(result.spec)):
         return BranchCheck(result, None, None, [])
     if result.success:
-        radius, speed = result.outputs["radius"], result.outputs["speed"]
+        outputs = result.solution()[2]
+        radius, speed = outputs["radius"], outputs["speed"]
     else:
         radius, speed = result.spec["radius"], result.spec["speed"]
     found = equilibria(trimmer.vehicle, radius, speed, trimmer=trimmer)
@@ -317,10 +323,10 @@ def check_trim(trimmer: Trimmer, result) -> BranchCheck:
     scale = model.trim_layout.steady(scales(model, "curvature", speed))
     mine = []
     if result.success:
-        w = np.array([result.state["u"], result.state["v"], result.state["r"],
-                      *[result.inputs[name] for name in model.input_names]])
+        state, inputs, _ = result.solution()
+        w = np.array([state["u"], state["v"], state["r"], *[inputs[name] for name in model.input_names]])
 
-        def same(e):
+        def same(e: Equilibrium) -> bool:
             other = np.array([e.state["u"], e.state["v"], e.state["r"], *[e.inputs[k] for k in model.input_names]])
             return np.max(np.abs((w - other) / scale)) < 1e-6
 
@@ -342,7 +348,7 @@ def check_trim(trimmer: Trimmer, result) -> BranchCheck:
     return BranchCheck(dataclasses.replace(again, connected=True), chosen.stable, True, others, replaced=True)
 
 
-def _not_connected(result, found: EquilibriaResult, kind):
+def _not_connected(result: TrimResult, found: EquilibriaResult, kind: SteeringKind) -> TrimResult:
     shown = ", ".join(f"{kind.equation(e.steering_input)} ({'stable' if e.stable else 'unstable'}, sideslip "
                       f"{to_shown('sideslip', e.sideslip):.1f} deg)" for e in found.equilibria) or "none"
     message = (f"{REASONS['not_connected']}; the "

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from ..errors import SpecificationError
@@ -31,8 +32,11 @@ from ..model.evaluate import evaluate
 from ..model.registry import shared_model
 from ..model.traction import straight_state
 from ..numbers import real_array
-from ..trim import Trimmer
-from ..vehicle import load_vehicle
+from ..model import VehicleModel
+from ..trim import Trimmer, TrimResult
+from ..typing import FloatArray
+from ..vehicle import Vehicle, load_vehicle
+from ..vehicle.files import VehicleLike
 
 #: the slips over which the tractive effort is searched at each speed
 SLIPS = np.linspace(0.0, 0.95, 96)
@@ -85,7 +89,7 @@ class PerformanceResult:
         return np.minimum(self.adhesion_effort, self.engine_effort)
 
     def rows(self) -> list[dict[str, Any]]:
-        def clean(value):
+        def clean(value: float) -> float | None:
             return float(value) if math.isfinite(value) else None
 
         return [{**{name: clean(getattr(self, name)[k]) for name in self.COLUMNS},
@@ -97,7 +101,7 @@ class PerformanceResult:
                 "units": dict(self.UNITS, available_effort="N"), "rows": self.rows()}
 
 
-def performance(vehicle, speeds, *, gradeability: bool = True) -> PerformanceResult:
+def performance(vehicle: VehicleLike, speeds: ArrayLike, *, gradeability: bool = True) -> PerformanceResult:
     """The tractive effort–speed diagram and (with ``gradeability``) the gradeability of
     ``vehicle`` at ``speeds`` (m/s, > 0); see the module docstring.
 
@@ -134,11 +138,11 @@ def performance(vehicle, speeds, *, gradeability: bool = True) -> PerformanceRes
                              resistance, drag, grades, reasons)
 
 
-def _at_speed(vehicle, model, p, speed: float) -> tuple[float, float, float]:
+def _at_speed(vehicle: Vehicle, model: VehicleModel, p: FloatArray, speed: float) -> tuple[float, float, float]:
     """(adhesion limit, engine limit, motion resistance) at ``speed``."""
     kind = vehicle.steering_kind
 
-    def forces(slip):
+    def forces(slip: float) -> tuple[float, float, float]:
         peripheral = speed / (1.0 - slip)
         inputs = np.array(kind.inputs(0.0, peripheral), dtype=float)
         state = straight_state(model, speed, inputs, p)
@@ -162,27 +166,32 @@ def _at_speed(vehicle, model, p, speed: float) -> tuple[float, float, float]:
     following = best + 1
     if following < SLIPS.size and following not in feasible and effort[following] > effort[best] \
             and table[following][2] <= pt.max_peripheral_speed:  # the power bound is active between them
-        slip = brentq(lambda i: (lambda f, _, vp: f * vp - power)(*forces(i)), SLIPS[best], SLIPS[following],
-                      xtol=1e-14)
+        def surplus(slip: float) -> float:  # the drive's power beyond the engine's
+            force, _, peripheral = forces(slip)
+            return force * peripheral - power
+
+        slip = brentq(surplus, SLIPS[best], SLIPS[following], xtol=1e-14)
         return adhesion, forces(slip)[0], resistance
     return adhesion, float(effort[best]), resistance
 
 
-def _mobile(vehicle, model, p, speed: float) -> bool:
+def _mobile(vehicle: Vehicle, model: VehicleModel, p: FloatArray, speed: float) -> bool:
     """Whether the vehicle stands on the ground rather than in it: the static sinkage within a
     wheel's radius or a track's hull clearance (soft ground; :mod:`handling.model.soft_ground`)."""
     inputs = np.array(vehicle.steering_kind.inputs(0.0, speed), dtype=float)
     sinkage = np.asarray(evaluate(model.traction_forces, [straight_state(model, speed, inputs, p), inputs, p])[3])
     if not sinkage.size or not np.any(sinkage):
         return True
-    limit = (vehicle.hull.ground_clearance if vehicle.contact == "track" else 0.5 * vehicle.axles.wheel_diameter)
+    diameter = vehicle.axles.wheel_diameter
+    limit = (vehicle.hull.ground_clearance if vehicle.contact == "track" else
+             None if diameter is None else 0.5 * diameter)
     return bool(limit is None or np.max(sinkage) <= limit)
 
 
-def steepest_grade(vehicle, speed: float) -> tuple[float, str]:
+def steepest_grade(vehicle: Vehicle, speed: float) -> tuple[float, str]:
     """The steepest grade (rad) with a straight steady state at ``speed``, and the reason a
     steeper one has none; (NaN, reason) when even the level road has none."""
-    def trial(grade):
+    def trial(grade: float) -> TrimResult:
         environment = dataclasses.replace(vehicle.environment, grade=grade)
         return Trimmer(dataclasses.replace(vehicle, environment=environment)).solve(radius=math.inf, speed=speed)
 

@@ -37,13 +37,18 @@ import casadi as ca
 from .. import __version__
 from ..notices import info, notice
 
+#: the CasADi version the cache keys name (its stubs leave out the module's __version__)
+CASADI_VERSION: str = ca.__version__  # type: ignore[attr-defined]
 FLAGS = ["-fPIC", "-shared"]
 #: optimisation level by size of the generated C: gcc's -O2/-O3 passes grow faster than linearly
-#: with the size of one function, and for the largest graphs (the open-differential ASWV's model
-#: graph with its unrolled differential iterations, ~5 MB of C, compiled for simulations and the
-#: stability analysis) -O1 compiles in 26 s instead of 40 s and runs within 7 % of -O3; -O0 would
-#: compile in 8 s but run no faster than the virtual machine.
-OPTIMISATION = (("-O3", 0), ("-O1", 2_000_000))
+#: with the size of one function (register allocation over thousands of live values). From about
+#: 160 kB -O1 compiles in a half to a fifth of the time and runs as fast, within 12 % (gcc 12, one
+#: core): the soft-ground trim points (0.17-0.26 MB) in half the time at the same speed; the
+#: 10RWTV's Jacobians for the stability analysis (0.5 MB) 3.5 s instead of 17 s, 13 % faster; the
+#: simulator's f and its Jacobian (0.4-0.6 MB) 4-7 s instead of 6-15 s, 0-12 % slower. Below,
+#: -O3 costs little more and the batched firm-ground trim points (0.09-0.15 MB) run 12 % faster
+#: for it. -O0 would compile in a fifth of -O1's time but run two to three times slower.
+OPTIMISATION = (("-O3", 0), ("-O1", 160_000))
 #: Longest a compiler may take for one library, s (override: ``$HANDLING_COMPILE_TIMEOUT``, in
 #: seconds; ``0`` or ``none`` waits for ever). The largest graph (the open-differential ASWV's
 #: model, ~5 MB of C at -O1) compiles in about 26 s on one free core, a few times that on a loaded
@@ -97,7 +102,7 @@ def function_key(function: ca.Function, jacobian: bool = False) -> str:
     """The cache key of a Function: SHA-256 of versions, flags and the serialized graph."""
     digest = hashlib.sha256()
     rule = " ".join(f"{flag}>={size}" for flag, size in OPTIMISATION)
-    for part in (__version__, ca.__version__, " ".join(FLAGS), rule, function.name(), f"jacobian={jacobian}"):
+    for part in (__version__, CASADI_VERSION, " ".join(FLAGS), rule, function.name(), f"jacobian={jacobian}"):
         digest.update(part.encode())
         digest.update(b"\0")
     digest.update(function.serialize().encode())
@@ -315,7 +320,7 @@ def _build(function: ca.Function, cc: str, library: pathlib.Path, record: pathli
             _install(target, library)
             _write_atomically(record, json.dumps(
                 {"key": key, "function": function.name(), "sha256": _checksum(library), "flags": [level, *FLAGS],
-                 "handling": __version__, "casadi": ca.__version__}, indent=2))
+                 "handling": __version__, "casadi": CASADI_VERSION}, indent=2))
         except OSError as error:
             return f"the compiled-code cache folder {library.parent} cannot be written ({error.strerror or error})"
     return None

@@ -14,18 +14,41 @@ records hold symbols in the graph and numbers alike.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, fields, replace
-from typing import Any
+from typing import Any, Protocol
 
 import casadi as ca
 
+from ..typing import Value
+from ..vehicle import Vehicle
 from . import physics
 from .declarations import Variable
 from .force_laws import LAWS
-from .soft_ground import soft_ground_forces
+from .soft_ground import Shares, soft_ground_forces
 
-#: a symbol or a number of the graph
-Value = Any
+
+class Motion(Protocol):
+    """What :meth:`ContactKinematics.steered` reads of the hull's motion: a part's context
+    (:class:`~handling.model.parts.PartContext`)."""
+
+    @property
+    def state(self) -> tuple[Value, Value, Value]: ...
+    @property
+    def slip(self) -> str: ...
+    @property
+    def speed_scale(self) -> float: ...
+
+
+class Settings(Protocol):
+    """What :class:`ContactLoads` reads of the model's options (:class:`~handling.model.options.ModelOptions`)."""
+
+    @property
+    def speed_scale(self) -> float: ...
+    @property
+    def slip_scale(self) -> float: ...
+    @property
+    def terrain_points(self) -> int: ...
 
 
 @dataclass(frozen=True)
@@ -93,7 +116,7 @@ class ContactKinematics:
     lateral_velocity: Value | None = None
     longitudinal_sliding: Value | None = None
 
-    def steered(self, angle, context) -> "ContactKinematics":
+    def steered(self, angle: Value, context: Motion) -> "ContactKinematics":
         """The contact with its wheel turned to ``angle`` (the velocities in the wheel frame, the
         slips and the slip angle recomputed; ``context``: the part context's state and slip)."""
         u, v, r = context.state
@@ -107,17 +130,17 @@ class ContactKinematics:
                        u_slip=u_w if context.slip == "sliding" else u_c,
                        slip_angle=physics.slip_angle(u_w, v_w, context.speed_scale))
 
-    def with_suspension(self, moment, arm) -> "ContactKinematics":
+    def with_suspension(self, moment: Value, arm: Value) -> "ContactKinematics":
         """The contact on an axle whose suspension puts ``moment`` on the rolling sprung mass, with
         the transfer arm ``arm`` (:mod:`handling.model.roll`)."""
         return replace(self, suspension_moment=moment, transfer_arm=arm)
 
-    def with_camber(self, inclination, stiffness) -> "ContactKinematics":
+    def with_camber(self, inclination: Value, stiffness: Value) -> "ContactKinematics":
         """The contact of a wheel leaning by ``inclination`` whose tyre gives ``stiffness`` of camber
         thrust per unit load and inclination (:mod:`handling.model.roll`)."""
         return replace(self, inclination=inclination, camber_stiffness=stiffness)
 
-    def substituted(self, symbols, values) -> "ContactKinematics":
+    def substituted(self, symbols: ca.SX, values: ca.SX) -> "ContactKinematics":
         """The record with ``symbols`` replaced by ``values`` wherever they enter (the open
         differentials' solved speed differences: the speed and the slips, and what a part of the
         model makes depend on them)."""
@@ -125,8 +148,9 @@ class ContactKinematics:
                 and ca.depends_on(getattr(self, f.name), symbols)]
         if not keys:
             return self
-        changed = ca.substitute([getattr(self, key) for key in keys], [symbols], [values])
-        return replace(self, **dict(zip(keys, changed)))
+        changed: dict[str, Any] = dict(zip(keys, ca.substitute([getattr(self, key) for key in keys], [symbols],
+                                                               [values])))
+        return replace(self, **changed)
 
 
 @dataclass(frozen=True)
@@ -181,12 +205,13 @@ OUTPUTS = (
 )
 
 
-def output_values(con: ContactKinematics, fc: ContactForces) -> tuple:
+def output_values(con: ContactKinematics, fc: ContactForces) -> tuple[Value | None, ...]:
     """The values of :data:`OUTPUTS` for one contact, in order (None where it has none)."""
     return (fc.load, fc.f_x, fc.f_y, con.s_x, con.s_y, con.slip_angle, con.peripheral, con.angle, fc.sinkage)
 
 
-def contact_kinematics(positions, track, angles, peripheral, u, v, r, slip: str, speed_scale) -> list:
+def contact_kinematics(positions: Sequence[Value], track: Value, angles: Sequence[Value], peripheral: Sequence[Value],
+                       u: Value, v: Value, r: Value, slip: str, speed_scale: float) -> list[ContactKinematics]:
     """The :class:`ContactKinematics` of the 2n contacts (front first, left first).
 
     Notes
@@ -232,7 +257,8 @@ class ContactLoads:
         The smoothed speed |V| ≈ √(V² + ε²), m/s (the graph's one node of it).
     """
 
-    def __init__(self, vehicle, contacts: list, par: dict, state: tuple, options, drag, speed_smooth):
+    def __init__(self, vehicle: Vehicle, contacts: list[ContactKinematics], par: dict[str, Value],
+                 state: tuple[Value, Value, Value], options: Settings, drag: Value, speed_smooth: Value) -> None:
         self.vehicle, self.contacts, self.par, self.options = vehicle, contacts, par, options
         self.u, self.v, self.r = state
         self.drag = drag
@@ -246,7 +272,8 @@ class ContactLoads:
                               **{name: par[f"{name}_{i + 1}"] for name in self.law.per_axle}) for i in range(n)]
         self.speed_smooth = speed_smooth
 
-    def loads(self, accel, contacts: list | None = None) -> tuple[list, list]:
+    def loads(self, accel: ca.SX | ca.DM,
+              contacts: list[ContactKinematics] | None = None) -> tuple[list[Value], list[Value]]:
         """The normal loads at the accelerations (a_x, a_y), clamped at zero, and before the clamp
         (with the kinematics ``contacts``, default the model's).
 
@@ -266,18 +293,25 @@ class ContactLoads:
             transfer = physics.lateral_load_transfer(par["mass"], par["cg_height"], specific, par["track_width"],
                                                      self.springs)
             linear = [wheel[con.axle] - con.side * transfer[con.axle] for con in contacts]
-            return [ca.fmax(load, 0.0) for load in linear], linear
-        loads, linear = [], []
+            clamped: list[Value] = [ca.fmax(load, 0.0) for load in linear]
+            return clamped, linear
+        loads: list[Value] = []
+        linear = []
         for con in contacts:
-            held, free = physics.axle_load_transfer(con.suspension_moment, con.transfer_arm, specific,
-                                                    par["track_width"], wheel[con.axle])
+            moment, arm = con.suspension_moment, con.transfer_arm
+            if moment is None or arm is None:
+                raise TypeError("a contact on a rolling suspension has its moment and its transfer arm "
+                                "(ContactKinematics.with_suspension)")
+            held, free = physics.axle_load_transfer(moment, arm, specific, par["track_width"], wheel[con.axle])
             loads.append(ca.fmax(wheel[con.axle] - con.side * held, 0.0))
             linear.append(wheel[con.axle] - con.side * free)
         return loads, linear
 
-    def forces(self, accel, contacts: list | None = None) -> list:
+    def forces(self, accel: ca.SX | ca.DM, contacts: list[ContactKinematics] | None = None,
+               shares: Shares | None = None) -> list[ContactForces]:
         """Every contact's :class:`ContactForces` at the accelerations ``accel`` (with the
-        kinematics ``contacts``, default the model's)."""
+        kinematics ``contacts``, default the model's); with ``shares``, the tracks' shares kept
+        there (:class:`~handling.model.soft_ground.Shares`)."""
         contacts = self.contacts if contacts is None else contacts
         par, opts, law = self.par, self.options, self.law
         eps = opts.speed_scale
@@ -285,7 +319,7 @@ class ContactLoads:
         if law.geometry:  # along the track, or in the rut (handling.model.soft_ground)
             soft = soft_ground_forces(self.vehicle.ground.law, self.vehicle.contact, contacts, loads, self.u, self.v,
                                       self.r, par, self.positions, eps, opts.slip_scale, opts.terrain_points,
-                                      law.function)
+                                      law.function, shares)
         result = []
         for k, (con, load, linear_load) in enumerate(zip(contacts, loads, linear_loads)):
             if law.geometry:
@@ -294,7 +328,7 @@ class ContactLoads:
                                                               ground.resistance, ground.m_z, ground.sinkage)
             else:
                 s_y, alpha = con.s_y, con.slip_angle
-                if con.inclination is not None:  # camber thrust as the lateral slip that gives it
+                if con.inclination is not None and con.camber_stiffness is not None:  # camber thrust as the lateral slip that gives it
                     shift = physics.camber_slip(con.inclination, con.camber_stiffness,
                                                 law.stiffness(self.axle_law[con.axle])[1])
                     s_y, alpha = s_y + shift, alpha + shift
@@ -308,7 +342,7 @@ class ContactLoads:
                                         resistance=resistance, f_xb=f_xb, f_yb=f_yb, m_z=m_z, sinkage=sinkage))
         return result
 
-    def loop_residual(self, forces: list, accel):
+    def loop_residual(self, forces: Sequence[ContactForces], accel: ca.SX | ca.DM) -> ca.SX:
         """m a − ΣF for the accelerations ``accel`` and the contact forces evaluated there
         (thesis 3.1–3.2 with the drag, the grade and the cross slope)."""
         mass = self.par["mass"]
@@ -316,12 +350,13 @@ class ContactLoads:
         sum_y = sum(fc.f_yb for fc in forces) + self.slope_force
         return ca.vertcat(mass * accel[0] - sum_x, mass * accel[1] - sum_y)
 
-    def yaw_moment(self, forces: list):
+    def yaw_moment(self, forces: Sequence[ContactForces]) -> Value:
         """M_z of the contact forces about the centre of gravity (thesis 3.3)."""
         return sum(con.x * fc.f_yb - con.y * fc.f_xb + fc.m_z for con, fc in zip(self.contacts, forces))
 
 
-def wheel_loads(par: dict, positions: list, springs: list, longitudinal_acceleration, drag) -> list:
+def wheel_loads(par: Mapping[str, Value], positions: Sequence[Value], springs: Sequence[Value],
+                longitudinal_acceleration: Value, drag: Value) -> list[Value]:
     """The load on each wheel of every axle before the lateral transfer (the side average), N:
     heave and pitch on the springs at the longitudinal acceleration, with the drag, the grade and
     the cross slope (:func:`~handling.model.physics.heave_pitch_loads`)."""
@@ -331,7 +366,8 @@ def wheel_loads(par: dict, positions: list, springs: list, longitudinal_accelera
                                      springs)
 
 
-def lift_off_margins(linear_loads, weight, contact_names) -> list:
+def lift_off_margins(linear_loads: Iterable[Value], weight: Value,
+                     contact_names: Iterable[str]) -> list[tuple[str, str | None, Value]]:
     """``[("lift_off", contact, F_z/(m g)), ...]``: every contact's normal load per unit weight
     before the clamp at zero (linear load transfer, negative past lift-off), ≥ 0 while it is on
     the ground (symbols or numbers)."""

@@ -13,9 +13,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import casadi as ca
+
 from ..errors import SpecificationError
+from ..typing import Value
 from .declarations import Margin, Reason, Variable
-from .parts import ModelPart
+from .parts import ModelPart, PartContext
 
 MAX_SIDESLIP = Reason("max_sideslip", "the state has more sideslip than the controllability limit allows "
                       "(--max-sideslip)", "beyond sideslip cap")
@@ -37,7 +40,7 @@ class ControllabilityLimit(ModelPart):
     max_sideslip: float | None = None
     max_yaw_rate: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.max_sideslip is None and self.max_yaw_rate is None:
             raise SpecificationError("a controllability limit needs max_sideslip or max_yaw_rate")
         if self.max_sideslip is not None and not 0 < self.max_sideslip < math.pi / 2:
@@ -45,7 +48,7 @@ class ControllabilityLimit(ModelPart):
         if self.max_yaw_rate is not None and not (math.isfinite(self.max_yaw_rate) and self.max_yaw_rate > 0):
             raise SpecificationError(f"the yaw-rate cap must be a finite number > 0, got {self.max_yaw_rate!r}")
 
-    def parameters(self):
+    def parameters(self) -> tuple[tuple[Variable, float], ...]:
         own = []
         if self.max_sideslip is not None:
             own.append((Variable("max_sideslip", "rad", "the sideslip cap"), self.max_sideslip))
@@ -53,7 +56,7 @@ class ControllabilityLimit(ModelPart):
             own.append((Variable("max_yaw_rate", "rad/s", "the yaw-rate cap"), self.max_yaw_rate))
         return tuple(own)
 
-    def outputs(self, values, states, context):
+    def outputs(self, values: dict[str, Value], states: ca.SX, context: PartContext) -> list[tuple[Variable, Value]]:
         par, out = context.parameters, []
         if self.max_sideslip is not None:
             beta, cap = values["sideslip"], par["max_sideslip"]
@@ -65,7 +68,7 @@ class ControllabilityLimit(ModelPart):
                     (Variable("yaw_rate_cap_margin_right", "rad/s", "r_max + r"), cap + r)]
         return out
 
-    def margins(self, contact_names):
+    def margins(self, contact_names: tuple[str, ...]) -> tuple[Margin, ...]:
         out = []
         if self.max_sideslip is not None:
             out += [Margin(MAX_SIDESLIP.code, output=f"sideslip_cap_margin_{side}") for side in ("left", "right")]
@@ -73,6 +76,6 @@ class ControllabilityLimit(ModelPart):
             out += [Margin(MAX_YAW_RATE.code, output=f"yaw_rate_cap_margin_{side}") for side in ("left", "right")]
         return tuple(out)
 
-    def reasons(self):
+    def reasons(self) -> tuple[Reason, ...]:
         return tuple(reason for reason, cap in ((MAX_SIDESLIP, self.max_sideslip), (MAX_YAW_RATE, self.max_yaw_rate))
                      if cap is not None)

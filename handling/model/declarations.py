@@ -11,6 +11,7 @@ model's validity, and for a code of a part's own its :class:`Reason` (the texts 
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 
@@ -36,6 +37,14 @@ class Margin:
     output: str | None = None
     kinematic: bool = False
 
+    @property
+    def named_output(self) -> str:
+        """:attr:`output`, which a part's margin names (:func:`~handling.model.parts.declared_margins`
+        refuses one without)."""
+        if self.output is None:
+            raise ValueError(f"the margin {self.reason!r} names no output that holds it")
+        return self.output
+
 
 @dataclass(frozen=True)
 class Reason:
@@ -47,12 +56,12 @@ class Reason:
     short: str
 
 
-def names(variables) -> tuple:
+def names(variables: Iterable[Variable]) -> tuple[str, ...]:
     """The names of ``variables``, in order."""
     return tuple(v.name for v in variables)
 
 
-def units(variables) -> dict:
+def units(variables: Iterable[Variable]) -> dict[str, str]:
     """``{name: unit}`` of ``variables``."""
     return {v.name: v.unit for v in variables}
 

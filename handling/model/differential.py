@@ -3,20 +3,31 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import casadi as ca
 
-from .contacts import FORCE_FIELDS, ContactForces
+from ..typing import Value
+from .contacts import FORCE_FIELDS, ContactForces, ContactKinematics
 from .declarations import Variable
-from .drivelines import Driveline, newton_loop
+from .drivelines import Assembly, Driveline, LoopSolution, SteadyForms, SteadyModel, newton_loop
 from .layout import TrimForm
 from .options import OPEN_LOAD_ITERATIONS
 
 
-def unknowns(axles: int) -> tuple:
+def unknowns(axles: int) -> tuple[Variable, ...]:
     """The open differentials' own trim unknowns (and outputs): each axle's half speed
     difference d_i, declared with its unit."""
     return tuple(Variable(f"differential_{i + 1}", "m/s", f"half speed difference of axle {i + 1}'s open "
                           "differential, (V_R - V_L)/2") for i in range(axles))
+
+
+def _given(d: ca.SX | None) -> ca.SX:
+    """The open differentials' speed differences d, which every form of theirs has."""
+    if d is None:
+        raise TypeError("the open differentials' speed differences d are missing")
+    return d
 
 
 class OpenDifferentials:
@@ -57,8 +68,10 @@ class OpenDifferentials:
     the exact Jacobian of the converged inner solution, ∂ρ/∂a − ∂ρ/∂d (∂g/∂d)⁻¹ ∂g/∂a.
     """
 
-    def __init__(self, contact_forces, loop_residual_of, contacts, split, a, x, u_in, p, wheel_speed,
-                 speed_scale, iterations):
+    def __init__(self, contact_forces: Callable[[ca.SX], list[ContactForces]],
+                 loop_residual_of: Callable[[list[ContactForces], ca.SX], ca.SX], contacts: list[ContactKinematics],
+                 split: ca.SX, a: ca.SX, x: ca.SX, u_in: ca.SX, p: ca.SX, wheel_speed: Value, speed_scale: float,
+                 iterations: int) -> None:
         n = split.numel()
         self.iterations = iterations
         self.split, self.args = split, (x, u_in, p)
@@ -82,7 +95,7 @@ class OpenDifferentials:
                                  [residual, ca.jacobian(residual, a), ca.jacobian(residual, split),
                                   ca.jacobian(gap, a)])
 
-    def solve_split(self, accel, start=None):
+    def solve_split(self, accel: ca.SX | ca.DM, start: ca.SX | None = None) -> ca.SX:
         """d at the accelerations ``accel`` (from ``start``, default the kinematic split d0)."""
         d = self.start if start is None else start
         lower, upper = self.lower, self.upper
@@ -96,22 +109,22 @@ class OpenDifferentials:
             upper = ca.if_else(gap > 0, upper, d)
         return d
 
-    def forces(self, accel, d):
+    def forces(self, accel: ca.SX | ca.DM, d: ca.SX) -> list[ContactForces]:
         """Per-contact loads and forces at the accelerations and speed differences given."""
         values = self._flat(d, accel, *self.args)
         width = len(self._keys)
-        return [ContactForces(**{key: values[c * width + k] for k, key in enumerate(self._keys)},
-                              **dict.fromkeys(self._absent))
+        absent: dict[str, Any] = dict.fromkeys(self._absent)  # sinkage off soft ground
+        return [ContactForces(**{key: values[c * width + k] for k, key in enumerate(self._keys)}, **absent)
                 for c in range(values.numel() // width)]
 
-    def loads_and_forces(self, accel):
+    def loads_and_forces(self, accel: ca.SX) -> list[ContactForces]:
         """Per-contact loads and forces at ``accel``, with d solved there."""
         return self.forces(accel, self.solve_split(accel))
 
-    def solve_loop(self, steps):
+    def solve_loop(self, steps: int) -> tuple[ca.SX | ca.DM, ca.SX]:
         """Accelerations and speed differences of the load/acceleration loop (``steps`` Newton
         steps on a from a = 0, each with d re-solved from the previous d)."""
-        accel = ca.DM.zeros(2)
+        accel: ca.SX | ca.DM = ca.DM.zeros(2)
         d = self.solve_split(accel)
         for _ in range(steps):
             value, by_accel, by_split, gap_by_accel = self._loop(accel, d, *self.args)
@@ -130,28 +143,31 @@ class OpenDifferentialDrive(Driveline):
     F_x,L,i = F_x,R,i at the steady loads.
     """
 
-    def __init__(self, graph):
+    def __init__(self, graph: Assembly) -> None:
         super().__init__(graph)
         self.unknowns = unknowns(graph.n)
         self._split = ca.SX.sym("d", graph.n)
-        self.start = None  # the kinematic split d0, set by loop()
+        self.start: ca.SX | None = None  # the kinematic split d0, set by loop()
 
     @property
-    def split(self):
+    def split(self) -> ca.SX | None:
         return self._split
 
-    def at(self, contacts: list, d) -> list:
-        return contacts if d is self._split else [con.substituted(self._split, d) for con in contacts]
+    def at(self, contacts: list[ContactKinematics], d: ca.SX | None) -> list[ContactKinematics]:
+        return contacts if d is self._split else [con.substituted(self._split, _given(d)) for con in contacts]
 
-    def steady_values(self, steady, d):
-        return ca.substitute(steady, self._split, d)
+    def steady_values(self, steady: ca.SX, d: ca.SX | None) -> ca.SX:
+        return ca.substitute(steady, self._split, _given(d))
 
-    def declared(self, d) -> list:
-        return list(zip(self.unknowns, ca.vertsplit(d)))
+    def declared(self, d: ca.SX | None) -> list[tuple[Variable, Value]]:
+        return list(zip(self.unknowns, ca.vertsplit(_given(d))))
 
-    def loop(self, contacts, wheel_speed=None):
+    def loop(self, contacts: list[ContactKinematics],
+             wheel_speed: Value | None = None) -> LoopSolution:
         graph = self.graph
         x, u_in, p, a, opts, loads = graph.x, graph.u_in, graph.p, graph.a, graph.options, graph.loads
+        if wheel_speed is None:
+            raise TypeError("open differentials share the drive's wheel-speed input (Ackermann steering)")
         differential = OpenDifferentials(lambda accel: loads.forces(accel, contacts), loads.loop_residual, contacts,
                                          self._split, a, x, u_in, p, wheel_speed, opts.speed_scale,
                                          opts.differential_iterations)
@@ -164,7 +180,7 @@ class OpenDifferentialDrive(Driveline):
         forces = differential.forces(accel, d)
         return accel, forces, [con.substituted(self._split, d) for con in contacts], d, load_loop
 
-    def steady_forms(self):
+    def steady_forms(self) -> SteadyForms:
         """The steady form and the equal-torque gaps with d given ``(x, u, d, p)``."""
         graph = self.graph
         x, u_in, p, split = graph.x, graph.u_in, graph.p, self._split
@@ -176,7 +192,8 @@ class OpenDifferentialDrive(Driveline):
                           ["x", "u", "d", "p"], ["gap"])
         return steady, gap
 
-    def trim_form(self, model_f, steady, outputs, linear_loads, steady_model) -> tuple:
+    def trim_form(self, model_f: ca.Function, steady: SteadyForms, outputs: ca.Function, linear_loads: ca.Function,
+                  steady_model: SteadyModel | None) -> tuple[TrimForm, ca.Function]:
         """d given (unknowns of the trim's Newton system, with the equal-torque equations beside
         the equilibrium), the load loop solved for that d, the parts' states at their steady
         values; the steady form ``(x, u, p)`` is the model form itself, which solves d inside."""
@@ -191,6 +208,8 @@ class OpenDifferentialDrive(Driveline):
         forces_given = loads.forces(accel_given, contacts)
         _, _, values_given, _ = graph.assemble(accel_given, forces_given, contacts, split, steady=True)
         given = ["x", "u", "d", "p"]
+        if not isinstance(steady, tuple) or self.start is None:
+            raise TypeError("the open differentials' trim form is built on their steady forms, after loop()")
         steady_given, gap = steady
         form = TrimForm(
             steady=steady_given, gap=gap,

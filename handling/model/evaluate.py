@@ -8,13 +8,15 @@ writes the results straight into NumPy arrays — given ones, or new ones.
 from __future__ import annotations
 
 from collections import OrderedDict
-from typing import Sequence
+from typing import Callable, Hashable, Sequence
 
 import casadi as ca
 import numpy as np
 
 from .. import interrupts
 from ..errors import HandlingError
+from ..typing import FloatArray
+from .graph import VehicleModel
 
 
 def _flat(array: np.ndarray) -> memoryview:
@@ -22,7 +24,7 @@ def _flat(array: np.ndarray) -> memoryview:
     flat = array.reshape(-1, order="F")
     if not np.shares_memory(flat, array):  # pragma: no cover - callers pass column-major blocks
         raise HandlingError("internal: a result buffer must be a contiguous column-major block")
-    return memoryview(flat)
+    return memoryview(flat)  # type: ignore[arg-type]  # numpy's stubs give ndarray a buffer from Python 3.12 on
 
 
 #: Input and output sizes of recently evaluated Functions, keyed by ``id`` (each entry keeps its
@@ -71,7 +73,8 @@ def evaluate(function: ca.Function, arguments: Sequence, results: Sequence[np.nd
             raise HandlingError(f"internal: argument {i} of {function.name()} has {data.size} values, "
                                 f"expected {nnz_in[i]}")
         keep.append(data)
-        buffer.set_arg(i, memoryview(data))
+        # casadi's stubs ask for the size beside the buffer (its binding takes it from the memoryview)
+        buffer.set_arg(i, memoryview(data))  # type: ignore[call-arg, arg-type]  # and numpy's: see _flat
     out = []
     for i, shape in enumerate(shapes_out):
         block = results[i] if results is not None else np.zeros(shape, order="F")
@@ -79,7 +82,7 @@ def evaluate(function: ca.Function, arguments: Sequence, results: Sequence[np.nd
             raise HandlingError(f"internal: result {i} of {function.name()} has shape {block.shape}, "
                                 f"expected {shape}")
         out.append(block)
-        buffer.set_res(i, _flat(block))
+        buffer.set_res(i, _flat(block))  # type: ignore[call-arg]  # the size from the memoryview, as set_arg
     call()
     return out
 
@@ -95,7 +98,7 @@ BLOCK = 4096
 THREADED_AT = 256
 
 
-def mapped(model, point: ca.Function, key, n: int, threads: int) -> ca.Function:
+def mapped(model: VehicleModel, point: ca.Function, key: Hashable, n: int, threads: int) -> ca.Function:
     """``point`` mapped over ``n`` points on ``threads`` threads (serially below
     :data:`THREADED_AT` points), memoised on ``model``."""
     if n == 1:
@@ -107,8 +110,8 @@ def mapped(model, point: ca.Function, key, n: int, threads: int) -> ca.Function:
                           lambda: point.map(n, "thread", threads) if threads > 1 else point.map(n))
 
 
-def evaluate_points(model, point: ca.Function, key, columns: Sequence[np.ndarray], threads: int,
-                    after_block=None) -> list[np.ndarray]:
+def evaluate_points(model: VehicleModel, point: ca.Function, key: Hashable, columns: Sequence[FloatArray], threads: int,
+                    after_block: Callable[[int], object] | None = None) -> list[FloatArray]:
     """Evaluate a one-point Function on N points, block by block, straight into NumPy arrays.
 
     Parameters

@@ -15,17 +15,24 @@ friction limit before solving).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import casadi as ca
 
+from ..typing import Value
+from ..vehicle import Vehicle
 from ..vehicle.laws import CONTACT_GEOMETRY, LAW_SCHEMAS
 from . import terramechanics
 from .physics import flexible_pad_force
 
+#: a force law: ``(s_x, s_y, alpha, F_z, par) -> (F_x, F_y)``
+LawFunction = Callable[[Value, Value, Value, Value, Mapping[str, Any]], tuple[Value, Value]]
 
-def flexible_pad(s_x, s_y, alpha, normal_force, par):
+
+def flexible_pad(s_x: Value, s_y: Value, alpha: Value, normal_force: Value,
+                 par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""Maclaurin's flexible-pad law (thesis 2.9–2.12), see
     :func:`handling.model.physics.flexible_pad_force`:
     :math:`F_R = \text{peak}\,\mu F_z (1 - e^{-E s})`, s = |(s_x, s_y)|, F along (s_x, −s_y)."""
@@ -33,7 +40,7 @@ def flexible_pad(s_x, s_y, alpha, normal_force, par):
                               par["slip_scale"])
 
 
-def linear(s_x, s_y, alpha, normal_force, par):
+def linear(s_x: Value, s_y: Value, alpha: Value, normal_force: Value, par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""Linear law without saturation: :math:`F_x = k_x F_z s_x`, :math:`F_y = -k_y F_z s_y`.
 
     Notes
@@ -45,7 +52,7 @@ def linear(s_x, s_y, alpha, normal_force, par):
     return par["longitudinal_stiffness"] * normal_force * s_x, -par["lateral_stiffness"] * normal_force * s_y
 
 
-def coulomb(s_x, s_y, alpha, normal_force, par):
+def coulomb(s_x: Value, s_y: Value, alpha: Value, normal_force: Value, par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""Merritt/Steeds sliding (Coulomb) friction, smoothed near zero slip.
 
     Notes
@@ -60,7 +67,7 @@ def coulomb(s_x, s_y, alpha, normal_force, par):
     return scale * s_x, -scale * s_y
 
 
-def tanh_law(s_x, s_y, alpha, normal_force, par):
+def tanh_law(s_x: Value, s_y: Value, alpha: Value, normal_force: Value, par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""Galvagno, Rondinelli and Velardocchia's hyperbolic-tangent law (thesis Table 1).
 
     Notes
@@ -75,7 +82,7 @@ def tanh_law(s_x, s_y, alpha, normal_force, par):
             force * ca.tanh(-3.0 * alpha / par["slip_angle_threshold"]))
 
 
-def kitano(s_x, s_y, alpha, normal_force, par):
+def kitano(s_x: Value, s_y: Value, alpha: Value, normal_force: Value, par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""Kitano and Kuma's exponential law (thesis 2.2).
 
     Notes
@@ -89,12 +96,13 @@ def kitano(s_x, s_y, alpha, normal_force, par):
     return per_slip * s_x, -per_slip * s_y
 
 
-def _magic(x, b, c, d, e):
+def _magic(x: Value, b: Value, c: Value, d: Value, e: Value) -> Value:
     bx = b * x
     return d * ca.sin(c * ca.atan(bx - e * (bx - ca.atan(bx))))
 
 
-def magic_formula(s_x, s_y, alpha, normal_force, par):
+def magic_formula(s_x: Value, s_y: Value, alpha: Value, normal_force: Value,
+                  par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""Pacejka–Bakker Magic Formula, pure slip, combined by the similarity method (1992).
 
     Notes
@@ -116,7 +124,8 @@ def magic_formula(s_x, s_y, alpha, normal_force, par):
     return fx0 * s_x / sigma, -fy0 * s_y / sigma
 
 
-def bekker_janosi(s_x, s_y, alpha, normal_force, par):
+def bekker_janosi(s_x: Value, s_y: Value, alpha: Value, normal_force: Value,
+                  par: Mapping[str, Any]) -> tuple[Value, Value]:
     r"""A rigid wheel on soft soil: Bekker's sinkage, Mohr–Coulomb strength, Janosi–Hanamoto shear.
 
     Notes
@@ -141,7 +150,8 @@ def bekker_janosi(s_x, s_y, alpha, normal_force, par):
     return force * s_x / slip, -force * s_y / slip
 
 
-def _tracks_only(s_x, s_y, alpha, normal_force, par):  # pragma: no cover - the schema refuses tyres
+def _tracks_only(s_x: Value, s_y: Value, alpha: Value, normal_force: Value,
+                 par: Mapping[str, Any]) -> tuple[Value, Value]:  # pragma: no cover - the schema refuses tyres
     raise NotImplementedError("the Merritt/Steeds law acts along a track (handling.model.terramechanics)")
 
 
@@ -170,21 +180,22 @@ class ForceLaw:
         ``wheel_diameter``) among its parameters.
     """
 
-    function: Callable
+    function: LawFunction
     scalar: tuple[str, ...]
     per_axle: tuple[str, ...]
-    stiffness: Callable
-    limit: Callable
+    stiffness: Callable[[Mapping[str, Any]], tuple[Value, Value]]
+    limit: Callable[[Mapping[str, Any]], float]
     distributed: bool = False
     geometry: bool = False
 
 
-def _law(name, function, stiffness, limit, distributed: bool = False) -> ForceLaw:
+def _law(name: str, function: LawFunction, stiffness: Callable[[Mapping[str, Any]], tuple[Value, Value]],
+         limit: Callable[[Mapping[str, Any]], float], distributed: bool = False) -> ForceLaw:
     schema = LAW_SCHEMAS[name]
     return ForceLaw(function, schema.scalar, schema.per_axle, stiffness, limit, distributed, schema.geometry)
 
 
-def _soil_length(par) -> float:
+def _soil_length(par: Mapping[str, Any]) -> float:
     """The length over which the shear displacement builds up, for first guesses: the track's
     ground contact, or a tenth of the wheel diameter."""
     return par["contact_length"] if "contact_length" in par else 0.1 * par["wheel_diameter"]
@@ -223,7 +234,7 @@ LAWS: dict[str, ForceLaw] = {
                            lambda p: p["friction"], distributed=True),
 }
 
-def law_parameters(vehicle, axle: int) -> dict:
+def law_parameters(vehicle: Vehicle, axle: int) -> dict[str, float]:
     """The parameters of the vehicle's force law on ``axle`` (0-based) for its stiffness and
     limit (:class:`ForceLaw`): the ``[ground]`` values, and for the soft-ground laws the contact
     geometry, the vehicle's weight and (a bound of) its contact area — a track's ground contact,
@@ -231,9 +242,9 @@ def law_parameters(vehicle, axle: int) -> dict:
     par = dict(vehicle.ground.axle_parameters(axle))
     if LAWS[vehicle.ground.law].geometry:
         par.update({key: getattr(vehicle.axles, key) for key in CONTACT_GEOMETRY[vehicle.contact]})
-        width = vehicle.axles.contact_width
-        per_side = (vehicle.axles.contact_length if vehicle.contact == "track"
-                    else vehicle.axle_count * 0.5 * math.pi * vehicle.axles.wheel_diameter)
+        width = par["contact_width"]
+        per_side = (par["contact_length"] if vehicle.contact == "track"
+                    else vehicle.axle_count * 0.5 * math.pi * par["wheel_diameter"])
         par.update(weight=vehicle.weight, contact_area=2 * width * per_side)
     return par
 

@@ -18,23 +18,27 @@ CasADi's exact derivatives. States, inputs and outputs are named (:attr:`state_n
 from __future__ import annotations
 
 import copy
-from typing import Callable, Hashable
+from collections.abc import Sequence
+from typing import Callable, Hashable, TypeVar
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import SpecificationError
-from ..vehicle import load_vehicle
+from ..typing import FloatArray, Value
+from ..vehicle import Vehicle, load_vehicle
+from ..vehicle.files import VehicleLike
 from ..vehicle.parameters import DRIVELINES as VEHICLE_DRIVELINES
 from . import physics
 from . import hull
 from .contacts import OUTPUTS as CONTACT_OUTPUTS
-from .contacts import ContactLoads, contact_kinematics, output_values, wheel_loads
+from .contacts import ContactForces, ContactKinematics, ContactLoads, contact_kinematics, output_values, wheel_loads
 from .declarations import names, units
 from .hull import STATE_NAMES
 from .differential import OpenDifferentialDrive
-from .drivelines import LockedDrive
-from .layout import STEADY_STATE, TrimLayout
+from .drivelines import Driveline, LockedDrive, ShareForm, SteadyForms
+from .layout import STEADY_STATE, TrimForm, TrimLayout
 from .memo import FunctionMemo
 from .parts import PartContext, declared_margins, declared_states
 from .powertrain import vehicle_parts
@@ -43,6 +47,8 @@ from .parameters import parameter_vector
 
 #: How many Functions built on one graph (trim solvers, Jacobians, integrators, ...) a model keeps.
 FUNCTION_CACHE_SIZE = 256
+#: what a memoised builder makes: a Function, or a marker (registry's "not compiled")
+_Built = TypeVar("_Built")
 
 #: the drivelines by the name a vehicle file gives (:mod:`handling.model.drivelines`); a skid
 #: steerer's sides are inputs, so it has the locked drive
@@ -57,7 +63,7 @@ class VehicleModel:
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
         The vehicle (or a shipped name / TOML path). Its parameters are the defaults of ``p``.
     options : ModelOptions, optional
 
@@ -132,7 +138,7 @@ class VehicleModel:
     trim unknown is.
     """
 
-    def __init__(self, vehicle, options: ModelOptions | None = None):
+    def __init__(self, vehicle: VehicleLike, options: ModelOptions | None = None) -> None:
         vehicle = load_vehicle(vehicle)
         self.vehicle = vehicle
         self.options = options or ModelOptions()
@@ -162,7 +168,7 @@ class VehicleModel:
         #: where each trim unknown is (the state, the inputs, the open differentials' d): its one owner
         self.trim_layout = TrimLayout(self.input_names, names(self.trim_form.unknowns), self.state_names)
 
-    def _parameter_vector(self, vehicle) -> tuple[list[str], np.ndarray]:
+    def _parameter_vector(self, vehicle: Vehicle) -> tuple[list[str], FloatArray]:
         """The names and values of ``p``: the vehicle's, then every part's own (those the vehicle
         file switches on with this vehicle's values)."""
         vehicle_names, values = parameter_vector(vehicle)
@@ -171,7 +177,7 @@ class VehicleModel:
                 np.concatenate([values, np.array([value for _, value in own], dtype=float)]))
 
     # ------------------------------------------------------------------ public helpers
-    def parameters(self, vehicle=None) -> np.ndarray:
+    def parameters(self, vehicle: VehicleLike | None = None) -> FloatArray:
         """The numeric ``p`` of ``vehicle`` (default: the model's own), checked to share the
         model's structure."""
         if vehicle is None:
@@ -191,7 +197,7 @@ class VehicleModel:
         except KeyError:
             raise SpecificationError(f"unknown output {name!r}; see VehicleModel.output_names") from None
 
-    def output_dict(self, y) -> dict[str, float]:
+    def output_dict(self, y: ArrayLike | ca.DM) -> dict[str, float]:
         """Map a numeric output vector to ``{name: value}``."""
         y = np.asarray(y, dtype=float).ravel()
         return dict(zip(self.output_names, y.tolist()))
@@ -200,7 +206,7 @@ class VehicleModel:
         """Whether a Function is memoised under ``key`` (see :meth:`function`)."""
         return key in self._functions
 
-    def bound_to(self, vehicle) -> "VehicleModel":
+    def bound_to(self, vehicle: VehicleLike) -> "VehicleModel":
         """The same graph (and the same memoised Functions) for another vehicle of this structure:
         a model whose ``vehicle`` and ``p`` are that vehicle's."""
         vehicle = load_vehicle(vehicle)
@@ -209,11 +215,26 @@ class VehicleModel:
         bound.vehicle, bound.p = vehicle, p
         return bound
 
-    def memo_keys(self) -> list:
+    @property
+    def share_form(self) -> ShareForm | None:
+        """The steady form with the tracks' shares kept apart, for the trim
+        (:class:`~handling.model.drivelines.ShareForm`; built on first use); None without a law
+        along the tracks, or with a drive whose own unknowns the trim solves."""
+        return self.function(("share_form",), self._share_form)
+
+    @property
+    def form_at(self) -> ca.Function | None:
+        """``(a, x, u, p) -> (xdot, y)``: ẋ and every output at given accelerations a, the load loop
+        not solved (``f`` and ``outputs`` are it at ``accelerations``; built on first use); None
+        where the loop also solves the open differentials' speed differences
+        (:meth:`Driveline.form_at <handling.model.drivelines.Driveline.form_at>`)."""
+        return self.function(("form_at",), self._form_at)
+
+    def memo_keys(self) -> list[Hashable]:
         """The keys of the Functions memoised on this graph (see :meth:`function`)."""
         return self._functions.keys()
 
-    def function(self, key: Hashable, build: Callable[[], ca.Function]) -> ca.Function:
+    def function(self, key: Hashable, build: Callable[[], _Built]) -> _Built:
         """A Function built on this graph, memoised under ``key`` (built with ``build()`` once).
 
         Every layer that derives a Function from the model (trim residuals and solvers, the
@@ -226,7 +247,7 @@ class VehicleModel:
         return self._functions.get(key, build)
 
     # ------------------------------------------------------------------ graph building
-    def _build(self):
+    def _build(self) -> None:
         """Build every Function of the model (see the class docstring): the contacts' kinematics
         and loads (:mod:`handling.model.contacts`), the steady form, the driveline's form of the
         load/acceleration loop, and the assembly of ẋ and the outputs (:class:`_Assembly`).
@@ -275,8 +296,10 @@ class VehicleModel:
         #: ``(x, u, p) -> x``: the model state of the steady state whose hull states x holds, every
         #: part's states at their steady values (x itself without parts: :mod:`handling.model.parts`)
         self.steady_state = ca.Function("steady_state", [x, u_in, p], [state], ["x", "u", "p"], ["state"])
-        self.trim_form, self.f_steady = graph.drive.trim_form(self.f, steady, steady_outputs, steady_loads,
-                                                              steady_model)
+        trim_form, self.f_steady = graph.drive.trim_form(self.f, steady, steady_outputs, steady_loads, steady_model)
+        self.trim_form: TrimForm = trim_form
+        self._share_form = graph.drive.share_form  # built on first use (share_form), on this graph
+        self._form_at = graph.drive.form_at  # likewise (form_at)
         # the contacts under the static loads (no load transfer): straight-line traction tests
         static = graph.loads.forces(ca.DM.zeros(2), contacts)
         self.traction_forces = ca.Function(
@@ -290,7 +313,15 @@ class _Assembly:
     """The symbols of one model graph and the steps that build its Functions (used once, by
     :meth:`VehicleModel._build`)."""
 
-    def __init__(self, model: "VehicleModel"):
+    kinematics: list[ContactKinematics]
+    model_kinematics: list[ContactKinematics]
+    steady_contacts: list[ContactKinematics]
+    steady_wheel_speed: Value | None
+    wheel_speed: Value | None
+    loads: ContactLoads
+    steady_accel: ca.SX
+
+    def __init__(self, model: "VehicleModel") -> None:
         vehicle, opts, n = model.vehicle, model.options, model.axle_count
         self.vehicle, self.options, self.n, self.steering = vehicle, opts, n, model.steering
         self.contact_names = model.contact_names
@@ -300,12 +331,13 @@ class _Assembly:
         self.has_parts = bool(self.parts)
         #: some part has states (the steady forms are then built on the parts' steady values)
         self.has_states = any(states for _, states in self.parts)
-        self.part_output_units: dict = {}
+        self.part_output_units: dict[str, str] = {}
         self.x = ca.vertcat(hull_state, *self.part_states) if self.has_states else hull_state
         self.u_in = ca.SX.sym("u", 2)
         self.p = ca.SX.sym("p", len(model.parameter_names))
         self.a = ca.SX.sym("a", 2)
-        self.par = par = {name: self.p[i] for i, name in enumerate(model.parameter_names)}
+        self.par: dict[str, Value] = {name: self.p[i] for i, name in enumerate(model.parameter_names)}
+        par = self.par
         # the ground a plane: its grade and cross slope under the body at the heading ψ (the file's at ψ = 0)
         par["grade"], par["cross_slope"] = physics.body_slopes(par["grade"], par["cross_slope"], self.x[5])
         eps = opts.speed_scale
@@ -315,7 +347,7 @@ class _Assembly:
         self.speed_smooth = physics.smooth_abs(self.speed, eps)
         self.speed_scale = eps
         #: the driveline: its own unknowns, equations and load loop (:mod:`handling.model.drivelines`)
-        self.drive = DRIVELINES[vehicle.driveline or "locked"](self)
+        self.drive: Driveline = DRIVELINES[vehicle.driveline or "locked"](self)
         self.drag = physics.aerodynamic_drag(u, self.speed_smooth, par["air_density"], par["frontal_area"],
                                              par["drag_coefficient"])
         springs = [par[f"suspension_stiffness_{i + 1}"] for i in range(n)]
@@ -335,11 +367,11 @@ class _Assembly:
         steady_states = self._split_by_part(self.steady) if self.has_states else []
         #: the contacts as the force laws see them: from the parts' states (the model form), and
         #: at the parts' steady values (the steady forms); one list without parts
-        self.contacts = self._through_parts(self.part_states, self.model_kinematics)
+        self.contacts: list[ContactKinematics] = self._through_parts(self.part_states, self.model_kinematics)
         self.steady_contacts = self._through_parts(steady_states, self.kinematics) if self.has_states else self.contacts
         self.loads = ContactLoads(vehicle, self.contacts, par, (u, v, r), opts, self.drag, self.speed_smooth)
 
-    def _kinematics(self, inputs):
+    def _kinematics(self, inputs: ca.SX) -> tuple[list[ContactKinematics], Value | None]:
         """Every contact's kinematics for the vehicle's two ``inputs`` (the steering kind's map),
         and the drive's one wheel-speed input (None where it has none)."""
         par, (u, v, r), opts = self.par, self.context.state, self.options
@@ -349,7 +381,7 @@ class _Assembly:
         return contact_kinematics(self.positions, par["track_width"], angles, peripheral, u, v, r, opts.slip,
                                   opts.speed_scale), wheel_speed
 
-    def _through_parts_inputs(self, states):
+    def _through_parts_inputs(self, states: Sequence[ca.SX]) -> ca.SX:
         """The inputs as every part in turn makes them for its ``states`` (the commanded ones,
         the same symbol, where no part changes them)."""
         inputs = self.u_in
@@ -357,14 +389,14 @@ class _Assembly:
             inputs = part.inputs(inputs, value, self.context)
         return inputs
 
-    def _through_parts(self, states, kinematics) -> list:
+    def _through_parts(self, states: Sequence[ca.SX], kinematics: list[ContactKinematics]) -> list[ContactKinematics]:
         """The contacts as every part in turn makes them for its ``states``, from ``kinematics``."""
         contacts = kinematics
         for (part, _), value in zip(self.parts, states):
             contacts = list(part.contacts(contacts, value, self.context))
         return contacts
 
-    def _split_by_part(self, column) -> list:
+    def _split_by_part(self, column: ca.SX) -> list[ca.SX]:
         """A column of every part's states cut into one column per part."""
         pieces, start = [], 0
         for _, states in self.parts:
@@ -372,17 +404,17 @@ class _Assembly:
             start += len(states)
         return pieces
 
-    def steady_values(self, d):
+    def steady_values(self, d: ca.SX | None) -> ca.SX:
         """The parts' steady states, at the driveline's unknowns ``d``."""
         return self.drive.steady_values(self.steady, d)
 
-    def steady_equations(self, forces):
+    def steady_equations(self, forces: list[ContactForces]) -> ca.SX:
         """(ΣF − m a)/m and M_z/I_z at the steady accelerations a = (−v r, u r)."""
         mass, inertia = self.par["mass"], self.par["yaw_inertia"]
         imbalance = self.loads.loop_residual(forces, self.steady_accel)
         return ca.vertcat(-imbalance[0] / mass, -imbalance[1] / mass, self.loads.yaw_moment(forces) / inertia)
 
-    def steady_functions(self):
+    def steady_functions(self) -> SteadyForms:
         """The steady form: with u̇ = v̇ = ṙ = 0 the accelerations are a = (−v r, u r), so the loads
         follow from the state without the load loop; the imbalance vanishes exactly where ẋ of f
         does. The driveline builds it (:meth:`Driveline.steady_forms
@@ -392,7 +424,8 @@ class _Assembly:
         self.steady_accel = ca.vertcat(-x[1] * x[2], x[0] * x[2])
         return self.drive.steady_forms()
 
-    def assemble(self, accel, forces: list, contacts: list, d, steady: bool = False):
+    def assemble(self, accel: ca.SX | ca.DM, forces: list[ContactForces], contacts: list[ContactKinematics],
+                 d: ca.SX | None, steady: bool = False) -> tuple[ca.SX, list[str], list[Value], dict[str, str]]:
         """ẋ, the names, values and units of the outputs for the accelerations, contact forces and
         contact kinematics given (and, with open differentials, the speed differences d); with
         ``steady`` the parts' states are at their steady values (the steady forms).
@@ -407,15 +440,17 @@ class _Assembly:
         u, v, r, psi = x[0], x[1], x[2], x[5]
         a_x, a_y = accel[0], accel[1]
         yaw_acceleration = self.loads.yaw_moment(forces) / par["yaw_inertia"]
-        rows = [a_x + v * r, a_y - u * r, yaw_acceleration,
-                u * ca.cos(psi) - v * ca.sin(psi), u * ca.sin(psi) + v * ca.cos(psi), r]
-        names, values, output_units = [], [], {}
+        rows: list[Value] = [a_x + v * r, a_y - u * r, yaw_acceleration,
+                             u * ca.cos(psi) - v * ca.sin(psi), u * ca.sin(psi) + v * ca.cos(psi), r]
+        names: list[str] = []
+        values: list[Value] = []
+        output_units: dict[str, str] = {}
         for con, fc, cname in zip(contacts, forces, self.contact_names):
-            for declared, value in zip(CONTACT_OUTPUTS, output_values(con, fc)):
+            for output, value in zip(CONTACT_OUTPUTS, output_values(con, fc)):
                 if value is not None:
-                    names.append(f"{declared.name}_{cname}")
+                    names.append(f"{output.name}_{cname}")
                     values.append(value)
-                    output_units[names[-1]] = declared.unit
+                    output_units[names[-1]] = output.unit
         scalars = self._scalar_outputs(accel, forces, contacts, yaw_acceleration)
         assert [name for name, _ in scalars] == [v.name for v in hull.OUTPUTS], "the hull's outputs as declared"
         output_units.update(units(hull.OUTPUTS), steering_input=self.steering.unit)
@@ -442,7 +477,7 @@ class _Assembly:
         return ca.vertcat(*rows), names + [name for name, _ in scalars], values + [value for _, value in scalars], \
             output_units
 
-    def _part_outputs(self, values: dict, held) -> list:
+    def _part_outputs(self, values: dict[str, Value], held: Sequence[ca.SX]) -> list[tuple[str, Value]]:
         """``[(name, value)]`` of every part's own outputs (:meth:`ModelPart.outputs
         <handling.model.parts.ModelPart.outputs>`), in the order of the parts."""
         out = []
@@ -456,7 +491,8 @@ class _Assembly:
                 out.append((variable.name, expression))
         return out
 
-    def _scalar_outputs(self, accel, forces, contacts, yaw_acceleration) -> list:
+    def _scalar_outputs(self, accel: ca.SX | ca.DM, forces: list[ContactForces], contacts: list[ContactKinematics],
+                        yaw_acceleration: Value) -> list[tuple[str, Value]]:
         """The vehicle's own outputs (speeds, accelerations, the handling inputs, the sides'
         torques and powers, the turning moment and μ_t, the resistances, the lift-off flag)."""
         x, par, positions, u_in = self.x, self.par, self.positions, self.u_in

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from ..typing import Value
 from .declarations import Variable, names
 
 
@@ -49,7 +50,7 @@ OUTPUTS = (
     Variable("lift_off", "-", "1 where a contact's load before the clamp is negative"),
 )
 
-def direction_margin(u, v) -> list:
+def direction_margin(u: Value, v: Value) -> list[tuple[str, None, Value]]:
     """``[("wrong_direction", None, u/V)]``: forward travel, > 0 while the hull moves forward
     (V smoothed at 1e-9 m/s; symbols or numbers)."""
     return [("wrong_direction", None, u / ca.fmax(ca.sqrt(u ** 2 + v ** 2), 1e-9))]

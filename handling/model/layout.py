@@ -10,11 +10,16 @@ It also owns the choice between the model's two forms (d solved in the graph, or
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any, Protocol, overload
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..typing import FloatArray, Symbolic, Vector
+from .declarations import Variable
 from .hull import STATE_NAMES
 
 #: the body velocities of a steady state (the position and heading are free)
@@ -48,7 +53,18 @@ class TrimForm:
     outputs: ca.Function
     linear_loads: ca.Function
     start: ca.Function
-    unknowns: tuple
+    unknowns: tuple[Variable, ...]
+
+
+class ModelForms(Protocol):
+    """What a layout reads of a :class:`~handling.model.VehicleModel` (which is built with it)."""
+
+    @property
+    def parts(self) -> Sequence[object]: ...
+    @property
+    def steady_state(self) -> ca.Function: ...
+    @property
+    def trim_form(self) -> TrimForm: ...
 
 
 class TrimLayout:
@@ -75,7 +91,8 @@ class TrimLayout:
         The unknowns every steady state has (the state and the inputs): a trim's ``w``.
     """
 
-    def __init__(self, input_names, split_names=(), state_names=STATE_NAMES):
+    def __init__(self, input_names: Iterable[str], split_names: Iterable[str] = (),
+                 state_names: Sequence[str] = STATE_NAMES) -> None:
         self.input_names = list(input_names)
         self.state_names = list(state_names)
         self.state_count = len(state_names)
@@ -99,27 +116,27 @@ class TrimLayout:
         return self.names.index(name)
 
     # -------------------------------------------------------------- parts of z
-    def state(self, z):
+    def state(self, z: Vector) -> Vector:
         """(u, v, r)."""
         return z[self._state]
 
-    def inputs(self, z):
+    def inputs(self, z: Vector) -> Vector:
         """The two inputs."""
         return z[self._inputs]
 
-    def input(self, z, k: int):
+    def input(self, z: Vector, k: int) -> Vector:
         """The ``k``-th input (0 or 1), by its place in :attr:`input_names`."""
         return z[self._inputs.start + k]
 
-    def split(self, z):
+    def split(self, z: Vector) -> Vector:
         """The speed differences d (empty without open differentials)."""
         return z[self._split]
 
-    def steady(self, z):
+    def steady(self, z: Vector) -> Vector:
         """A steady state's own unknowns ``w`` (the state and the inputs)."""
         return z[:self.base]
 
-    def x(self, z):
+    def x(self, z: Vector) -> Vector:
         """The model state of a steady state at the origin: (u, v, r, 0, 0, 0) and zeros for
         the states of the model's parts, which the steady forms hold at their steady values
         (:mod:`handling.model.parts`; the model state with those values:
@@ -132,14 +149,15 @@ class TrimLayout:
         state[:len(STEADY_STATE)] = z[self._state]
         return state
 
-    def model_state(self, model, z, p):
+    def model_state(self, model: ModelForms, z: ArrayLike, p: FloatArray) -> FloatArray:
         """The model state of the steady state ``z`` (or ``w``) of one point: :meth:`x` with the
         states of the model's parts at their steady values (``model.steady_state``), as NumPy."""
         x = self.x(np.asarray(z, dtype=float).ravel())
         return np.array(model.steady_state(x, self.inputs(np.asarray(z, dtype=float).ravel()), p)).ravel() \
             if model.parts else x
 
-    def named(self, w, outputs: dict | None = None) -> tuple[dict, dict]:
+    def named(self, w: FloatArray,
+              outputs: Mapping[str, Any] | None = None) -> tuple[dict[str, float], dict[str, float]]:
         """The state and the inputs of one steady state ``w`` as ``{name: float}``; with its
         ``outputs`` (``{name: value}``) the state holds the model's parts' states too (their
         steady values are outputs of the same names)."""
@@ -149,16 +167,40 @@ class TrimLayout:
         return state, dict(zip(self.input_names, map(float, self.inputs(w))))
 
     # -------------------------------------------------------------- the trim's form
-    def outputs(self, model, z, p):
+    @overload
+    def outputs(self, model: ModelForms, z: ca.SX, p: ca.SX) -> ca.SX: ...
+    @overload
+    def outputs(self, model: ModelForms, z: ca.MX, p: ca.MX) -> ca.MX: ...
+    @overload
+    def outputs(self, model: ModelForms, z: FloatArray, p: FloatArray) -> ca.DM: ...
+    @overload
+    def outputs(self, model: ModelForms, z: ca.DM, p: ca.DM) -> ca.DM: ...
+    def outputs(self, model: ModelForms, z: Vector, p: Vector) -> Symbolic:
         """Every model output at the trim unknowns ``z`` (the driveline's d as ``z`` holds them:
         :attr:`VehicleModel.trim_form`)."""
         return model.trim_form.outputs(self.x(z), self.inputs(z), self.split(z), p)
 
-    def linear_loads(self, model, z, p):
+    @overload
+    def linear_loads(self, model: ModelForms, z: ca.SX, p: ca.SX) -> ca.SX: ...
+    @overload
+    def linear_loads(self, model: ModelForms, z: ca.MX, p: ca.MX) -> ca.MX: ...
+    @overload
+    def linear_loads(self, model: ModelForms, z: FloatArray, p: FloatArray) -> ca.DM: ...
+    @overload
+    def linear_loads(self, model: ModelForms, z: ca.DM, p: ca.DM) -> ca.DM: ...
+    def linear_loads(self, model: ModelForms, z: Vector, p: Vector) -> Symbolic:
         """The normal loads before the clamp at zero, likewise."""
         return model.trim_form.linear_loads(self.x(z), self.inputs(z), self.split(z), p)
 
-    def start(self, model, w, p):
+    @overload
+    def start(self, model: ModelForms, w: ca.SX, p: ca.SX) -> ca.SX: ...
+    @overload
+    def start(self, model: ModelForms, w: ca.MX, p: ca.MX) -> ca.MX: ...
+    @overload
+    def start(self, model: ModelForms, w: FloatArray, p: FloatArray) -> FloatArray: ...
+    @overload
+    def start(self, model: ModelForms, w: ca.DM, p: ca.DM) -> FloatArray: ...
+    def start(self, model: ModelForms, w: Vector, p: Vector) -> FloatArray | ca.SX | ca.MX:
         """The trim unknowns ``z`` for a steady state's ``w``: w and the driveline's first guess of d."""
         d0 = model.trim_form.start(self.x(w), self.inputs(w), p)
         if isinstance(w, (ca.SX, ca.MX)):

@@ -24,18 +24,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, SupportsFloat
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
-from ..vehicle import Vehicle, per_axle, steering_kind
+from ..typing import FloatArray, Value
+from ..vehicle import SteeringKind, Vehicle, per_axle, steering_kind
 from . import physics
 from .force_laws import LAWS, law_parameters
 
 #: Default half-width of the neutral band of the static margin −S/(C·L) (dimensionless).
 NEUTRAL_TOLERANCE = 0.005
 
+#: The three classifications :func:`classify` returns.
 UNDERSTEER, NEUTRAL, OVERSTEER = "understeer", "neutral", "oversteer"
 
 
@@ -52,7 +56,7 @@ def classify(static_margin: float, tolerance: float = NEUTRAL_TOLERANCE) -> str:
     Notes
     -----
     Bayar's criterion for any number of axles (thesis §3.5; docs/design.md §6): understeer ⇔ S < 0
-    ⇔ Σ_front x_i C_i < Σ_rear |x_i| C_i, with a neutral band |S|/(C·L) ≤ tolerance.
+    ⇔ Σ_front x_i C_i < Σ_rear ``|x_i|`` C_i, with a neutral band ``|S|/(C·L)`` ≤ tolerance.
     """
     if not tolerance >= 0:
         raise SpecificationError(f"the neutral-band tolerance must be >= 0, got {tolerance!r}")
@@ -66,7 +70,7 @@ def classify(static_margin: float, tolerance: float = NEUTRAL_TOLERANCE) -> str:
 
 
 def speed_limit(stability_factor: float) -> tuple[str, float]:
-    """Characteristic (K > 0) or critical (K < 0) speed, m/s: sqrt(1/|K|).
+    """Characteristic (K > 0) or critical (K < 0) speed, m/s: ``sqrt(1/|K|)``.
 
     Notes
     -----
@@ -88,8 +92,9 @@ LINEAR_QUANTITIES = ("C", "S", "Q", "P", "Rk", "Q_eff", "static_margin", "stabil
                      "stability_factor_published", "equivalent_wheelbase", "equivalent_wheelbase_published")
 
 
-def linear_relations(cornering, positions, steer_ratios, longitudinal, mass, track_width, span,
-                     imposed_side_speeds: bool, kind) -> dict[str, Any]:
+def linear_relations(cornering: Sequence[Value], positions: Sequence[Value], steer_ratios: Sequence[Value],
+                     longitudinal: Value, mass: Value, track_width: Value, span: Value, imposed_side_speeds: bool,
+                     kind: SteeringKind) -> dict[str, Any]:
     """The linear n-axle sums and criteria from the axle stiffnesses (docs/design.md §6).
 
     Written with arithmetic only, so that the same relations work on floats, on NumPy arrays (one
@@ -131,7 +136,7 @@ def linear_relations(cornering, positions, steer_ratios, longitudinal, mass, tra
     return values
 
 
-def classify_many(static_margin, tolerance: float = NEUTRAL_TOLERANCE) -> np.ndarray:
+def classify_many(static_margin: ArrayLike, tolerance: float = NEUTRAL_TOLERANCE) -> NDArray[np.str_]:
     """:func:`classify` of every entry of an array of static margins (the same rule)."""
     classify(0.0, tolerance)  # validates the tolerance
     margin = np.asarray(static_margin, dtype=float)
@@ -212,7 +217,7 @@ class LinearCriteria:
     speed_kind: str = field(init=False)
     speed: float = field(init=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Evaluate the formulas.
 
         Notes
@@ -270,7 +275,7 @@ class LinearCriteria:
                    ratios, side, tolerance, vehicle.steering_kind.imposes_side_speeds(vehicle.driveline),
                    resistance_slip=vehicle.ground.rolling_resistance * m * g / (2 * side))
 
-    def steering_per_curvature(self, speed):
+    def steering_per_curvature(self, speed: ArrayLike) -> FloatArray:
         """Steady-state steering input per unit curvature, L_eq (1 + K V²) (rad·m or σ·m).
 
         Notes
@@ -283,7 +288,7 @@ class LinearCriteria:
         speed = np.asarray(speed, dtype=float)
         return self.equivalent_wheelbase * (1.0 + self.stability_factor * speed ** 2)
 
-    def sideslip_per_curvature(self, speed):
+    def sideslip_per_curvature(self, speed: ArrayLike) -> FloatArray:
         """Steady-state sideslip per unit curvature, β/κ = (P (δ/κ) − m V² − S)/C, rad·m."""
         speed = np.asarray(speed, dtype=float)
         return (self.P * self.steering_per_curvature(speed) - self.mass * speed ** 2 - self.S) / self.C
@@ -318,7 +323,7 @@ class LinearCriteria:
         }
 
 
-def finite_or_none(value):
+def finite_or_none(value: SupportsFloat | None) -> float | None:
     """``value`` as a float, or None where it is missing or not finite (for JSON)."""
     if value is None:
         return None

@@ -22,21 +22,34 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
+from ..typing import FloatArray
 from .graph import VehicleModel
 from .hull import STATE_NAMES
 from .linear import finite_or_none
+from .options import SX_OPTIONS
 from .registry import model_function
 
 #: The hull's states of the handling dynamics that the linearisation keeps (see the module
 #: docstring); a model's parts add theirs (``VehicleModel.linear_state_names``).
 LINEAR_STATES = ("u", "v", "r")
 LINEAR_STATE_UNITS = ("m/s", "m/s", "rad/s")
+
+
+class TrimLike(Protocol):
+    """A trim's result as :func:`linearise_trim` reads it (:class:`handling.trim.TrimResult`, a layer above)."""
+
+    @property
+    def x(self) -> FloatArray: ...
+    @property
+    def u(self) -> FloatArray: ...
+    def check(self) -> object: ...
 
 
 def _linear_rows(model: VehicleModel) -> list[int]:
@@ -50,12 +63,27 @@ def jacobian_function(model: VehicleModel, compiled: bool = False) -> ca.Functio
     ``x`` is the full state of the model (X, Y, ψ only enter as values; the matrices are taken
     with respect to ``model.linear_state_names``: u, v, r and the parts' states). ``compiled``
     returns it compiled to C (:mod:`handling.model.compiled`, cached on disk).
+
+    Notes
+    -----
+    ẋ and y are the model form G(a, x, u) at the accelerations a*(x, u) that the load loop
+    ρ(a, x, u) = 0 solves (:class:`~handling.model.VehicleModel`). Their Jacobians are
+    ∂G/∂z − ∂G/∂a (∂ρ/∂a)⁻¹ ∂ρ/∂z at a* (z the states and inputs; the implicit-function
+    theorem): first derivatives of the graph only, where differentiating the loop's Newton steps
+    takes the derivatives of their Jacobian ∂ρ/∂a too — a graph of less than half the size (the
+    10RWTV: 19 439 instructions instead of 43 078), the same numbers to rounding wherever the loop
+    is solved (one step solves the affine loop of firm ground exactly). With open differentials,
+    whose speed differences the loop solves too (:meth:`VehicleModel.form_at
+    <handling.model.VehicleModel.form_at>` is None), the loop's steps are differentiated.
     """
-    def build():
+    def build() -> ca.Function:
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
         p = ca.SX.sym("p", len(model.parameter_names))
         rows = _linear_rows(model)
+        form = model.form_at
+        if form is not None:
+            return _implicit_jacobians(model, form, x, u_in, p, rows)
         full = model.f(x, u_in, p)
         xdot = ca.vertcat(*[full[k] for k in rows])
         y = model.outputs(x, u_in, p)
@@ -69,6 +97,36 @@ def jacobian_function(model: VehicleModel, compiled: bool = False) -> ca.Functio
     return model_function(model, ("jacobians",), build, compiled=compiled)
 
 
+def _implicit_jacobians(model: VehicleModel, form: ca.Function, x: ca.SX, u_in: ca.SX, p: ca.SX,
+                        rows: list[int]) -> ca.Function:
+    """:func:`jacobian_function`'s Function by the implicit-function theorem on the load loop (its
+    Notes): ``form`` is :attr:`VehicleModel.form_at`.
+
+    The derivative of G along each state or input z_j is taken with the accelerations moving
+    along da/dz_j = −(∂ρ/∂a)⁻¹ ∂ρ/∂z_j, one forward direction each — G(a + S (z − z₀), z) at
+    z₀ = z, S = da/dz — rather than ∂G/∂z and ∂G/∂a combined afterwards: the same numbers, and
+    C code that compiles in less than half the time (every column finished where it is
+    computed)."""
+    states = ca.vertcat(*[x[k] for k in rows])
+    z = ca.vertcat(states, u_in)
+    a = ca.SX.sym("a", 2)
+    slope = ca.SX.sym("S", 2, z.numel())
+    at = ca.SX.sym("z0", z.numel())
+    xdot_a, y_a = form(a + ca.mtimes(slope, z - at), x, u_in, p)
+    value = ca.vertcat(*[xdot_a[k] for k in rows], y_a)
+    along = ca.Function("jacobians_along", [a, slope, at, x, u_in, p], [value, ca.jacobian(value, z)], SX_OPTIONS)
+    loop = model.load_loop(a, x, u_in, p)
+    loop_jacobians = ca.Function("load_loop_jacobians", [a, x, u_in, p], [ca.jacobian(loop, a), ca.jacobian(loop, z)],
+                                 SX_OPTIONS)
+    accel = model.accelerations(x, u_in, p)
+    rho_a, rho_z = loop_jacobians(accel, x, u_in, p)
+    value, total = along(accel, -ca.solve(rho_a, rho_z), z, x, u_in, p)
+    n, m = len(rows), states.numel()
+    return ca.Function("handling_jacobians", [x, u_in, p],
+                       [total[:n, :m], total[:n, m:], total[n:, :m], total[n:, m:], value[:n], value[n:]],
+                       ["x", "u", "p"], ["A", "B", "C", "D", "xdot", "y"], SX_OPTIONS)
+
+
 @dataclass(frozen=True)
 class Mode:
     """One eigenvalue of A and what it means.
@@ -78,9 +136,9 @@ class Mode:
     eigenvalue : complex
         λ, 1/s.
     natural_frequency : float
-        ω_n = |λ|, rad/s.
+        ω_n = ``|λ|``, rad/s.
     damping_ratio : float
-        ζ = −Re λ / |λ| (1 for a stable real mode, < 0 for a growing one).
+        ζ = −Re λ / ``|λ|`` (1 for a stable real mode, < 0 for a growing one).
     time_constant : float
         τ = −1/Re λ, s: the time in which the mode (or its envelope) decays by 1/e; negative for
         a growing mode (its e-folding time), inf for Re λ = 0.
@@ -232,16 +290,17 @@ class Linearisation:
         return data
 
 
-def _clean_matrix(matrix: np.ndarray) -> list:
+def _clean_matrix(matrix: FloatArray) -> list[list[float | None]]:
     return [[finite_or_none(v) for v in row] for row in matrix]
 
 
-def decays(eigenvalues) -> np.ndarray:
+def decays(eigenvalues: ArrayLike) -> NDArray[np.bool_]:
     """Whether every mode decays: all real parts < 0 (over the last axis, for stacks of points)."""
     return np.all(np.real(eigenvalues) < 0.0, axis=-1)
 
 
-def linearise(model: VehicleModel, x, u, p=None, *, compiled: bool = False) -> Linearisation:
+def linearise(model: VehicleModel, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None, *,
+              compiled: bool = False) -> Linearisation:
     """Exact Jacobians and modes of a model at a state and input.
 
     Parameters
@@ -295,13 +354,14 @@ def linearise(model: VehicleModel, x, u, p=None, *, compiled: bool = False) -> L
                          xdot=xdot.ravel(), outputs=y.ravel(), modes=modes, stable=stable)
 
 
-def linearise_trim(result, model: VehicleModel, p=None) -> Linearisation:
+def linearise_trim(result: TrimLike, model: VehicleModel, p: ArrayLike | None = None) -> Linearisation:
     """Linearise at a successful trim (a :class:`~handling.trim.TrimResult`)."""
     result.check()
     return linearise(model, result.x, result.u, p)
 
 
-def stable_states(model: VehicleModel, w: np.ndarray, p, *, compiled: bool | None = None) -> np.ndarray:
+def stable_states(model: VehicleModel, w: ArrayLike, p: ArrayLike, *,
+                  compiled: bool | None = None) -> NDArray[np.bool_]:
     """Whether each steady state decays back to itself: (N,) bool for the trim unknowns
     w = (u, v, r, input_1, input_2) of N points (False where w is not finite).
 
@@ -321,7 +381,7 @@ def stable_states(model: VehicleModel, w: np.ndarray, p, *, compiled: bool | Non
     if not finite.any():
         return out
     x = layout.x(w[:, finite])
-    def build():  # A alone, dense, for the zero-copy evaluation of many points
+    def build() -> ca.Function:  # A alone, dense, for the zero-copy evaluation of many points
         xs, us = ca.SX.sym("x", len(model.state_names)), ca.SX.sym("u", len(model.input_names))
         ps = ca.SX.sym("p", len(model.parameter_names))
         at = model.steady_state(xs, us, ps)  # the parts' states at their steady values
@@ -337,7 +397,7 @@ def stable_states(model: VehicleModel, w: np.ndarray, p, *, compiled: bool | Non
     return out
 
 
-def quasi_steady_output_jacobian(model: VehicleModel, lin: Linearisation, p=None) -> np.ndarray:
+def quasi_steady_output_jacobian(model: VehicleModel, lin: Linearisation, p: ArrayLike | None = None) -> FloatArray:
     r"""∂y/∂(u, v, r) at a linearisation's point with the parts' states following their steady
     values (:mod:`handling.model.parts`): the steady sense of the output Jacobian, in which a
     contact's cornering stiffness is read. Without parts, the first three columns of C.
@@ -352,7 +412,7 @@ def quasi_steady_output_jacobian(model: VehicleModel, lin: Linearisation, p=None
         return lin.C[:, hull]
     parts = [k for k, name in enumerate(lin.state_names) if name not in LINEAR_STATES]
 
-    def build():
+    def build() -> ca.Function:
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
         ps = ca.SX.sym("p", len(model.parameter_names))

@@ -68,7 +68,7 @@ class FunctionMemo:
     """Functions built on one graph, memoised under hashable keys (least recently used dropped
     beyond ``size``), each built once and per thread where CasADi needs it (module docstring)."""
 
-    def __init__(self, size: int):
+    def __init__(self, size: int) -> None:
         self.size = int(size)
         self._entries: "OrderedDict[Hashable, _Entry]" = OrderedDict()
         self._lock = threading.Lock()
@@ -78,7 +78,7 @@ class FunctionMemo:
     def __contains__(self, key: Hashable) -> bool:
         return key in self._entries
 
-    def keys(self) -> list:
+    def keys(self) -> list[Hashable]:
         with self._lock:
             return list(self._entries)
 
@@ -118,7 +118,7 @@ class FunctionMemo:
                 self._entries.move_to_end(key)
             return entry
 
-    def _key_lock(self, key: Hashable):
+    def _key_lock(self, key: Hashable) -> threading.RLock:
         with self._lock:
             return self._building.setdefault(key, threading.RLock())
 

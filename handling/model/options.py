@@ -72,7 +72,7 @@ class ModelOptions:
     terrain_points: int = 8
     parts: tuple = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.slip not in SLIP_FORMS:
             raise SpecificationError(f"slip must be one of {SLIP_FORMS}, got {self.slip!r}")
         if not self.speed_scale > 0 or not self.slip_scale > 0:

@@ -19,7 +19,7 @@ def parameter_vector(vehicle: Vehicle) -> tuple[list[str], np.ndarray]:
     Per-axle quantities are expanded to one entry per axle (``position_1``, ``shape_3``, ...).
     """
     n = vehicle.axle_count
-    entries = [
+    entries: list[tuple[str, float | None]] = [  # None: an optional key (the vehicle requires those used here)
         ("mass", vehicle.hull.mass),
         ("yaw_inertia", vehicle.hull.yaw_inertia),
         ("cg_height", vehicle.hull.cg_height),

@@ -40,10 +40,16 @@ through a part from its module to a test.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Container, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import casadi as ca
+
 from ..errors import SpecificationError
+from ..typing import Value
+from ..vehicle import Vehicle
+from .contacts import ContactKinematics
 from .declarations import Margin, Reason, Variable
 
 
@@ -70,13 +76,13 @@ class PartContext:
         at the longitudinal acceleration a_x (:func:`handling.model.contacts.wheel_loads`).
     """
 
-    parameters: dict
-    state: tuple
-    inputs: Any
+    parameters: dict[str, Any]
+    state: tuple[Value, Value, Value]
+    inputs: ca.SX
     speed_scale: float
     slip: str
-    contact_names: tuple
-    wheel_loads: Any = None
+    contact_names: tuple[str, ...]
+    wheel_loads: Callable[[Value], list[Value]] | None = None
 
 
 @dataclass(frozen=True)
@@ -88,69 +94,71 @@ class ModelPart:
     :meth:`steady_states`; the other hooks have defaults (no change, none, any vehicle).
     """
 
-    def check(self, vehicle) -> None:
+    def check(self, vehicle: Vehicle) -> None:
         """Raise :class:`~handling.errors.SpecificationError` for a vehicle the part cannot be part of."""
 
-    def states(self, contact_names: tuple) -> tuple:
+    def states(self, contact_names: tuple[str, ...]) -> tuple[Variable, ...]:
         """The part's states, :class:`~handling.model.declarations.Variable` s, in order (none
         by default)."""
         return ()
 
-    def parameters(self) -> tuple:
+    def parameters(self) -> tuple[tuple[Variable, float], ...]:
         """``((Variable, value), ...)``: the part's own entries of ``p`` (SI)."""
         return ()
 
-    def inputs(self, inputs, states, context: PartContext):
+    def inputs(self, inputs: ca.SX, states: ca.SX, context: PartContext) -> ca.SX:
         """The vehicle's two inputs as the steering kind maps them to the contacts, given the part's
         ``states`` (default: the inputs as commanded). A part that changes them (a drive whose
         peripheral speeds follow the commanded ones) gives the commanded inputs back at its
         :meth:`steady_states`."""
         return inputs
 
-    def contacts(self, contacts: list, states, context: PartContext) -> list:
+    def contacts(self, contacts: list[ContactKinematics], states: ca.SX,
+                 context: PartContext) -> list[ContactKinematics]:
         """The contacts' :class:`~handling.model.contacts.ContactKinematics` as the force laws see
         them, given the part's ``states`` (a column of symbols, in the declared order)."""
         return contacts
 
-    def derivatives(self, contacts: list, states, context: PartContext) -> list:
+    def derivatives(self, contacts: list[ContactKinematics], states: ca.SX, context: PartContext) -> list[Value]:
         """The time derivatives of the part's states (one expression per state, in order), with
         ``contacts`` the contacts' kinematics before any part changed them."""
         return []
 
-    def dynamics(self, contacts: list, values: dict, states, context: PartContext) -> list:
+    def dynamics(self, contacts: list[ContactKinematics], values: dict[str, Value], states: ca.SX,
+                 context: PartContext) -> list[Value]:
         """The time derivatives of the part's states where they depend on the model's outputs so far
         (``values`` by name: the contacts' forces and speeds, the hull's outputs); by default
         :meth:`derivatives`."""
         return self.derivatives(contacts, states, context)
 
-    def steady_states(self, contacts: list, context: PartContext) -> list:
+    def steady_states(self, contacts: list[ContactKinematics], context: PartContext) -> list[Value]:
         """The part's states in a steady state (where :meth:`derivatives` vanish), as expressions
         of the kinematics ``contacts`` (before any part changed them)."""
         return []
 
-    def outputs(self, values: dict, states, context: PartContext) -> list:
+    def outputs(self, values: dict[str, Value], states: ca.SX, context: PartContext) -> list[tuple[Variable, Value]]:
         """``[(Variable, expression), ...]``: the part's own outputs, from ``values`` (every
         output the model has so far, by name: the contacts', the hull's, the parts' states) and
         its ``states`` (in the steady forms, their steady values)."""
         return []
 
-    def margins(self, contact_names: tuple) -> tuple:
+    def margins(self, contact_names: tuple[str, ...]) -> tuple[Margin, ...]:
         """The part's validity margins, :class:`~handling.model.declarations.Margin` s naming
         the output (one of :meth:`outputs`) that is ≥ 0 inside the validity the part bounds."""
         return ()
 
-    def reasons(self) -> tuple:
+    def reasons(self) -> tuple[Reason, ...]:
         """The :class:`~handling.model.declarations.Reason` of every reason code the part's
         margins give."""
         return ()
 
-    def replaced_margins(self) -> tuple:
+    def replaced_margins(self) -> tuple[str, ...]:
         """The codes of the model's own validity margins that no longer bound the model with the
         part (a roll model that carries a lifted wheel replaces ``lift_off`` by its ``rollover``)."""
         return ()
 
 
-def check_parts(parts) -> tuple:
+def check_parts(parts: object) -> tuple[ModelPart, ...]:
     """``parts`` as a tuple of :class:`ModelPart` instances (the option's validation)."""
     if not isinstance(parts, tuple):
         raise SpecificationError(f"parts must be a tuple of model parts, got {type(parts).__name__}")
@@ -160,13 +168,15 @@ def check_parts(parts) -> tuple:
     return parts
 
 
-def declared_margins(parts, contact_names, output_names) -> tuple[tuple, dict]:
+def declared_margins(parts: Iterable[ModelPart], contact_names: Sequence[str],
+                     output_names: Container[str]) -> tuple[tuple[Margin, ...], dict[str, Reason]]:
     """Every part's margins, in the order of ``parts``, and ``{code: Reason}`` of their reason
     codes; refuses a margin on an output the model does not have, a code its part does not
     explain and a code two parts explain differently."""
-    margins, reasons = [], {}
+    margins: list[Margin] = []
+    reasons: dict[str, Reason] = {}
     for part in parts:
-        explained = {}
+        explained: dict[str, Reason] = {}
         for reason in part.reasons():
             if not isinstance(reason, Reason):
                 raise SpecificationError(f"{type(part).__name__}.reasons must give Reasons, got {reason!r}")
@@ -190,7 +200,8 @@ def declared_margins(parts, contact_names, output_names) -> tuple[tuple, dict]:
     return tuple(margins), reasons
 
 
-def declared_states(parts, contact_names) -> list[tuple[ModelPart, tuple]]:
+def declared_states(parts: Iterable[ModelPart],
+                    contact_names: Sequence[str]) -> list[tuple[ModelPart, tuple[Variable, ...]]]:
     """Each part with its declared states; refuses a state declared twice."""
     declared, seen = [], set()
     for part in parts:

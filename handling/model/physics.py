@@ -8,14 +8,18 @@ contacts at y = +t/2, right at y = −t/2, SI units.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import casadi as ca
+
+from ..typing import Value
 
 # the road-wheel angles of a steered axle are the Ackermann kind's own relation (its kinematics:
 # handling.vehicle.steering); named here beside the other relations of the model
 from ..vehicle.steering import ackermann_wheel_angles  # noqa: F401
 
 
-def smooth_abs(value, scale):
+def smooth_abs(value: Value, scale: Value) -> Value:
     r"""Smooth absolute value, :math:`\sqrt{a^2 + \varepsilon^2}`.
 
     Equal to :math:`|a|` to relative order :math:`(\varepsilon/a)^2` away from zero, and smooth
@@ -24,7 +28,7 @@ def smooth_abs(value, scale):
     return ca.sqrt(value * value + scale * scale)
 
 
-def contact_point_velocity(u, v, yaw_rate, x, y):
+def contact_point_velocity(u: Value, v: Value, yaw_rate: Value, x: Value, y: Value) -> tuple[Value, Value]:
     r"""Body-frame velocity of the hull above a contact at (x, y).
 
     Notes
@@ -34,7 +38,7 @@ def contact_point_velocity(u, v, yaw_rate, x, y):
     return u - yaw_rate * y, v + yaw_rate * x
 
 
-def to_wheel_frame(u_c, v_c, wheel_angle):
+def to_wheel_frame(u_c: Value, v_c: Value, wheel_angle: Value) -> tuple[Value, Value]:
     r"""Rotate a body-frame velocity (or force) into the frame of a wheel steered by δ_w.
 
     Notes
@@ -46,7 +50,7 @@ def to_wheel_frame(u_c, v_c, wheel_angle):
     return u_c * c + v_c * s, -u_c * s + v_c * c
 
 
-def to_body_frame(f_x, f_y, wheel_angle):
+def to_body_frame(f_x: Value, f_y: Value, wheel_angle: Value) -> tuple[Value, Value]:
     r"""Rotate a wheel-frame force back to the body frame (the thesis omits this; docs/design.md §3).
 
     Notes
@@ -58,7 +62,7 @@ def to_body_frame(f_x, f_y, wheel_angle):
     return f_x * c - f_y * s, f_x * s + f_y * c
 
 
-def sliding_slip(u_w, v_w, peripheral_speed, speed_scale):
+def sliding_slip(u_w: Value, v_w: Value, peripheral_speed: Value, speed_scale: Value) -> tuple[Value, Value]:
     r"""Slip vector from the sliding velocity of the pad over the ground (docs/design.md §3 decision).
 
     Parameters
@@ -88,7 +92,7 @@ def sliding_slip(u_w, v_w, peripheral_speed, speed_scale):
     return (peripheral_speed - u_w) / magnitude, v_w / magnitude
 
 
-def thesis_slip(u_c, v_c, wheel_angle, peripheral_speed):
+def thesis_slip(u_c: Value, v_c: Value, wheel_angle: Value, peripheral_speed: Value) -> tuple[Value, Value]:
     r"""The thesis's forward-driving slips: longitudinal slip and tan of the slip angle.
 
     Parameters
@@ -111,7 +115,7 @@ def thesis_slip(u_c, v_c, wheel_angle, peripheral_speed):
     return (peripheral_speed - u_c) / peripheral_speed, (v_c * c - u_c * s) / (u_c * c + v_c * s)
 
 
-def slip_angle(u_w, v_w, speed_scale):
+def slip_angle(u_w: Value, v_w: Value, speed_scale: Value) -> Value:
     r"""Slip angle of a contact, ISO 8855 sign: + when the contact moves to the left of its heading.
 
     Notes
@@ -124,7 +128,8 @@ def slip_angle(u_w, v_w, speed_scale):
     return ca.atan2(v_w, smooth_abs(u_w, speed_scale))
 
 
-def flexible_pad_force(s_x, s_y, normal_force, friction, peak, shape, slip_scale):
+def flexible_pad_force(s_x: Value, s_y: Value, normal_force: Value, friction: Value, peak: Value, shape: Value,
+                       slip_scale: Value) -> tuple[Value, Value]:
     r"""Maclaurin's flexible-pad combined-slip force law.
 
     Parameters
@@ -159,8 +164,8 @@ def flexible_pad_force(s_x, s_y, normal_force, friction, peak, shape, slip_scale
     return force_per_slip * s_x, -force_per_slip * s_y
 
 
-def rolling_resistance(normal_force, rolling_speed, vehicle_speed, coefficient, speed_coefficient,
-                       speed_scale):
+def rolling_resistance(normal_force: Value, rolling_speed: Value, vehicle_speed: Value, coefficient: Value,
+                       speed_coefficient: Value, speed_scale: Value) -> Value:
     r"""Rolling resistance of one contact along its rolling direction, N (negative = opposing).
 
     Notes
@@ -174,7 +179,8 @@ def rolling_resistance(normal_force, rolling_speed, vehicle_speed, coefficient, 
     return -normal_force * (coefficient + speed_coefficient * vehicle_speed) * direction
 
 
-def aerodynamic_drag(u, vehicle_speed, air_density, frontal_area, drag_coefficient):
+def aerodynamic_drag(u: Value, vehicle_speed: Value, air_density: Value, frontal_area: Value,
+                     drag_coefficient: Value) -> Value:
     r"""Longitudinal aerodynamic drag at the CG, N (negative = opposing forward motion).
 
     Notes
@@ -187,7 +193,8 @@ def aerodynamic_drag(u, vehicle_speed, air_density, frontal_area, drag_coefficie
     return -0.5 * air_density * frontal_area * drag_coefficient * vehicle_speed * u
 
 
-def heave_pitch_loads(normal_load, pitch_moment, positions, stiffness):
+def heave_pitch_loads(normal_load: Value, pitch_moment: Value, positions: Sequence[Value],
+                      stiffness: Sequence[Value]) -> list[Value]:
     r"""Per-wheel normal loads (side average) of a rigid body on n linear springs per side.
 
     Parameters
@@ -221,7 +228,8 @@ def heave_pitch_loads(normal_load, pitch_moment, positions, stiffness):
     return [k * (heave + x * pitch) for k, x in zip(stiffness, positions)]
 
 
-def pitch_moment(mass, cg_height, longitudinal_acceleration, drag, gravity, grade):
+def pitch_moment(mass: Value, cg_height: Value, longitudinal_acceleration: Value, drag: Value, gravity: Value,
+                 grade: Value) -> Value:
     r"""Moment :math:`\sum_c x_c F_{z,c}` that the normal loads must supply, N m.
 
     Notes
@@ -234,7 +242,8 @@ def pitch_moment(mass, cg_height, longitudinal_acceleration, drag, gravity, grad
     return -cg_height * (mass * longitudinal_acceleration - drag + mass * gravity * ca.sin(grade))
 
 
-def lateral_load_transfer(mass, cg_height, specific_force, track_width, stiffness):
+def lateral_load_transfer(mass: Value, cg_height: Value, specific_force: Value, track_width: Value,
+                          stiffness: Sequence[Value]) -> list[Value]:
     r"""Load moved from the left to the right wheel of each axle by the lateral specific force, N
     (the rigid transfer of the thesis).
 
@@ -249,7 +258,7 @@ def lateral_load_transfer(mass, cg_height, specific_force, track_width, stiffnes
     return [mass * specific_force * cg_height * k / (track_width * total) for k in stiffness]
 
 
-def normal_weight(mass, gravity, grade, cross_slope):
+def normal_weight(mass: Value, gravity: Value, grade: Value, cross_slope: Value) -> Value:
     r"""The weight's component normal to the ground, :math:`m g\cos\theta\cos\theta_c`, N.
 
     Notes
@@ -261,7 +270,7 @@ def normal_weight(mass, gravity, grade, cross_slope):
     return mass * gravity * ca.cos(grade) * ca.cos(cross_slope)
 
 
-def gravity_along_body(mass, gravity, grade, cross_slope):
+def gravity_along_body(mass: Value, gravity: Value, grade: Value, cross_slope: Value) -> tuple[Value, Value]:
     r"""The weight's components along the body's x and y axes, N (see :func:`normal_weight`).
 
     Notes
@@ -273,7 +282,7 @@ def gravity_along_body(mass, gravity, grade, cross_slope):
     return -mass * gravity * ca.sin(grade), -mass * gravity * ca.cos(grade) * ca.sin(cross_slope)
 
 
-def lateral_specific_force(lateral_acceleration, gravity, grade, cross_slope):
+def lateral_specific_force(lateral_acceleration: Value, gravity: Value, grade: Value, cross_slope: Value) -> Value:
     r"""The lateral force the ground must give per unit mass, :math:`a_s = a_y + g\cos\theta\sin\theta_c`, m/s².
 
     Notes
@@ -285,7 +294,7 @@ def lateral_specific_force(lateral_acceleration, gravity, grade, cross_slope):
     return lateral_acceleration + gravity * ca.cos(grade) * ca.sin(cross_slope)
 
 
-def saturate(value, limit):
+def saturate(value: Value, limit: Value) -> Value:
     r"""``value`` held within ±``limit`` (``limit`` ≥ 0): :math:`\min(\max(a, -L), L)`.
 
     Piecewise linear, exact (CasADi's ``fmin``/``fmax``; their derivative is that of the active
@@ -294,7 +303,7 @@ def saturate(value, limit):
     return ca.fmin(ca.fmax(value, -limit), limit)
 
 
-def roll_stiffness(spring_rate, anti_roll_stiffness, track_width):
+def roll_stiffness(spring_rate: Value, anti_roll_stiffness: Value, track_width: Value) -> Value:
     r"""An axle's roll stiffness, N m/rad: :math:`K_{\varphi,i} = \tfrac12 k_i t^2 + K_{arb,i}`.
 
     Notes
@@ -306,7 +315,8 @@ def roll_stiffness(spring_rate, anti_roll_stiffness, track_width):
     return 0.5 * spring_rate * track_width * track_width + anti_roll_stiffness
 
 
-def axle_load_transfer(suspension_moment, transfer_arm, specific_force, track_width, wheel_load):
+def axle_load_transfer(suspension_moment: Value, transfer_arm: Value, specific_force: Value, track_width: Value,
+                       wheel_load: Value) -> tuple[Value, Value]:
     r"""The load an axle's lateral transfer moves from its left to its right wheel, N, as carried
     (held at the wheel's load when the inner wheel lifts) and as demanded.
 
@@ -338,7 +348,8 @@ def axle_load_transfer(suspension_moment, transfer_arm, specific_force, track_wi
     return saturate(demanded, ca.fmax(wheel_load, 0.0)), demanded
 
 
-def steady_roll_angle(specific_force, capacities, stiffnesses, arms, rolling_moment, toppling_moment, steps):
+def steady_roll_angle(specific_force: Value, capacities: Sequence[Value], stiffnesses: Sequence[Value],
+                      arms: Sequence[Value], rolling_moment: Value, toppling_moment: Value, steps: int) -> Value:
     r"""The sprung mass's steady roll angle, rad, with every axle's transfer held at its capacity.
 
     Parameters
@@ -378,7 +389,8 @@ def steady_roll_angle(specific_force, capacities, stiffnesses, arms, rolling_mom
     return angle
 
 
-def rollover_threshold(capacities, stiffnesses, arms, rolling_moment, toppling_moment, mass_height):
+def rollover_threshold(capacities: Sequence[Value], stiffnesses: Sequence[Value], arms: Sequence[Value],
+                       rolling_moment: Value, toppling_moment: Value, mass_height: Value) -> Value:
     r"""The lateral specific force at which the vehicle rolls over, m/s² (≥ 0; the same to either side).
 
     Parameters
@@ -410,7 +422,7 @@ def rollover_threshold(capacities, stiffnesses, arms, rolling_moment, toppling_m
     return ca.fmax(threshold, 0.0)
 
 
-def body_slopes(grade, cross_slope, heading):
+def body_slopes(grade: Value, cross_slope: Value, heading: Value) -> tuple[Value, Value]:
     r"""The grade and the cross slope in the body frame of a vehicle at ``heading`` on a plane slope.
 
     Parameters
@@ -443,7 +455,7 @@ def body_slopes(grade, cross_slope, heading):
     return ca.atan(p), ca.atan2(q, ca.sqrt(1.0 + p * p))
 
 
-def camber_slip(inclination, camber_stiffness, lateral_stiffness):
+def camber_slip(inclination: Value, camber_stiffness: Value, lateral_stiffness: Value) -> Value:
     r"""The lateral slip that gives a leaning tyre's camber thrust through its force law.
 
     Parameters
@@ -466,7 +478,7 @@ def camber_slip(inclination, camber_stiffness, lateral_stiffness):
     return camber_stiffness * inclination / lateral_stiffness
 
 
-def share_relaxation_length(x_low, x_high, x_entry):
+def share_relaxation_length(x_low: Value, x_high: Value, x_entry: Value) -> Value:
     """The relaxation length of a road wheel's share [x_low, x_high] of a track's ground contact
     whose elements touch down at x_entry, m: half their mean distance from the entry, |x_e − x̄|/2.
 

@@ -13,13 +13,18 @@ hold with the reason it gives, through the one acceptance rule.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 
+from ..typing import Value
+from ..vehicle import Vehicle
 from ..vehicle.powertrain import Powertrain
+from .contacts import ContactKinematics
 from .declarations import Margin, Reason, Variable
-from .parts import ModelPart
+from .parts import ModelPart, PartContext
 from .relaxation import relaxation_part
 from .roll import roll_part
 
@@ -33,12 +38,12 @@ STEER_LOCK = Reason("steer_lock", "a steered wheel would have to turn beyond the
                     "axles.max_steer_angle)", "beyond steering lock")
 
 
-def _sides(contact_names) -> tuple[list, list]:
+def _sides(contact_names: Iterable[str]) -> tuple[list[str], list[str]]:
     """The left and the right side's contacts (``1L``, ``2L``, ...; ``1R``, ...)."""
     return ([c for c in contact_names if c.endswith("L")], [c for c in contact_names if c.endswith("R")])
 
 
-def side_powers(force_left, speed_left, force_right, speed_right) -> tuple:
+def side_powers(force_left: Value, speed_left: Value, force_right: Value, speed_right: Value) -> tuple[Value, Value]:
     """The power of the main drive and of the steering path of a skid steerer.
 
     Parameters
@@ -66,7 +71,8 @@ def side_powers(force_left, speed_left, force_right, speed_right) -> tuple:
     return main, steering
 
 
-def engine_power(power_left, power_right, main, steering, drive: str | None, par) -> tuple:
+def engine_power(power_left: Value, power_right: Value, main: Value | None, steering: Value | None, drive: str | None,
+                 par: Mapping[str, Any]) -> tuple[Value, Value | None]:
     """(engine power, steering-drive power), W, of a state with the sides' powers given.
 
     Notes
@@ -87,6 +93,8 @@ def engine_power(power_left, power_right, main, steering, drive: str | None, par
     if drive is None:
         return ca.fmax(power_left + power_right, 0) / efficiency, None
     if drive == "regenerative":
+        if main is None or steering is None:
+            raise TypeError("a regenerative drive's power is that of its main and its steering path")
         carried = ca.fabs(steering)
         return (ca.fmax(main, 0) + carried / par["steering_efficiency"]) / efficiency, carried
     dissipated = ca.fmax(-power_left, 0) + ca.fmax(-power_right, 0)
@@ -119,20 +127,20 @@ class PowertrainPart(ModelPart):
         """Whether both inputs are side speeds (a steering drive), or one is the wheel speed."""
         return self.powertrain.steering_drive is not None
 
-    def states(self, contact_names):
+    def states(self, contact_names: tuple[str, ...]) -> tuple[Variable, ...]:
         if self.skid:
             return (Variable("peripheral_speed_left", "m/s", "the left side's drive peripheral speed"),
                     Variable("peripheral_speed_right", "m/s", "the right side's drive peripheral speed"))
         return (Variable("peripheral_speed", "m/s", "the drive's wheel peripheral speed"),)
 
-    def inputs(self, inputs, states, context):
+    def inputs(self, inputs: ca.SX, states: ca.SX, context: PartContext) -> ca.SX:
         return ca.vertcat(states[0], states[1]) if self.skid else ca.vertcat(inputs[0], states[0])
 
-    def steady_states(self, contacts, context):
+    def steady_states(self, contacts: list[ContactKinematics], context: PartContext) -> list[Value]:
         u = context.inputs
         return [u[0], u[1]] if self.skid else [u[1]]
 
-    def _rates(self, states, context):
+    def _rates(self, states: ca.SX, context: PartContext) -> list[Value]:
         """The governors' demanded rates of the drive's speeds."""
         par = context.parameters
         top = par["max_peripheral_speed"]
@@ -143,7 +151,8 @@ class PowertrainPart(ModelPart):
         difference = ((commanded[1] - commanded[0]) - (states[1] - states[0])) / par["steering_response_time"]
         return [mean - 0.5 * difference, mean + 0.5 * difference]
 
-    def _drive(self, values, states, context):
+    def _drive(self, values: dict[str, Value], states: ca.SX,
+               context: PartContext) -> tuple[Value, list[Value], list[Value]]:
         """(λ, the governors' demanded rates, the ground's forces), one per drive state."""
         par, names = context.parameters, context.contact_names
         rates = self._rates(states, context)
@@ -163,12 +172,13 @@ class PowertrainPart(ModelPart):
             share = ca.fmax(1, engine / par["max_power"])
         return 1 / share, rates, forces
 
-    def dynamics(self, contacts, values, states, context):
+    def dynamics(self, contacts: list[ContactKinematics], values: dict[str, Value], states: ca.SX,
+                 context: PartContext) -> list[Value]:
         lam, rates, forces = self._drive(values, states, context)
         mass = context.parameters["driveline_inertia"]
         return [(lam * (f + mass * rate) - f) / mass for f, rate in zip(forces, rates)]
 
-    def parameters(self):
+    def parameters(self) -> tuple[tuple[Variable, float], ...]:
         pt = self.powertrain
         own = [(Variable("max_power", "W", "the engine's maximum net power"), pt.max_power),
                (Variable("transmission_efficiency", "-", "engine to sprockets or wheels"), pt.transmission_efficiency),
@@ -185,7 +195,7 @@ class PowertrainPart(ModelPart):
             own.append((Variable("max_steering_power", "W", "the steering drive's rating"), pt.max_steering_power))
         return tuple(own)
 
-    def outputs(self, values, states, context):
+    def outputs(self, values: dict[str, Value], states: ca.SX, context: PartContext) -> list[tuple[Variable, Value]]:
         par, names = context.parameters, context.contact_names
         left, right = _sides(names)
         force_left = sum(values[f"Fx_{c}"] for c in left)
@@ -211,7 +221,7 @@ class PowertrainPart(ModelPart):
                      1 - steering_load / par["max_steering_power"])]
         return out
 
-    def margins(self, contact_names):
+    def margins(self, contact_names: tuple[str, ...]) -> tuple[Margin, ...]:
         out = [Margin(ENGINE_POWER.code, output="engine_power_margin"),
                Margin(SPROCKET_SPEED.code, output="peripheral_speed_margin_left"),
                Margin(SPROCKET_SPEED.code, output="peripheral_speed_margin_right")]
@@ -219,7 +229,7 @@ class PowertrainPart(ModelPart):
             out.append(Margin(STEERING_DRIVE.code, output="steering_drive_margin"))
         return tuple(out)
 
-    def reasons(self):
+    def reasons(self) -> tuple[Reason, ...]:
         return (ENGINE_POWER, SPROCKET_SPEED) + ((STEERING_DRIVE,) if self.powertrain.steering_drive else ())
 
 
@@ -231,26 +241,26 @@ class SteeringLock(ModelPart):
     max_steer_angle: float
     steered: tuple
 
-    def parameters(self):
+    def parameters(self) -> tuple[tuple[Variable, float], ...]:
         return ((Variable("steer_lock", "rad", "the steering lock"), self.max_steer_angle),)
 
-    def _contacts(self, contact_names):
+    def _contacts(self, contact_names: Iterable[str]) -> list[str]:
         return [c for c in contact_names if int(c[:-1]) in self.steered]
 
-    def outputs(self, values, states, context):
+    def outputs(self, values: dict[str, Value], states: ca.SX, context: PartContext) -> list[tuple[Variable, Value]]:
         lock = context.parameters["steer_lock"]
         return [(Variable(f"steer_lock_margin_{c}", "rad", f"steering lock - |wheel angle| at {c}"),
                  lock - ca.fabs(values[f"delta_{c}"])) for c in self._contacts(context.contact_names)]
 
-    def margins(self, contact_names):
+    def margins(self, contact_names: tuple[str, ...]) -> tuple[Margin, ...]:
         return tuple(Margin(STEER_LOCK.code, contact=c, output=f"steer_lock_margin_{c}")
                      for c in self._contacts(contact_names))
 
-    def reasons(self):
+    def reasons(self) -> tuple[Reason, ...]:
         return (STEER_LOCK,)
 
 
-def vehicle_parts(vehicle) -> tuple:
+def vehicle_parts(vehicle: Vehicle) -> tuple[ModelPart, ...]:
     """The parts a vehicle file switches on: its suspensions in roll (:mod:`handling.model.roll`),
     its contacts' relaxation lengths (:mod:`handling.model.relaxation`), its powertrain and its
     steering lock."""

@@ -22,6 +22,7 @@ from typing import Callable, Hashable
 import casadi as ca
 
 from ..vehicle import load_vehicle
+from ..vehicle.files import VehicleLike
 from .compiled import cached_function, compile_function, forget_loaded
 from .graph import VehicleModel
 from .options import ModelOptions
@@ -33,12 +34,12 @@ _MODELS: "OrderedDict[tuple, VehicleModel]" = OrderedDict()
 _LOCK = threading.RLock()
 
 
-def shared_model(vehicle, options: ModelOptions | None = None) -> VehicleModel:
+def shared_model(vehicle: VehicleLike, options: ModelOptions | None = None) -> VehicleModel:
     """The model graph of a vehicle's structure, built on first use.
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     options : ModelOptions, optional
 
     Returns
@@ -103,15 +104,27 @@ def cached_model_function(model: VehicleModel, key: Hashable, build: Callable[[]
     return found
 
 
+#: What else forgets its models with :func:`clear` (the layers above register theirs: the trim
+#: front door's engines).
+_ON_CLEAR: list[Callable[[], object]] = []
+
+
+def on_clear(forget: Callable[[], object]) -> None:
+    """Call ``forget()`` whenever :func:`clear` runs (a cache of objects that hold models)."""
+    _ON_CLEAR.append(forget)
+
+
 def clear() -> None:
     """Forget every model graph, the Functions built on them and the loaded compiled libraries.
 
     The next use rebuilds them (compiled ones from the disk cache). Objects that already hold a
-    model keep it.
+    model keep it; the caches registered with :func:`on_clear` are emptied.
     """
     with _LOCK:
         _MODELS.clear()
     forget_loaded()
+    for forget in _ON_CLEAR:
+        forget()
 
 
 def cached_models() -> int:

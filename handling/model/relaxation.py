@@ -47,15 +47,19 @@ the linearisation, since s' = s).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import casadi as ca
 
-from ..vehicle import CONTACT_RELAXATION, LAW_SCHEMAS
+from ..typing import Value
+from ..vehicle import CONTACT_RELAXATION, LAW_SCHEMAS, PerAxle, Vehicle
 from . import terramechanics
+from .contacts import ContactKinematics
 from .declarations import Variable
 from .force_laws import LAWS, law_parameters
-from .parts import ModelPart
+from .parts import ModelPart, PartContext
 from .physics import share_relaxation_length, smooth_abs
 from .soft_ground import share_bounds
 
@@ -68,8 +72,8 @@ DIRECTIONS = {"lateral": ("lateral_slip", "relaxation_length", "lateral"),
               "longitudinal": ("longitudinal_slip", "longitudinal_relaxation_length", "longitudinal")}
 
 
-def _relaxes(value) -> bool:
-    return value == CONTACT_RELAXATION or value > 0
+def _relaxes(value: float | str) -> bool:
+    return value == CONTACT_RELAXATION if isinstance(value, str) else value > 0
 
 
 @dataclass(frozen=True)
@@ -98,15 +102,15 @@ class Relaxation(ModelPart):
         """Whether the contacts of ``axle`` (0-based) relax in ``direction``."""
         return _relaxes(self._values(direction)[axle])
 
-    def _lagged(self, contacts) -> list:
+    def _lagged(self, contacts: Iterable[ContactKinematics]) -> list[tuple[str, ContactKinematics]]:
         """``(direction, contact)`` of every relaxing slip, in the order of the states."""
         return [(d, con) for d in DIRECTIONS for con in contacts if self.lags(d, con.axle)]
 
-    def states(self, contact_names):
+    def states(self, contact_names: tuple[str, ...]) -> tuple[Variable, ...]:
         return tuple(Variable(f"{DIRECTIONS[d][0]}_{c}", "-", f"the {d} slip the force law sees at {c} (relaxed)")
                      for d in DIRECTIONS for c in contact_names if self.lags(d, int(c[:-1]) - 1))
 
-    def parameters(self):
+    def parameters(self) -> tuple[tuple[Variable, float], ...]:
         own = [(Variable(f"{DIRECTIONS[d][1]}_{i + 1}", "m", f"axle {i + 1}'s {d} relaxation length"), value)
                for d in DIRECTIONS for i, value in enumerate(self._values(d))
                if value != CONTACT_RELAXATION and value > 0]
@@ -120,14 +124,15 @@ class Relaxation(ModelPart):
                                  "relaxation lengths)"), self.contact_length))
         return tuple(own)
 
-    def contacts(self, contacts, states, context):
+    def contacts(self, contacts: list[ContactKinematics], states: ca.SX,
+                 context: PartContext) -> list[ContactKinematics]:
         eps = context.speed_scale
         index = {(d, id(con)): k for k, (d, con) in enumerate(self._lagged(contacts))}
         out = []
         for con in contacts:
             lateral, longitudinal = index.get(("lateral", id(con))), index.get(("longitudinal", id(con)))
             scale = smooth_abs(con.peripheral, eps) if context.slip == "sliding" else con.peripheral
-            changes = {}
+            changes: dict[str, Any] = {}
             if lateral is not None:
                 s_y = seen_slip(states[lateral], con.s_y, transport_speed(con, "lateral", context))
                 changes.update(s_y=s_y)
@@ -142,7 +147,7 @@ class Relaxation(ModelPart):
             out.append(replace(con, **changes) if changes else con)
         return out
 
-    def lengths(self, con, context) -> dict:
+    def lengths(self, con: ContactKinematics, context: PartContext) -> dict[str, Value]:
         """σ of the contact ``con`` in each direction it relaxes in, m (symbols of the graph)."""
         par = context.parameters
         out = {d: par[f"{DIRECTIONS[d][1]}_{con.axle + 1}"] for d in DIRECTIONS
@@ -163,8 +168,9 @@ class Relaxation(ModelPart):
                                                        context.speed_scale)
         return {d: out.get(d, value) for d, value in zip(DIRECTIONS, soil)}
 
-    def derivatives(self, contacts, states, context):
-        lagged, lengths, rates = self._lagged(contacts), {}, []
+    def derivatives(self, contacts: list[ContactKinematics], states: ca.SX, context: PartContext) -> list[Value]:
+        lagged, lengths = self._lagged(contacts), {}
+        rates: list[Value] = []
         relaxed = {(d, id(con)): states[k] for k, (d, con) in enumerate(lagged)}
         for k, (d, con) in enumerate(lagged):
             if id(con) not in lengths:
@@ -179,7 +185,7 @@ class Relaxation(ModelPart):
             rates.append(transport_speed(con, d, context) / lengths[id(con)][d] * (kinematic - states[k]))
         return rates
 
-    def steady_states(self, contacts, context):
+    def steady_states(self, contacts: list[ContactKinematics], context: PartContext) -> list[Value]:
         return [con.s_y if d == "lateral" else con.s_x for d, con in self._lagged(contacts)]
 
 
@@ -188,7 +194,7 @@ class Relaxation(ModelPart):
 LOW_SPEED = 1.0
 
 
-def seen_slip(relaxed, kinematic, speed):
+def seen_slip(relaxed: Value, kinematic: Value, speed: Value) -> Value:
     """The slip the force law sees: the relaxed one, blended toward the kinematic one below
     :data:`LOW_SPEED` — s' + w (s − s'), w = ½ (1 + cos(π V/V_low)) for V < V_low, else 0.
 
@@ -208,7 +214,7 @@ def seen_slip(relaxed, kinematic, speed):
     return relaxed + weight * (kinematic - relaxed)
 
 
-def saturated_length(length, slips, inverses):
+def saturated_length(length: Value, slips: tuple[Value, Value], inverses: tuple[Value, Value]) -> Value:
     """σ/(1 + q), q = |(s_x'/s_sat,x, s_y'/s_sat,y)|: the relaxation length at the relaxed slips.
 
     Parameters
@@ -235,7 +241,7 @@ def saturated_length(length, slips, inverses):
     return length / (1.0 + ca.sqrt(q + 1e-12) - 1e-6)
 
 
-def transport_speed(con, direction: str, context):
+def transport_speed(con: ContactKinematics, direction: str, context: PartContext) -> Value:
     """The speed at which the contact's deflection renews, m/s: |V_p|_ε, at which its elements pass
     through the contact (a track's laying speed, a wheel's rolling speed) — with the slip s = v_s/|V_p|_ε
     (the sliding slips) σ ṡ' = v_s − |V_p|_ε s': the deflection grows with the sliding velocity and
@@ -246,17 +252,19 @@ def transport_speed(con, direction: str, context):
     return smooth_abs(con.peripheral, context.speed_scale)
 
 
-def relaxation_part(vehicle) -> tuple:
+def relaxation_part(vehicle: Vehicle) -> tuple[Relaxation, ...]:
     """The relaxation part a vehicle file switches on (``axles.relaxation_length``,
     ``axles.longitudinal_relaxation_length``), or none."""
     if not vehicle.axles.lags:
         return ()
     n = vehicle.axle_count
 
-    def per_axle(value):
+    def per_axle(value: PerAxle | str | None) -> tuple[float | str, ...]:
         if value is None:
             return (0.0,) * n
-        return (value,) * n if value == CONTACT_RELAXATION else tuple(value)
+        if isinstance(value, str):  # "contact"
+            return (value,) * n
+        return value if isinstance(value, tuple) else (value,) * n
 
     law = vehicle.ground.law
     saturation = []

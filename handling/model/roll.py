@@ -38,18 +38,29 @@ mass-weighted roll-centre heights), the wheels' own stiffness is rigid.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 
+from ..typing import Value
+from ..vehicle import Vehicle
 from ..vehicle.suspension import Suspension
 from . import physics
+from .contacts import ContactKinematics
 from .declarations import Margin, Reason, Variable
 from .force_laws import LAWS
-from .parts import ModelPart
+from .parts import ModelPart, PartContext
 
 ROLLOVER = Reason("rollover", "the lateral force (the turn's, and the cross slope's share of gravity) reaches the "
                   "static rollover threshold: every wheel of one side (inside the turn, or uphill) would lift off "
                   "(the vehicle's [suspension] roll model)", "rollover")
+
+
+def _wheel_loads(context: PartContext, longitudinal_acceleration: Value) -> list[Value]:
+    """The wheel loads before the lateral transfer that the assembly gives a part (PartContext.wheel_loads)."""
+    if context.wheel_loads is None:
+        raise TypeError("the roll model needs the wheel loads of the model's assembly (PartContext.wheel_loads)")
+    return context.wheel_loads(longitudinal_acceleration)
 
 
 @dataclass(frozen=True)
@@ -61,11 +72,11 @@ class RollPart(ModelPart):
     steers_wheels: bool
     tyres: bool
 
-    def states(self, contact_names):
+    def states(self, contact_names: tuple[str, ...]) -> tuple[Variable, ...]:
         return (Variable("roll_angle", "rad", "the sprung mass's roll angle, + right side down"),
                 Variable("roll_rate", "rad/s", "its rate"))
 
-    def parameters(self):
+    def parameters(self) -> tuple[tuple[Variable, float], ...]:
         s = self.suspension
         entries = [(Variable("roll_inertia", "kg m^2", "I_xs of the sprung mass"), s.roll_inertia)]
         for key, unit in (("unsprung_mass", "kg"), ("roll_centre_height", "m"), ("anti_roll_stiffness", "N m/rad"),
@@ -77,7 +88,7 @@ class RollPart(ModelPart):
         return tuple(entries)
 
     # ------------------------------------------------------------------ the roll model's quantities
-    def _axles(self, context) -> dict:
+    def _axles(self, context: PartContext) -> dict[str, Any]:
         """The roll model's per-axle and sprung-mass quantities (symbols of ``p``)."""
         par, n = context.parameters, self.axle_count
         t, g, mass = par["track_width"], par["gravity"], par["mass"]
@@ -104,12 +115,13 @@ class RollPart(ModelPart):
             "mass_height": mass * par["cg_height"], "track": t,
         }
 
-    def _specific_force(self, lateral_acceleration, context):
+    def _specific_force(self, lateral_acceleration: Value, context: PartContext) -> Value:
         par = context.parameters
         return physics.lateral_specific_force(lateral_acceleration, par["gravity"], par["grade"], par["cross_slope"])
 
     # ------------------------------------------------------------------ the part's hooks
-    def contacts(self, contacts, states, context):
+    def contacts(self, contacts: list[ContactKinematics], states: ca.SX,
+                 context: PartContext) -> list[ContactKinematics]:
         axles = self._axles(context)
         angle, rate = states[0], states[1]
         out = []
@@ -124,16 +136,17 @@ class RollPart(ModelPart):
             out.append(con.with_suspension(moment, axles["arms"][i]))
         return out
 
-    def steady_states(self, contacts, context):
+    def steady_states(self, contacts: list[ContactKinematics], context: PartContext) -> list[Value]:
         u, v, r = context.state
         axles = self._axles(context)
-        wheel = context.wheel_loads(-v * r)
+        wheel = _wheel_loads(context, -v * r)
         capacities = [load * axles["track"] for load in wheel]
         angle = physics.steady_roll_angle(self._specific_force(u * r, context), capacities, axles["stiffness"],
                                           axles["arms"], axles["rolling"], axles["toppling"], self.axle_count + 1)
         return [angle, 0.0 * angle]
 
-    def dynamics(self, contacts, values, states, context):
+    def dynamics(self, contacts: list[ContactKinematics], values: dict[str, Value], states: ca.SX,
+                 context: PartContext) -> list[Value]:
         axles = self._axles(context)
         specific = self._specific_force(values["lateral_acceleration"], context)
         t = axles["track"]
@@ -143,13 +156,13 @@ class RollPart(ModelPart):
             / axles["inertia"]
         return [states[1], roll_acceleration]
 
-    def outputs(self, values, states, context):
+    def outputs(self, values: dict[str, Value], states: ca.SX, context: PartContext) -> list[tuple[Variable, Value]]:
         axles, par, n = self._axles(context), context.parameters, self.axle_count
         g = par["gravity"]
         left = [values[f"Fz_{i + 1}L"] for i in range(n)]
         right = [values[f"Fz_{i + 1}R"] for i in range(n)]
         total = sum(left) + sum(right)
-        wheel = context.wheel_loads(values["longitudinal_acceleration"])
+        wheel = _wheel_loads(context, values["longitudinal_acceleration"])
         threshold = physics.rollover_threshold([load * axles["track"] for load in wheel], axles["stiffness"],
                                                axles["arms"], axles["rolling"], axles["toppling"],
                                                axles["mass_height"])
@@ -170,18 +183,18 @@ class RollPart(ModelPart):
                  (threshold - ca.fabs(specific)) / g)]
         return out
 
-    def margins(self, contact_names):
+    def margins(self, contact_names: tuple[str, ...]) -> tuple[Margin, ...]:
         # the steady state's lateral force and wheel loads follow from u, v, r: valid at any first guess
         return (Margin("rollover", None, "rollover_margin", kinematic=True),)
 
-    def reasons(self):
+    def reasons(self) -> tuple[Reason, ...]:
         return (ROLLOVER,)
 
-    def replaced_margins(self):
+    def replaced_margins(self) -> tuple[str, ...]:
         return ("lift_off",)
 
 
-def roll_part(vehicle) -> tuple:
+def roll_part(vehicle: Vehicle) -> tuple[RollPart, ...]:
     """The roll part a vehicle file switches on (its ``[suspension]``), or none."""
     if vehicle.suspension is None:
         return ()

@@ -19,12 +19,43 @@ resistance*: that compaction plus the running gear's internal resistance.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import casadi as ca
 
+from ..typing import Value
 from . import physics, terramechanics
+from .force_laws import LawFunction
+
+
+class Contact(Protocol):
+    """What the soft-ground laws read of a contact, a
+    :class:`handling.model.contacts.ContactKinematics` (which imports this module)."""
+
+    @property
+    def axle(self) -> int: ...
+    @property
+    def side(self) -> float: ...
+    @property
+    def x(self) -> Value: ...
+    @property
+    def y(self) -> Value: ...
+    @property
+    def peripheral(self) -> Value: ...
+    @property
+    def u_w(self) -> Value: ...
+    @property
+    def s_x(self) -> Value: ...
+    @property
+    def s_y(self) -> Value: ...
+    @property
+    def slip_angle(self) -> Value: ...
+    @property
+    def lateral_velocity(self) -> Value | None: ...
+    @property
+    def longitudinal_sliding(self) -> Value | None: ...
 
 
 @dataclass
@@ -42,9 +73,47 @@ class GroundForces:
     resistance: Any = 0.0
 
 
-def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: list, u, v, r, par: dict,
-                       positions: list, speed_scale: float, slip_scale: float, points: int,
-                       point_law) -> list[GroundForces]:
+class Shares:
+    """The road wheels' shares of the tracks in a graph being built, kept apart: each share's
+    forces enter the graph as three symbols (f_x, f_y, m_z) and the values its quadrature reads
+    are kept, a column per share — so that a trim can compute them by calls of one small
+    Function (its quadrature once in the generated code, not once per share and per
+    derivative) and differentiate through them by the chain rule
+    (:class:`handling.model.drivelines.ShareForm`, :mod:`handling.trim.residual`).
+
+    Attributes
+    ----------
+    inputs : list of list
+        Each share's values of the quadrature (:func:`terramechanics.track_segment_shear`'s or
+        :func:`terramechanics.track_segment_coulomb`'s leading arguments), symbols of the graph.
+    symbols : list of casadi.SX
+        Each share's (f_x, f_y, m_z), the symbols the graph holds for them.
+    function : casadi.Function or None
+        The quadrature of one share (:func:`terramechanics.template`), the same for every share.
+    """
+
+    def __init__(self) -> None:
+        self.inputs: list[list[Value]] = []
+        self.symbols: list[ca.SX] = []
+        self.function: ca.Function | None = None
+
+    def add(self, relation: Any, values: Sequence[Value], nodes: Any, weights: Any,
+            settings: Sequence[float]) -> tuple[Value, Value, Value]:
+        """Keep one share (``relation(*values, nodes, weights, *settings)``); its three symbols."""
+        function = terramechanics.template(relation, len(values), nodes, weights, settings)
+        if self.function is not None and self.function is not function:
+            raise ValueError("the shares of one graph follow one quadrature (one law, rule and smoothing)")
+        self.function = function
+        symbol = ca.SX.sym(f"share_{len(self.symbols)}", 3)
+        self.inputs.append(list(values))
+        self.symbols.append(symbol)
+        return symbol[0], symbol[1], symbol[2]
+
+
+def soft_ground_forces(law_name: str, contact_kind: str, contacts: Sequence[Contact], loads: Sequence[Value],
+                       u: Value, v: Value, r: Value, par: Mapping[str, Any], positions: Sequence[Value],
+                       speed_scale: float, slip_scale: float, points: int,
+                       point_law: LawFunction, shares: Shares | None = None) -> list[GroundForces]:
     """Shear forces, yaw moments, motion resistance and sinkage of every contact.
 
     Parameters
@@ -67,6 +136,9 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
         Gauss–Legendre points per road wheel's share of a track.
     point_law : callable
         The law at a point (wheels): ``(s_x, s_y, alpha, F_z, par) -> (F_x, F_y)``.
+    shares : Shares, optional
+        Keep the tracks' shares apart there (their forces symbols, :class:`Shares`) instead of
+        writing their quadratures into the graph.
 
     Returns
     -------
@@ -82,8 +154,10 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
     ground (Wong ch. 4: external plus internal motion resistance).
     """
     n = len(positions)
-    width = par.get("contact_width")
-    soil = (par.get("sinkage_exponent"), par.get("cohesive_modulus"), par.get("frictional_modulus"))
+    width = par["contact_width"]
+    # the soil's Bekker parameters (none under the Merritt/Steeds law, which has no soil)
+    soil: tuple[Any, Any, Any] = (par.get("sinkage_exponent"), par.get("cohesive_modulus"),
+                                  par.get("frictional_modulus"))
     results = []
     if contact_kind == "track":
         for con, load in zip(contacts, loads):
@@ -91,7 +165,7 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
             # the lateral speed at x = 0 the share's elements see: v, or the relaxed one at its centre less r x
             lateral = v if con.lateral_velocity is None else con.lateral_velocity - r * con.x
             f_x, f_y, m_z = segment_forces(law_name, con.axle, load, sliding, lateral, r, con.peripheral, con.x,
-                                           par, positions, points, speed_scale, slip_scale)
+                                           par, positions, points, speed_scale, slip_scale, shares)
             sinkage = (terramechanics.plate_sinkage(load / (width * par["contact_length"] / n), width, *soil)
                        if law_name == "bekker_janosi" else None)
             results.append(GroundForces(f_x=f_x, f_y=f_y, m_z=m_z, sinkage=sinkage))
@@ -114,43 +188,54 @@ def soft_ground_forces(law_name: str, contact_kind: str, contacts: list, loads: 
     return results
 
 
-def sinkage_limit(contact_kind: str, par: dict):
+def sinkage_limit(contact_kind: str, par: Mapping[str, Any]) -> Value:
     """The deepest valid sinkage on soft ground, m: a wheel's radius D/2, or for a track the
     hull's ground clearance c (deeper, the hub or the belly ploughs the soil: docs/design.md §10).
     ``par`` holds the parameters by name (symbols or numbers)."""
     return 0.5 * par["wheel_diameter"] if contact_kind == "tyre" else par["ground_clearance"]
 
 
-def sinkage_margins(sinkages, limit, contact_names) -> list:
+def sinkage_margins(sinkages: Iterable[Value], limit: Value,
+                    contact_names: Iterable[str]) -> list[tuple[str, str, Value]]:
     """``[("too_deep", contact, (limit − z)/limit), ...]`` of every contact's sinkage z, ≥ 0
     while it is no deeper than :func:`sinkage_limit`."""
     return [("too_deep", contact, (limit - sinkage) / limit) for contact, sinkage in zip(contact_names, sinkages)]
 
 
-def segment_forces(law_name: str, axle: int, load, sliding, lateral_speed, yaw_rate, peripheral, x_axle, par: dict,
-                   positions: list, points: int, speed_scale: float, slip_scale: float):
+def segment_forces(law_name: str, axle: int, load: Value, sliding: Value, lateral_speed: Value, yaw_rate: Value,
+                   peripheral: Value, x_axle: Value, par: Mapping[str, Any], positions: Sequence[Value], points: int,
+                   speed_scale: float, slip_scale: float,
+                   shares: Shares | None = None) -> tuple[Value, Value, Value]:
     """The shear forces (body frame) and the yaw moment about the road wheel of one road wheel's
     share of a track: ``(f_x, f_y, m_z)``.
 
     ``sliding`` is the track's longitudinal sliding speed u − r y − V_p and ``lateral_speed`` its
     lateral one at x = 0 (v); the share is the ``axle``-th of n equal lengths of the track's ground
-    contact (front first), centred on the axle span, loaded uniformly by ``load``.
+    contact (front first), centred on the axle span, loaded uniformly by ``load``. With ``shares``
+    the quadrature is kept there and its three symbols returned (:class:`Shares`).
     """
     low, high, front, rear = share_bounds(axle, positions, par["contact_length"])
     share = high - low
     nodes, weights = terramechanics.gauss_legendre(points)
+    # declared with the Coulomb relation's settings (lists: the relations take different numbers of values)
+    relation: Callable[..., tuple[Value, Value, Value]] = terramechanics.track_segment_coulomb
+    settings: list[float] = [speed_scale]
+    values: list[Value]
     if law_name == "bekker_janosi":
         width = par["contact_width"]
         strength = terramechanics.shear_strength(load / (width * share), par["cohesion"], par["friction_angle"])
-        return terramechanics.track_segment_shear(sliding, lateral_speed, yaw_rate, peripheral, low, high, x_axle,
-                                                  front, rear, strength, width, par["shear_deformation_modulus"],
-                                                  nodes, weights, speed_scale, slip_scale)
-    return terramechanics.track_segment_coulomb(sliding, lateral_speed, yaw_rate, peripheral, low, high, x_axle,
-                                                load / share, par["friction"], par["smoothing_slip"], nodes, weights,
-                                                speed_scale)
+        relation, settings = terramechanics.track_segment_shear, [speed_scale, slip_scale]
+        values = [sliding, lateral_speed, yaw_rate, peripheral, low, high, x_axle, front, rear, strength, width,
+                  par["shear_deformation_modulus"]]
+    else:
+        values = [sliding, lateral_speed, yaw_rate, peripheral, low, high, x_axle, load / share, par["friction"],
+                  par["smoothing_slip"]]
+    if shares is not None:
+        return shares.add(relation, values, nodes, weights, settings)
+    return relation(*values, nodes, weights, *settings)
 
 
-def share_bounds(axle: int, positions: list, length) -> tuple:
+def share_bounds(axle: int, positions: Sequence[Value], length: Value) -> tuple[Value, Value, Value, Value]:
     """``(x_low, x_high, x_front, x_rear)``, m (body x): the ``axle``-th (0-based, front first) of
     n equal shares of a track's ground contact of length l, centred on the axle span, and the
     contact's ends."""
@@ -161,7 +246,8 @@ def share_bounds(axle: int, positions: list, length) -> tuple:
     return front - (axle + 1) * share, front - axle * share, front, rear
 
 
-def _rut_resistance(contacts, results, u, width, soil, speed_scale) -> None:
+def _rut_resistance(contacts: Sequence[Contact], results: Sequence[GroundForces], u: Value, width: Value,
+                    soil: tuple[Any, Any, Any], speed_scale: float) -> None:
     """The compaction resistance of each contact: the two sides are two ruts, run front first
     when driving forward and rear first in reverse."""
     for side in (1.0, -1.0):

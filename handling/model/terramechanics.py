@@ -14,11 +14,16 @@ friction φ (rad) and shear deformation modulus K (m).
 
 from __future__ import annotations
 
+import threading
+from collections.abc import Callable, Sequence
+
 import casadi as ca
 import numpy as np
 
+from ..typing import FloatArray, Value
 
-def bekker_modulus(width, cohesive_modulus, frictional_modulus):
+
+def bekker_modulus(width: Value, cohesive_modulus: Value, frictional_modulus: Value) -> Value:
     """k = k_c/b + k_φ, N/m^(n+2): the pressure–sinkage modulus of a contact of width b.
 
     Notes
@@ -28,7 +33,8 @@ def bekker_modulus(width, cohesive_modulus, frictional_modulus):
     return cohesive_modulus / width + frictional_modulus
 
 
-def plate_sinkage(pressure, width, exponent, cohesive_modulus, frictional_modulus):
+def plate_sinkage(pressure: Value, width: Value, exponent: Value, cohesive_modulus: Value,
+                  frictional_modulus: Value) -> Value:
     """Sinkage z = (p/k)^(1/n), m, of a plate (a track's ground contact) under pressure p.
 
     Notes
@@ -41,7 +47,8 @@ def plate_sinkage(pressure, width, exponent, cohesive_modulus, frictional_modulu
     return (ca.fmax(pressure, 0.0) / modulus) ** (1.0 / exponent)
 
 
-def compaction_work(width, sinkage, exponent, cohesive_modulus, frictional_modulus):
+def compaction_work(width: Value, sinkage: Value, exponent: Value, cohesive_modulus: Value,
+                    frictional_modulus: Value) -> Value:
     """b ∫₀^z p dz = b k z^(n+1)/(n+1), N: the compaction resistance of a contact of width b that
     leaves a rut of depth z.
 
@@ -55,7 +62,8 @@ def compaction_work(width, sinkage, exponent, cohesive_modulus, frictional_modul
     return width * modulus * sinkage ** (exponent + 1.0) / (exponent + 1.0)
 
 
-def rigid_wheel_sinkage(load, width, diameter, exponent, cohesive_modulus, frictional_modulus):
+def rigid_wheel_sinkage(load: Value, width: Value, diameter: Value, exponent: Value, cohesive_modulus: Value,
+                        frictional_modulus: Value) -> Value:
     """Sinkage z₀ of a rigid wheel of diameter D and width b under the load W, m.
 
     Notes
@@ -68,7 +76,7 @@ def rigid_wheel_sinkage(load, width, diameter, exponent, cohesive_modulus, frict
     return base ** (2.0 / (2.0 * exponent + 1.0))
 
 
-def rigid_wheel_contact_length(sinkage, diameter):
+def rigid_wheel_contact_length(sinkage: Value, diameter: Value) -> Value:
     """Length of the arc over which a rigid wheel of diameter D touches the soil at sinkage z, m.
 
     Notes
@@ -82,17 +90,17 @@ def rigid_wheel_contact_length(sinkage, diameter):
     return 0.5 * diameter * ca.acos(cosine)
 
 
-def shear_strength(pressure, cohesion, friction_angle):
+def shear_strength(pressure: Value, cohesion: Value, friction_angle: Value) -> Value:
     """Mohr–Coulomb shear strength τ_max = c + p tan φ, Pa (Wong 2.61)."""
     return cohesion + ca.fmax(pressure, 0.0) * ca.tan(friction_angle)
 
 
-def janosi_hanamoto(strength, displacement, shear_modulus):
+def janosi_hanamoto(strength: Value, displacement: Value, shear_modulus: Value) -> Value:
     """Shear stress τ = τ_max (1 − e^(−j/K)) at the shear displacement j ≥ 0, Pa (Wong 2.66)."""
     return strength * (-ca.expm1(-displacement / shear_modulus))
 
 
-def patch_traction(capacity, slip, length, shear_modulus):
+def patch_traction(capacity: Value, slip: Value, length: Value, shear_modulus: Value) -> Value:
     """The shear force of a contact patch of length l whose every point slips at the ratio i.
 
     Parameters
@@ -119,13 +127,67 @@ def gauss_legendre(points: int) -> tuple[np.ndarray, np.ndarray]:
     return np.polynomial.legendre.leggauss(int(points))
 
 
-def _entry_and_inverse(peripheral, x_front, x_rear, speed_scale):
+#: The quadratures of a track's segment written once per rule as an SX Function (:func:`template`)
+#: and inlined from it into a graph: the same operations as writing them out from Python, which
+#: cost about 20 ms a segment — most of the soft-ground model's build (70 segments, 2 s).
+_TEMPLATES: dict[tuple, ca.Function] = {}
+_TEMPLATE_LOCK = threading.Lock()
+#: set while a template is being written (its relation then writes itself out)
+_WRITING = threading.local()
+
+
+def template(relation: Callable[..., tuple[Value, ...]], count: int, nodes: FloatArray, weights: FloatArray,
+             settings: Sequence[float]) -> ca.Function:
+    """``relation`` (:func:`track_segment_shear`, :func:`shear_relaxation_lengths` or
+    :func:`track_segment_coulomb`) as the SX Function of its ``count`` leading values
+    (scalars) for one quadrature rule and numeric settings (ε, η), built once per rule.
+
+    Its outputs are the relation's; its graph is the relation's operations in order, so calling
+    it on symbols inlines what writing the relation out would write, and on numbers gives the
+    same numbers.
+    """
+    key = (relation.__name__, int(count), tuple(map(float, nodes)), tuple(map(float, weights)),
+           tuple(map(float, settings)))
+    with _TEMPLATE_LOCK:
+        function = _TEMPLATES.get(key)
+    if function is None:
+        symbols = [ca.SX.sym(f"a{k}") for k in range(count)]
+        _WRITING.active = True
+        try:
+            outputs = relation(*symbols, nodes, weights, *settings)
+        finally:
+            _WRITING.active = False
+        function = ca.Function(relation.__name__, symbols, list(outputs))
+        with _TEMPLATE_LOCK:
+            function = _TEMPLATES.setdefault(key, function)
+    return function
+
+
+def _from_template(relation: Callable[..., tuple[Value, ...]], values: Sequence[Value], nodes: FloatArray,
+                   weights: FloatArray, settings: Sequence[Value]) -> tuple[Value, ...] | None:
+    """``relation(*values, nodes, weights, *settings)`` inlined from its :func:`template` where some
+    value is an SX scalar expression (none an MX one) and the settings are numbers; None
+    otherwise (numbers, arrays, MX: the relation is written out)."""
+    numbers = [s for s in settings if isinstance(s, (int, float))]
+    if getattr(_WRITING, "active", False) or len(numbers) != len(settings):
+        return None
+    for value in values:
+        if isinstance(value, ca.MX) or (isinstance(value, (ca.SX, ca.DM)) and value.numel() != 1) or \
+                (isinstance(value, np.ndarray) and value.size != 1):
+            return None
+    if not any(isinstance(value, ca.SX) for value in values):
+        return None
+    return tuple(template(relation, len(values), nodes, weights, numbers)(*values))
+
+
+def _entry_and_inverse(peripheral: Value, x_front: Value, x_rear: Value, speed_scale: Value) -> tuple[Value, Value]:
     """Where a track's elements touch down (the front while V_p ≥ 0) and 1/V_p, smoothed at 0."""
     return (ca.if_else(peripheral >= 0, x_front, x_rear),
             peripheral / (peripheral * peripheral + speed_scale * speed_scale))
 
 
-def shear_displacement(sliding_x, lateral_speed, yaw_rate, x, entry, inverse):
+def shear_displacement(sliding_x: Value, lateral_speed: Value, yaw_rate: Value, x: Value, entry: Value,
+                       inverse: Value) -> tuple[Value, Value]:
     """The shear displacement (j_x, j_y) of the track element at x, m.
 
     Notes
@@ -137,8 +199,10 @@ def shear_displacement(sliding_x, lateral_speed, yaw_rate, x, entry, inverse):
             (lateral_speed * (entry - x) + 0.5 * yaw_rate * (entry * entry - x * x)) * inverse)
 
 
-def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_centre,
-                        x_front, x_rear, strength, width, shear_modulus, nodes, weights, speed_scale, slip_scale):
+def track_segment_shear(sliding_x: Value, lateral_speed: Value, yaw_rate: Value, peripheral: Value, x_low: Value,
+                        x_high: Value, x_centre: Value, x_front: Value, x_rear: Value, strength: Value, width: Value,
+                        shear_modulus: Value, nodes: FloatArray, weights: FloatArray, speed_scale: Value,
+                        slip_scale: Value) -> tuple[Value, Value, Value]:
     """Shear forces and yaw moment of one segment [x_low, x_high] of a track's ground contact.
 
     Parameters
@@ -183,10 +247,17 @@ def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x
     the segment by Gauss–Legendre quadrature (the integrand changes direction where v + r x
     changes sign, so the rule converges algebraically there; tests/test_soft_ground.py measures it).
     """
+    inlined = _from_template(track_segment_shear, (sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high,
+                                                   x_centre, x_front, x_rear, strength, width, shear_modulus),
+                             nodes, weights, (speed_scale, slip_scale))
+    if inlined is not None:
+        return inlined[0], inlined[1], inlined[2]
     entry, inverse = _entry_and_inverse(peripheral, x_front, x_rear, speed_scale)
     floor = slip_scale * slip_scale * (peripheral * peripheral + speed_scale * speed_scale)
     half, middle = 0.5 * (x_high - x_low), 0.5 * (x_high + x_low)
-    f_x = f_y = m_z = 0.0
+    f_x: Value = 0.0
+    f_y: Value = 0.0
+    m_z: Value = 0.0
     for node, weight in zip(nodes, weights):
         x = middle + half * float(node)
         lateral = lateral_speed + yaw_rate * x
@@ -200,8 +271,9 @@ def track_segment_shear(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x
     return f_x, f_y, m_z
 
 
-def shear_relaxation_lengths(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_front, x_rear,
-                             shear_modulus, nodes, weights, speed_scale):
+def shear_relaxation_lengths(sliding_x: Value, lateral_speed: Value, yaw_rate: Value, peripheral: Value, x_low: Value,
+                             x_high: Value, x_front: Value, x_rear: Value, shear_modulus: Value, nodes: FloatArray,
+                             weights: FloatArray, speed_scale: Value) -> tuple[Value, Value]:
     """The relaxation lengths ``(lateral, longitudinal)`` of the shear forces of one segment
     [x_low, x_high] of a track's ground contact on soft ground, m.
 
@@ -230,11 +302,17 @@ def shear_relaxation_lengths(sliding_x, lateral_speed, yaw_rate, peripheral, x_l
     segment's mean distance, (a + b)/4. The modulus K sets where between the two a share lies. The
     longitudinal length weights the elements by ∂τ_x/∂j_x (the formula with x and y exchanged).
     """
+    inlined = _from_template(shear_relaxation_lengths, (sliding_x, lateral_speed, yaw_rate, peripheral, x_low,
+                                                        x_high, x_front, x_rear, shear_modulus),
+                             nodes, weights, (speed_scale,))
+    if inlined is not None:
+        return inlined[0], inlined[1]
     entry, inverse = _entry_and_inverse(peripheral, x_front, x_rear, speed_scale)
     # graded toward the segment's end nearer the entry, x = near + (far − near) t², where a soil
     # sheared past K leaves a boundary layer about K/|s| deep (t² keeps polynomials exact)
     near, far = ca.if_else(peripheral >= 0, x_high, x_low), ca.if_else(peripheral >= 0, x_low, x_high)
-    moments, totals = [0.0, 0.0], [0.0, 0.0]
+    moments: list[Value] = [0.0, 0.0]
+    totals: list[Value] = [0.0, 0.0]
     for node, weight in zip(nodes, weights):
         t = 0.5 * (float(node) + 1.0)
         x = near + (far - near) * t * t
@@ -252,14 +330,17 @@ def shear_relaxation_lengths(sliding_x, lateral_speed, yaw_rate, peripheral, x_l
     return 0.5 * moments[0] / totals[0], 0.5 * moments[1] / totals[1]
 
 
-def incremental_compaction(sinkages, width, exponent, cohesive_modulus, frictional_modulus):
+def incremental_compaction(sinkages: Sequence[Value], width: Value, exponent: Value, cohesive_modulus: Value,
+                           frictional_modulus: Value) -> list[Value]:
     """The compaction resistance of each of a row of contacts that run in one rut, front first.
 
     Each contact deepens the rut from the deepest sinkage ahead of it to its own (if deeper):
     R_k = b k (max(z₁…z_k)^(n+1) − max(z₁…z_{k−1})^(n+1))/(n+1). They sum to b k z_max^(n+1)/(n+1),
     the compaction of the whole row; under uniform pressure all of it falls on the first.
     """
-    deepest, previous, out = 0.0, 0.0, []
+    deepest: Value = 0.0
+    previous: Value = 0.0
+    out: list[Value] = []
     for sinkage in sinkages:
         deepest = ca.fmax(deepest, sinkage)
         work = compaction_work(width, deepest, exponent, cohesive_modulus, frictional_modulus)
@@ -268,8 +349,9 @@ def incremental_compaction(sinkages, width, exponent, cohesive_modulus, friction
     return out
 
 
-def track_segment_coulomb(sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high, x_centre, line_load,
-                          friction, smoothing_slip, nodes, weights, speed_scale):
+def track_segment_coulomb(sliding_x: Value, lateral_speed: Value, yaw_rate: Value, peripheral: Value, x_low: Value,
+                          x_high: Value, x_centre: Value, line_load: Value, friction: Value, smoothing_slip: Value,
+                          nodes: FloatArray, weights: FloatArray, speed_scale: Value) -> tuple[Value, Value, Value]:
     """Coulomb friction along one segment of a track (the Merritt/Steeds model), forces and yaw moment.
 
     Parameters
@@ -297,9 +379,16 @@ def track_segment_coulomb(sliding_x, lateral_speed, yaw_rate, peripheral, x_low,
     moment and the lateral force come from where along the track the sliding turns (the
     shifted turning centres), not from a stiffness.
     """
+    inlined = _from_template(track_segment_coulomb, (sliding_x, lateral_speed, yaw_rate, peripheral, x_low, x_high,
+                                                     x_centre, line_load, friction, smoothing_slip),
+                             nodes, weights, (speed_scale,))
+    if inlined is not None:
+        return inlined[0], inlined[1], inlined[2]
     half, middle = 0.5 * (x_high - x_low), 0.5 * (x_high + x_low)
     floor = smoothing_slip * smoothing_slip * (peripheral * peripheral + speed_scale * speed_scale)
-    f_x = f_y = m_z = 0.0
+    f_x: Value = 0.0
+    f_y: Value = 0.0
+    m_z: Value = 0.0
     for node, weight in zip(nodes, weights):
         x = middle + half * float(node)
         lateral = lateral_speed + yaw_rate * x

@@ -18,11 +18,16 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import SpecificationError
 from ..numbers import finite as as_number, real_array
+from ..typing import FloatArray
 from ..vehicle import load_vehicle
+from ..vehicle.files import VehicleLike
 from .evaluate import evaluate
+from .graph import VehicleModel
+from .options import ModelOptions
 from .registry import shared_model
 
 
@@ -65,7 +70,7 @@ class TractionResult:
                 "peripheral_speed": self.peripheral_speed, "units": dict(self.UNITS), "rows": self.rows()}
 
 
-def straight_state(model, speed: float, inputs, p) -> np.ndarray:
+def straight_state(model: VehicleModel, speed: float, inputs: FloatArray, p: FloatArray) -> FloatArray:
     """The model state of straight driving at ``speed`` under ``inputs``: u = speed, every other
     hull state zero, every part's states at their steady values for those inputs (a drive's
     peripheral speeds at the commanded ones: :attr:`VehicleModel.steady_state`)."""
@@ -74,12 +79,13 @@ def straight_state(model, speed: float, inputs, p) -> np.ndarray:
     return np.asarray(model.steady_state(state, inputs, p), dtype=float).ravel()
 
 
-def traction(vehicle, slips, peripheral_speed: float = 1.0, model_options=None) -> TractionResult:
+def traction(vehicle: VehicleLike, slips: ArrayLike, peripheral_speed: float = 1.0,
+             model_options: ModelOptions | None = None) -> TractionResult:
     """Tractive effort, motion resistance, drawbar pull and sinkage against slip.
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     slips : sequence of float
         Slips i = 1 − V/V_p in [0, 1].
     peripheral_speed : float

@@ -2,22 +2,32 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..vehicle import steering_kind
+from ..simulate import Course, SimulationResult
+from ..typing import FloatArray
+from ..vehicle import Hull, Vehicle, steering_kind
 from .figures import save_figure
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 #: a footprint is drawn every this many seconds
 FOOTPRINT_EVERY = 0.5
 
 
-def _outside(course, x, y, psi, hull) -> np.ndarray:
+def _outside(course: Course, x: FloatArray, y: FloatArray, psi: FloatArray, hull: Hull) -> np.ndarray:
     """Per sample: whether any corner or edge point of the footprint is beyond a lane's edge
     (the same footprint as :func:`~handling.simulate.closed_loop.course_metrics` checks)."""
     from ..simulate.closed_loop import footprint
 
+    assert hull.overall_length is not None and hull.overall_width is not None  # checked by course_metrics
     X, Y = footprint(x, y, psi, hull.overall_length, hull.overall_width)
     out = np.zeros(len(x), dtype=bool)
     for lane in course.lanes:
@@ -26,7 +36,7 @@ def _outside(course, x, y, psi, hull) -> np.ndarray:
     return out
 
 
-def _draw_course(top, result, course, vehicle) -> None:
+def _draw_course(top: Axes, result: SimulationResult, course: Course, vehicle: Vehicle) -> None:
     """The lanes (cones at their ends), the reference path, the CG's path, the footprint every
     :data:`FOOTPRINT_EVERY` s (red where it is beyond a lane's edge) and a cross where each lane
     was first left."""
@@ -62,7 +72,8 @@ def _draw_course(top, result, course, vehicle) -> None:
                      xytext=(4, 6), textcoords="offset points", fontsize=7, color="tab:red")
 
 
-def course_figure(result, course, vehicle, path, title: str | None = None):
+def course_figure(result: SimulationResult, course: Course, vehicle: Vehicle, path: str | os.PathLike[str],
+                  title: str | None = None) -> Path:
     """Top: the course (lane edges, cones at their ends), the reference path, the path of the CG
     and the footprint every :data:`FOOTPRINT_EVERY` s (red where it is beyond a lane's edge, a
     cross where each lane was first left), the lateral scale stretched to the lanes (and said so in

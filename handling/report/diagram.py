@@ -2,24 +2,33 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ..vehicle import ACKERMANN, SKID, STEERING_KINDS
+from ..limits import SteadyStateDiagram
+from ..typing import FloatArray
+from ..vehicle import ACKERMANN, SKID, STEERING_KINDS, SteeringKind
 from .figures import save_figure
 from .palette import vehicle_colour
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
-def _kind(diagram):
+
+def _kind(diagram: SteadyStateDiagram) -> SteeringKind:
     """The steering kind of a diagram (it carries the kind's symbol)."""
     return next(kind for kind in STEERING_KINDS.values() if kind.symbol == diagram.symbol)
 
 
-def _segments(ax, x, y, stable, colour, label):
+def _segments(ax: Axes, x: FloatArray, y: FloatArray, stable: NDArray[np.bool_], colour: str,
+              label: str | None) -> None:
     """Stable parts solid, unstable parts dashed."""
     start = 0
     for k in range(1, len(x) + 1):
@@ -29,7 +38,8 @@ def _segments(ax, x, y, stable, colour, label):
             start = k
 
 
-def diagram_figure(diagrams: Sequence, path, title: str | None = None):
+def diagram_figure(diagrams: Sequence[SteadyStateDiagram], path: str | os.PathLike[str],
+                   title: str | None = None) -> Path:
     """Left: lateral acceleration V²/R against the steering input at a fixed mean speed input
     (the bifurcation picture), stable solid, unstable dashed, turning points of the steering input
     (saddle-node bifurcations) as circles, changes of stability as crosses. Right: the handling
@@ -81,7 +91,8 @@ def diagram_figure(diagrams: Sequence, path, title: str | None = None):
     return save_figure(figure, path)
 
 
-def diagram_section(diagrams, name: str, speed: float, md_table) -> str:
+def diagram_section(diagrams: Sequence[SteadyStateDiagram], name: str, speed: float,
+                    md_table: Callable[..., str]) -> str:
     """The report's appendix on the steady states along the steering input (the bifurcation picture
     and the handling diagram of ``diagrams``, from straight driving at ``speed``; the figure
     ``name``; ``md_table(headers, rows)`` writes the report's tables)."""
@@ -90,7 +101,7 @@ def diagram_section(diagrams, name: str, speed: float, md_table) -> str:
         along, at = d.along_input, d.at_speed
         kind = _kind(d)
 
-        def shown(value, kind=kind):
+        def shown(value: float, kind: SteeringKind = kind) -> str:
             return f"{kind.to_display(value):.3g}" + ("°" if kind.display_unit == "deg" else "")
 
         folds = "; ".join(f"{d.symbol} {shown(f['steering_input'])} at V²/R {f['lateral_acceleration']:.3g}"

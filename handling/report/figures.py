@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import PathError, SpecificationError
 from ..tabular import atomic_write
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: The figure formats written (by the file name's extension).
 FORMATS = (".png", ".pdf", ".svg")
 
 
-def check_figure_path(path) -> Path:
+def check_figure_path(path: str | os.PathLike[str]) -> Path:
     """A figure path with a supported extension, checked before anything is computed.
 
     Raises
@@ -36,7 +41,7 @@ class LayoutWarning(UserWarning):
 LAYOUT_SLACK = 0.02
 
 
-def layout_problems(figure) -> list[str]:
+def layout_problems(figure: Figure) -> list[str]:
     """What of ``figure`` is drawn outside its canvas: the figure's tight bounding box (every
     visible artist that takes part in the layout — titles, labels, tick labels, legends) against
     the canvas, and each axes' title and labels.
@@ -46,14 +51,18 @@ def layout_problems(figure) -> list[str]:
     list of str
         One line per problem, naming the text and the side it crosses; empty when all is inside.
     """
-    renderer = figure.canvas.get_renderer()
+    # matplotlib's stubs give get_renderer to the Agg canvas only, which every figure here draws on
+    renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
     width, height = figure.get_size_inches()
     dpi = figure.dpi
     problems = []
-    texts = [figure._suptitle] if getattr(figure, "_suptitle", None) is not None else []
+    # the suptitle and the axes' side titles: private attributes matplotlib's stubs leave out (no public getter
+    # gives the Text)
+    texts = [figure._suptitle] if getattr(figure, "_suptitle", None) is not None else []  # type: ignore[attr-defined]
     for ax in figure.axes:
         if ax.get_visible():
-            texts += [ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label]
+            texts += [ax.title, ax._left_title, ax._right_title,  # type: ignore[attr-defined]
+                      ax.xaxis.label, ax.yaxis.label]
             legend = ax.get_legend()
             if legend is not None:
                 texts.append(legend)
@@ -76,7 +85,7 @@ def layout_problems(figure) -> list[str]:
     return problems
 
 
-def save_figure(figure, path, dpi: int = 110) -> Path:
+def save_figure(figure: Figure, path: str | os.PathLike[str], dpi: int = 110) -> Path:
     """Save a matplotlib figure to ``path`` (PNG, PDF or SVG by its extension), atomically.
 
     Raises

@@ -3,17 +3,19 @@
 from __future__ import annotations
 
 import math
+import os
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..stability.frequency import shown_gain
+from ..stability.frequency import FrequencyResponse, shown_gain
 from .figures import save_figure
 from .palette import vehicle_colour, vehicle_style
 
 
-def bode_figure(results, path):
+def bode_figure(results: Sequence[FrequencyResponse], path: str | os.PathLike[str]) -> Figure:
     """Gain (top) and phase (bottom) of each response against frequency, one column per response,
     every vehicle of ``results`` (FrequencyResponse) in its colour; a resonance marked. Saved atomically."""
     results = [r for r in results if r.success]
@@ -51,7 +53,8 @@ def bode_figure(results, path):
 REPORT_SPEEDS = (5.0, 10.0, 15.0)
 
 
-def frequency_section(results, name: str, md_table) -> str:
+def frequency_section(results: Mapping[tuple[str, float], FrequencyResponse], name: str,
+                      md_table: Callable[..., str]) -> str:
     """The report's section on the frequency response (ISO 7401, straight running): the Bode figure
     ``name`` (at the middle speed) and, per vehicle and speed, the yaw rate's steady-state gain,
     −3 dB bandwidth and phase at 1 Hz, the lateral acceleration's peak ratio and resonance, and its
@@ -64,7 +67,7 @@ def frequency_section(results, name: str, md_table) -> str:
         yaw, lateral = result.responses["yaw_rate"], result.responses["lateral_acceleration"]
         factor, unit = shown_gain("yaw_rate", result.steering_unit)
 
-        def f(value, digits=3):
+        def f(value: float, digits: int = 3) -> str:
             return f"{value:.{digits}g}" if math.isfinite(value) else "—"
         rows.append([vehicle, f"{speed:g}", f"{factor * yaw.steady_state_gain:.4g} {unit}", f(yaw.bandwidth),
                      f(yaw.phase_1hz_deg), f(lateral.resonance_frequency), f(lateral.peak_ratio),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -9,6 +11,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from ..limits import LimitsResult
 from .figures import save_figure
 from .palette import vehicle_colour, vehicle_style
 
@@ -18,7 +21,7 @@ MARKERS = {"friction": "o", "fold": "s", "lift_off": "^", "steer_limit": "D", "w
            "rollover": "X", "steer_lock": "d", "max_sideslip": "h", "max_yaw_rate": "H"}
 
 
-def envelope_figure(results: Sequence, path, title: str | None = None):
+def envelope_figure(results: Sequence[LimitsResult], path: str | os.PathLike[str], title: str | None = None) -> Path:
     """Per speed (or radius) the tightest radius (or highest speed) and the highest lateral
     acceleration, one line per vehicle (:class:`~handling.limits.LimitsResult`), the marker saying
     what limits each point; saved atomically."""

@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..limits.performance import PerformanceResult
 from ..units import to_shown
 from .figures import save_figure
 from .palette import vehicle_colour
 
 
-def performance_figure(results, path):
+def performance_figure(results: PerformanceResult | list[PerformanceResult] | tuple[PerformanceResult, ...],
+                       path: str | os.PathLike[str]) -> Figure:
     """Left: the adhesion and engine limits of the tractive effort, the motion resistance plus the
     drag, against speed (kN); right: the gradeability (degrees); one colour per vehicle
     (:mod:`handling.report.palette`). ``results``: one

@@ -8,22 +8,29 @@ directly, so it never touches pyplot's global state or needs a display.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import SpecificationError
+from ..simulate import SimulationResult
+from ..typing import FloatArray
 from ..vehicle import steering_kind
 from ..units import label, to_shown
 from .figures import save_figure
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 #: Radii beyond this (m) are drawn as gaps: straight driving has R = ±inf.
 RADIUS_LIMIT = 1.0e4
 
 
-def _contact_style(name: str):
+def _contact_style(name: str) -> dict[str, Any]:
     """Colour by axle, solid for the left side, dashed for the right."""
     axle = int(name[:-1])
     colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink",
@@ -32,7 +39,7 @@ def _contact_style(name: str):
             "linewidth": 1.0}
 
 
-def _floor_range(ax, values, floor: float) -> None:
+def _floor_range(ax: Axes, values: FloatArray, floor: float) -> None:
     """Keep at least ±floor around the data so that rounding noise (1e-20 in a point turn) is
     drawn as the zero it is, not blown up to fill the panel."""
     data = np.asarray(values, dtype=float)
@@ -45,7 +52,7 @@ def _floor_range(ax, values, floor: float) -> None:
         ax.set_ylim(middle - floor, middle + floor)
 
 
-def _per_contact(ax, result, prefix: str):
+def _per_contact(ax: Axes, result: SimulationResult, prefix: str) -> None:
     """One line per contact of the output ``prefix`` (in the unit shown, :mod:`handling.units`)."""
     for name in result.contact_names:
         key = f"{prefix}_{name}"
@@ -54,7 +61,7 @@ def _per_contact(ax, result, prefix: str):
                     **_contact_style(name))
 
 
-def _panel_inputs(ax, result) -> None:
+def _panel_inputs(ax: Axes, result: SimulationResult) -> None:
     """The panel: Inputs."""
     t = result.t
     names = list(result.inputs)
@@ -73,7 +80,7 @@ def _panel_inputs(ax, result) -> None:
     ax.set_title("inputs")
 
 
-def _panel_velocities(ax, result) -> None:
+def _panel_velocities(ax: Axes, result: SimulationResult) -> None:
     """The panel: Velocities."""
     t = result.t
     ax.plot(t, result.states["u"], label="u (longitudinal)")
@@ -85,7 +92,7 @@ def _panel_velocities(ax, result) -> None:
     ax.legend(fontsize=8)
 
 
-def _panel_yaw_rate(ax, result) -> None:
+def _panel_yaw_rate(ax: Axes, result: SimulationResult) -> None:
     """The panel: Yaw rate."""
     t = result.t
     shown = to_shown("yaw_rate", np.asarray(result.states["r"]))  # deg/s, as every table shows it
@@ -95,7 +102,7 @@ def _panel_yaw_rate(ax, result) -> None:
     ax.set_title("yaw rate")
 
 
-def _panel_radius(ax, result) -> None:
+def _panel_radius(ax: Axes, result: SimulationResult) -> None:
     """The panel: Radius."""
     t = result.t
     radius = np.array(result.outputs["radius"], dtype=float)
@@ -113,7 +120,7 @@ def _panel_radius(ax, result) -> None:
     ax.set_title(f"radius of curvature (|R| > {RADIUS_LIMIT / 1000:g} km not drawn)")
 
 
-def _panel_path(ax, result) -> None:
+def _panel_path(ax: Axes, result: SimulationResult) -> None:
     """The panel: Path."""
     ax.plot(result.states["X"], result.states["Y"], color="k", linewidth=1.2)
     ax.plot(result.states["X"][:1], result.states["Y"][:1], "o", color="tab:green", label="start")
@@ -130,7 +137,7 @@ def _panel_path(ax, result) -> None:
     ax.legend(fontsize=8)
 
 
-def _panel_sideslip_and_lateral_acceleration(ax, result) -> None:
+def _panel_sideslip_and_lateral_acceleration(ax: Axes, result: SimulationResult) -> None:
     """The panel: Sideslip and lateral acceleration."""
     t = result.t
     # the sideslip atan2(v, u) is undefined at a standstill (and in a point turn): not drawn there
@@ -145,14 +152,15 @@ def _panel_sideslip_and_lateral_acceleration(ax, result) -> None:
     ax.set_title("sideslip (V > 0.01 m/s) and lateral acceleration")
 
 
-def plot_response(result, path, title: str | None = None, dpi: int = 110) -> Path:
+def plot_response(result: SimulationResult, path: str | os.PathLike[str], title: str | None = None,
+                  dpi: int = 110) -> Path:
     """Write the response figure of a simulation as a PNG.
 
     Parameters
     ----------
     result : SimulationResult
         A (possibly partial) simulation result.
-    path : str or path
+    path : str or path-like
         The PNG file to write.
     title : str, optional
         Figure title; default: vehicle and maneuver (and the stop message of a failed run).

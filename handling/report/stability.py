@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
@@ -38,13 +40,19 @@ from ..stability import (GAIN_STEERING_INPUT, NEUTRAL, NEUTRAL_TOLERANCE, OVERST
                         ConstantInputSweep, ConstantRadiusSweep, StabilityAnalyser, StabilityResult)
 from ..vehicle import ACKERMANN, SKID, SteeringKind, Vehicle, load_vehicle, steering_kind
 from ..limits import steady_state_diagram
-from ..trim.engine import progress_bar
+from ..model import VehicleModel
+from ..trim.engine import ProgressBar, progress_bar
+from ..vehicle.files import VehicleLike
 from ..stability.frequency import frequency_response
 from .diagram import diagram_figure, diagram_section
 from .frequency import REPORT_SPEEDS, bode_figure, frequency_section
 from .figures import save_figure
 from .palette import CLASS_COLOURS, SPARE_COLOURS, VEHICLE_COLOURS, vehicle_style
-from .stability_text import first_change, markdown, md_table, number_text
+from .stability_text import first_change, linear_of, markdown, md_table, number_text
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 _SPARE_COLOURS = list(SPARE_COLOURS)
 _CLASS_COLOURS = CLASS_COLOURS
@@ -110,8 +118,9 @@ class Report:
     claims: list[dict[str, str]] = field(default_factory=list)
 
 
-def study(vehicle, grid: ReportGrid = FULL_GRID, tolerance: float = NEUTRAL_TOLERANCE, label: str | None = None,
-          colour: str | None = None, static_speed: float = 1.0, model=None, compiled: bool = False) -> VehicleStudy:
+def study(vehicle: VehicleLike, grid: ReportGrid = FULL_GRID, tolerance: float = NEUTRAL_TOLERANCE,
+          label: str | None = None, colour: str | None = None, static_speed: float = 1.0,
+          model: VehicleModel | None = None, compiled: bool = False) -> VehicleStudy:
     """Analyse one vehicle on a grid (static point, operating points, sweeps, gains).
 
     ``model`` reuses the graph of a vehicle with the same structure (a parameter variant);
@@ -127,13 +136,20 @@ def study(vehicle, grid: ReportGrid = FULL_GRID, tolerance: float = NEUTRAL_TOLE
                         analyser)
 
 
+def _analyser(study_: VehicleStudy) -> StabilityAnalyser:
+    """The analyser a study was made with (:func:`study` keeps it)."""
+    if study_.analyser is None:
+        raise SpecificationError(f"the study of {study_.label} keeps no analyser: make it with study()")
+    return study_.analyser
+
+
 def _per_lateral_acceleration(kind: SteeringKind) -> str:
     """The unit of d(steering input)/da_y as a person reads it: ``deg/(m/s²)`` or ``1/(m/s²)``."""
     return f"{'1' if kind.display_unit == '-' else kind.display_unit}/(m/s²)"
 
 
 # =============================================================================== figures
-def _pyplot():
+def _pyplot() -> ModuleType:
     import matplotlib
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
@@ -146,7 +162,7 @@ def _line_style(study_: VehicleStudy) -> dict[str, Any]:
     return {"linestyle": style, "linewidth": 1.2 if style != "-" else 2.0}
 
 
-def _title(fig, text: str, bottom: float = 0.0) -> None:
+def _title(fig: Figure, text: str, bottom: float = 0.0) -> None:
     """A figure title wrapped to the figure's width, with the axes laid out below it (never clipped)."""
     width = fig.get_size_inches()[0]
     lines = textwrap.wrap(text, width=max(30, int(width * 9.5)))
@@ -154,11 +170,11 @@ def _title(fig, text: str, bottom: float = 0.0) -> None:
     fig.tight_layout(rect=(0, bottom, 1, 1 - 0.3 * len(lines) / fig.get_size_inches()[1]))
 
 
-def _mark_end(ax, x, y, colour):
+def _mark_end(ax: Axes, x: float, y: float, colour: str) -> None:
     ax.plot([x], [y], marker="x", color=colour, markersize=8, markeredgewidth=2, linestyle="none")
 
 
-def _figure_steering(studies, grid, path):
+def _figure_steering(studies: Sequence[VehicleStudy], grid: ReportGrid, path: str | os.PathLike[str]) -> None:
     plt = _pyplot()
     kinds = [k for k in (ACKERMANN, SKID) if any(s.vehicle.steering_kind is k for s in studies)]
     fig, axes = plt.subplots(len(grid.radii), len(kinds), figsize=(6.0 * len(kinds), 3.2 * len(grid.radii)),
@@ -187,7 +203,8 @@ def _figure_steering(studies, grid, path):
     plt.close(fig)
 
 
-def _figure_gains(studies, path, extra: Sequence[VehicleStudy] = ()):
+def _figure_gains(studies: Sequence[VehicleStudy], path: str | os.PathLike[str],
+                  extra: Sequence[VehicleStudy] = ()) -> None:
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
     labels = [("yaw_rate_gain", "yaw-rate gain r/δ [1/s per unit input]"),
@@ -216,7 +233,8 @@ def _figure_gains(studies, path, extra: Sequence[VehicleStudy] = ()):
     plt.close(fig)
 
 
-def _figure_gradient(studies, grid, tolerance, path):
+def _figure_gradient(studies: Sequence[VehicleStudy], grid: ReportGrid, tolerance: float,
+                     path: str | os.PathLike[str]) -> None:
     """Per steering kind two rows over the radii: the static margin −S/(C L) of the trims (solid)
     and of the linear criteria (dotted) with the neutral band, and the understeer gradient
     d(steering input)/da_y — each kind on its own scale (the ASWV's margin is two orders of
@@ -271,11 +289,16 @@ def _figure_gradient(studies, grid, tolerance, path):
     plt.close(fig)
 
 
-def _figure_bands(studies, grid, path):
+def _figure_bands(studies: Sequence[VehicleStudy], grid: ReportGrid, path: str | os.PathLike[str]) -> None:
     plt = _pyplot()
     from matplotlib.patches import Patch
 
-    panels = [(f"R = {r:g} m (constant radius)", lambda s, r=r: s.radius_sweeps[r]) for r in grid.radii]
+    Sweep = Callable[[VehicleStudy], ConstantRadiusSweep | ConstantInputSweep]
+
+    def on_radius(radius: float) -> Sweep:
+        return lambda s: s.radius_sweeps[radius]
+
+    panels: list[tuple[str, Sweep]] = [(f"R = {r:g} m (constant radius)", on_radius(r)) for r in grid.radii]
     kinds = dict.fromkeys(steering_kind(s.vehicle.steering) for s in studies)
     held = ", ".join(kind.equation(GAIN_STEERING_INPUT, 3) for kind in kinds)
     panels.append((f"constant steering input ({held})", lambda s: s.gains))
@@ -311,7 +334,7 @@ def _figure_bands(studies, grid, path):
     plt.close(fig)
 
 
-def _figure_variant(base: VehicleStudy, variant: VehicleStudy, path):
+def _figure_variant(base: VehicleStudy, variant: VehicleStudy, path: str | os.PathLike[str]) -> None:
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     for s in (base, variant):
@@ -321,7 +344,7 @@ def _figure_variant(base: VehicleStudy, variant: VehicleStudy, path):
                      label=f"{s.label} trims")
         axes[1].plot(gains["speed"], s.gains.column("static_margin_linear"), color=s.colour, linestyle=":",
                      label=f"{s.label} linear")
-    axes[1].axhspan(-base.static.linear.tolerance, base.static.linear.tolerance, color=_CLASS_COLOURS[NEUTRAL],
+    axes[1].axhspan(-linear_of(base.static).tolerance, linear_of(base.static).tolerance, color=_CLASS_COLOURS[NEUTRAL],
                     alpha=0.5)
     axes[0].set_ylabel("radius gain R/δ [m/rad]")
     axes[1].set_ylabel("static margin −S/(C L) [-] (+ understeer)")
@@ -335,7 +358,7 @@ def _figure_variant(base: VehicleStudy, variant: VehicleStudy, path):
 
 
 # =============================================================================== claims
-def _trend(sweep) -> float:
+def _trend(sweep: ConstantRadiusSweep) -> float:
     """Relative change of the steering input from the first to the last steady state."""
     if len(sweep.points) < 2:
         return math.nan
@@ -347,7 +370,7 @@ def _claims(studies: list[VehicleStudy], variant: VehicleStudy | None, grid: Rep
     by = {s.label: s for s in studies}
     claims = []
 
-    def add(number, text, verdict, evidence):
+    def add(number: int, text: str, verdict: str, evidence: str) -> None:
         claims.append({"claim": f"{number}. {text}", "verdict": verdict, "evidence": evidence})
 
     if "ASWV" in by:
@@ -387,7 +410,7 @@ def _claims(studies: list[VehicleStudy], variant: VehicleStudy | None, grid: Rep
         add(4, "More road wheels need less steering input: " + " < ".join(order) + " (Figs 30–32)",
             "holds" if held == total and total else ("partly" if held else "does not hold"),
             f"ordered at {held} of {total} common constant-radius trims")
-    statics = {s.label: s.static.linear for s in studies}
+    statics = {s.label: linear_of(s.static) for s in studies}
     neutral = [n for n, lin in statics.items() if lin.classification == NEUTRAL]
     add(5, "Linear criteria say neutral at static conditions for all (§3.5); behaviour leaves neutral with speed",
         "holds" if len(neutral) == len(statics) else "does not hold",
@@ -414,7 +437,7 @@ def _claims(studies: list[VehicleStudy], variant: VehicleStudy | None, grid: Rep
     if variant is not None:
         low = [p for p in variant.gains.points if p.speed <= 15.0]
         over = [p for p in low if p.classification_trim == OVERSTEER]
-        static = variant.static.linear
+        static = linear_of(variant.static)
         add(7, "ASWV with shape exponents 12 / 10.7 / 9.4 oversteers up to 15 m/s at δ = 0.1 rad (Fig. 50)",
             "holds" if low and len(over) == len(low) else ("partly" if over or static.classification == OVERSTEER
                                                             else "does not hold"),
@@ -426,9 +449,9 @@ def _claims(studies: list[VehicleStudy], variant: VehicleStudy | None, grid: Rep
 
 
 # =============================================================================== the writer
-def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: float = NEUTRAL_TOLERANCE,
-                 grid: ReportGrid | None = None, variant: bool = True, compiled: bool = False,
-                 written: list | None = None, progress: bool | None = False) -> Report:
+def write_report(vehicles: Sequence[VehicleLike], out_dir: str | os.PathLike[str], quick: bool = False,
+                 tolerance: float = NEUTRAL_TOLERANCE, grid: ReportGrid | None = None, variant: bool = True,
+                 compiled: bool = False, written: list[Path] | None = None, progress: bool | None = False) -> Report:
     """Analyse the vehicles and write ``stability_report.md`` and its PNG figures into ``out_dir``.
 
     Parameters
@@ -480,7 +503,8 @@ def write_report(vehicles: Sequence, out_dir, quick: bool = False, tolerance: fl
         bar.close()
 
 
-def _write_report(loaded, out, grid, tolerance, quick, variant, compiled, written, bar) -> Report:
+def _write_report(loaded: Sequence[Vehicle], out: Path, grid: ReportGrid, tolerance: float, quick: bool, variant: bool,
+                  compiled: bool, written: list[Path], bar: ProgressBar) -> Report:
     """:func:`write_report` once its arguments are checked, ``bar`` moved on per stage."""
     studies, spare = [], iter(_SPARE_COLOURS)
     seen = set()
@@ -498,12 +522,12 @@ def _write_report(loaded, out, grid, tolerance, quick, variant, compiled, writte
         modified = dataclasses.replace(base.vehicle, ground=dataclasses.replace(base.vehicle.ground,
                                                                                 shape=VARIANT_SHAPES))
         variant_study = study(modified, grid, tolerance, label="ASWV E=12/10.7/9.4", colour="tab:cyan",
-                              model=base.analyser.model, compiled=compiled)
+                              model=_analyser(base).model, compiled=compiled)
         bar.update(1)
 
     figures = []
 
-    def figure(name, draw, *args):
+    def figure(name: str, draw: Callable[..., object], *args: Any) -> str:
         path = out / name
         draw(*args, path)
         figures.append(path)
@@ -519,13 +543,13 @@ def _write_report(loaded, out, grid, tolerance, quick, variant, compiled, writte
     }
     if variant_study is not None:
         names["variant"] = figure("shape_exponent_variant.png", _figure_variant, base, variant_study)
-    diagrams = [steady_state_diagram(s.vehicle, DIAGRAM_SPEED, trimmer=s.analyser.trimmer) for s in studies]
+    diagrams = [steady_state_diagram(s.vehicle, DIAGRAM_SPEED, trimmer=_analyser(s).trimmer) for s in studies]
     bar.update(1)
     names["diagram"] = figure("steady_states.png", diagram_figure, diagrams)
     thesis = [s for s in studies if s.vehicle in _THESIS_VEHICLES]
     claims = _claims(thesis, variant_study if base in thesis else None, grid) if thesis else []
     speeds = REPORT_SPEEDS[1:2] if quick else REPORT_SPEEDS
-    responses = {(s.label, speed): frequency_response(s.vehicle, speed=speed, trimmer=s.analyser.trimmer)
+    responses = {(s.label, speed): frequency_response(s.vehicle, speed=speed, trimmer=_analyser(s).trimmer)
                  for s in studies for speed in speeds}
     bar.update(1)
     middle = speeds[len(speeds) // 2]

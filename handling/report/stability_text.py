@@ -5,16 +5,55 @@ and the formatting of their numbers.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Callable, Mapping, Protocol, Sequence
 
 import numpy as np
 
-from ..stability import GAIN_STEERING_INPUT
-from ..vehicle import steering_kind
+from ..errors import TrimError
+from ..model import LinearCriteria
+from ..stability import (GAIN_STEERING_INPUT, ConstantInputSweep, ConstantRadiusSweep, StabilityResult)
+from ..vehicle import Vehicle, steering_kind
 from .text import tidy_values
 
 
-def number_text(value, digits: int = 4, scale: float = 1.0) -> str:
+class Study(Protocol):
+    """What the text reads of a vehicle's study (:class:`handling.report.stability.VehicleStudy`)."""
+
+    @property
+    def label(self) -> str: ...
+    @property
+    def vehicle(self) -> Vehicle: ...
+    @property
+    def static(self) -> StabilityResult: ...
+    @property
+    def points(self) -> Mapping[tuple[float, float], StabilityResult]: ...
+    @property
+    def radius_sweeps(self) -> Mapping[float, ConstantRadiusSweep]: ...
+    @property
+    def gains(self) -> ConstantInputSweep: ...
+
+
+class Grid(Protocol):
+    """What the text reads of the report's grid (:class:`handling.report.stability.ReportGrid`)."""
+
+    @property
+    def radii(self) -> tuple[float, ...]: ...
+    @property
+    def speeds(self) -> tuple[float, ...]: ...
+    @property
+    def gain_speeds(self) -> tuple[float, ...]: ...
+    @property
+    def points(self) -> tuple[tuple[float, float], ...]: ...
+
+
+def linear_of(result: StabilityResult) -> LinearCriteria:
+    """A point's linear criteria (:class:`TrimError` with its message where it has none)."""
+    if result.linear is None:
+        raise TrimError(result.message)
+    return result.linear
+
+
+def number_text(value: float | None, digits: int = 4, scale: float = 1.0) -> str:
     if value is None:
         return "–"
     value = float(value)
@@ -35,7 +74,7 @@ def steering_text(steering: str, value: float) -> str:
     return steering_kind(steering).format(value)
 
 
-def first_change(sweep, which: str) -> str:
+def first_change(sweep: ConstantRadiusSweep | ConstantInputSweep, which: str) -> str:
     change = sweep.leaves_neutral(which)
     if change is None:
         return "neutral throughout" if sweep.points else "–"
@@ -44,7 +83,7 @@ def first_change(sweep, which: str) -> str:
     return f"→ {change['to']} at {number_text(change['speed'], 3)} m/s, a_y {number_text(change['lateral_acceleration'], 2)} m/s²"
 
 
-def _summary_lines(studies, grid, section) -> list:
+def _summary_lines(studies: Sequence[Study], grid: Grid, section: Callable[[str], str]) -> list[str]:
     """The summary: each vehicle's classification at the operating points, where it leaves neutral, where its gains end."""
     lines: list = []
     lines += [section("Summary"), ""]
@@ -52,10 +91,11 @@ def _summary_lines(studies, grid, section) -> list:
         "leaves neutral, 100 m (trims)", "leaves neutral, 100 m (linear)", "gains: end of steady states"]
     rows = []
     for s in studies:
-        row = [s.label, f"{s.static.linear.classification} ({s.static.linear.static_margin:.1e})"]
+        static = linear_of(s.static)
+        row = [s.label, f"{static.classification} ({static.static_margin:.1e})"]
         for key in grid.points:
             res = s.points[key]
-            row.append(f"{res.linear.classification} (SM {res.linear.static_margin:.3g})" if res.success else
+            row.append(f"{linear_of(res).classification} (SM {linear_of(res).static_margin:.3g})" if res.success else
                        "no steady state")
         row += [first_change(s.radius_sweeps[100.0], "trim"), first_change(s.radius_sweeps[100.0], "linear"),
                 f"none above {s.gains.end_speed:.3g} m/s input" if s.gains.end_speed is not None else
@@ -65,7 +105,7 @@ def _summary_lines(studies, grid, section) -> list:
     return lines
 
 
-def _points_lines(studies, grid, section) -> list:
+def _points_lines(studies: Sequence[Study], grid: Grid, section: Callable[[str], str]) -> list[str]:
     """The linear criteria at the operating points (S, SM, K, L_eq, the eigenvalues)."""
     lines: list = []
     lines += [section("Linear criteria at the operating points"), ""]
@@ -79,7 +119,9 @@ def _points_lines(studies, grid, section) -> list:
                 rows.append([s.label, key, "no steady state"] + ["–"] * (len(headers) - 3))
                 continue
             # straight driving's a_y, σ at rounding level (4.85e-30) are 0 (report.text.tidy_values)
-            lin, out = res.linear, tidy_values({**res.trim.outputs, "r": res.trim.state["r"]})
+            assert res.trim is not None and res.linearisation is not None and res.linear_effective is not None
+            state, _, outputs = res.trim.solution()
+            lin, out = linear_of(res), tidy_values({**outputs, "r": state["r"]})
             eig = ", ".join(f"{l.real:.3g}{l.imag:+.2g}j" if abs(l.imag) > 0 else f"{l.real:.3g}"
                             for l in res.linearisation.eigenvalues)
             rows.append([s.label, key, steering_text(s.vehicle.steering, out["steering_input"]),
@@ -94,7 +136,7 @@ def _points_lines(studies, grid, section) -> list:
     return lines
 
 
-def _stiffness_lines(studies, key, section) -> list:
+def _stiffness_lines(studies: Sequence[Study], key: tuple[float, float], section: Callable[[str], str]) -> list[str]:
     """The axles' cornering and the sides' longitudinal stiffnesses at the point ``key``."""
     lines: list = []
     lines += [section(f"Cornering and longitudinal stiffness at {key[0]:g} m / {key[1]:g} m/s"), ""]
@@ -107,13 +149,15 @@ def _stiffness_lines(studies, key, section) -> list:
         if not res.success:
             rows.append([s.label] + ["–"] * (len(headers) - 1))
             continue
-        stiff = [f"{c / 1e3:.4g} ({e / 1e3:.4g})" for c, e in zip(res.axle_cornering_stiffness,
-                                                                 res.axle_cornering_stiffness_effective)]
+        axle, effective, sides = (res.axle_cornering_stiffness, res.axle_cornering_stiffness_effective,
+                                  res.side_longitudinal_stiffness)
+        assert axle is not None and effective is not None and sides is not None  # a point analysed at its trim
+        stiff = [f"{c / 1e3:.4g} ({e / 1e3:.4g})" for c, e in zip(axle, effective)]
         stiff += ["–"] * (n_max - len(stiff))
         ratio = np.array([c.cornering / c.normal_force for c in s.static.contacts])
         rows.append([s.label] + stiff + [f"{(ratio.max() - ratio.min()) / ratio.mean():.1e}",
-                                         number_text(res.side_longitudinal_stiffness["left"] / 1e3, 4),
-                                         number_text(res.side_longitudinal_stiffness["right"] / 1e3, 4)])
+                                         number_text(sides["left"] / 1e3, 4),
+                                         number_text(sides["right"] / 1e3, 4)])
     lines += [md_table(headers, rows), "",
               "In brackets: the effective stiffness with the loads following a sideslip perturbation (load transfer). "
               "'Static spread' is the relative spread of C/F_z over all contacts in straight running at 1 m/s: "
@@ -121,7 +165,7 @@ def _stiffness_lines(studies, key, section) -> list:
     return lines
 
 
-def _sensitivity_lines(studies, key, section) -> list:
+def _sensitivity_lines(studies: Sequence[Study], key: tuple[float, float], section: Callable[[str], str]) -> list[str]:
     """The parameters that matter most at the point ``key`` (exact elasticities)."""
     lines: list = []
     lines += [section(f"Parameters that matter most at {key[0]:g} m / {key[1]:g} m/s"), "",
@@ -141,7 +185,8 @@ def _sensitivity_lines(studies, key, section) -> list:
     return lines
 
 
-def _radius_lines(studies, grid, names, section) -> list:
+def _radius_lines(studies: Sequence[Study], grid: Grid, names: Mapping[str, str],
+                  section: Callable[[str], str]) -> list[str]:
     """Constant radius: the last steady speeds and the agreement of trims and linear model."""
     lines: list = []
     lines += [section("Constant radius: steering input against speed"), "", f"![steering input]({names['steering']})", ""]
@@ -160,14 +205,15 @@ def _radius_lines(studies, grid, names, section) -> list:
     return lines
 
 
-def _gains_lines(studies, variant, grid, names, section) -> list:
+def _gains_lines(studies: Sequence[Study], variant: Study | None, grid: Grid, names: Mapping[str, str],
+                 section: Callable[[str], str]) -> list[str]:
     """Constant steering input: the gains against speed (and of the shape-exponent variant)."""
     lines: list = []
     lines += [section("Constant steering input: gains against speed"), "", f"![gains]({names['gains']})", ""]
     headers = ["vehicle", "r/δ at 1 m/s [1/s]", "r/δ at the last point [1/s]", "last vehicle speed [m/s]",
                "end of steady states", "leaves neutral (trims)", "leaves neutral (linear)", "agree"]
     rows = []
-    for s in studies + ([variant] if variant else []):
+    for s in [*studies, *([variant] if variant else [])]:
         g = s.gains
         if not g.points:
             rows.append([s.label] + ["–"] * (len(headers) - 1))
@@ -182,7 +228,8 @@ def _gains_lines(studies, variant, grid, names, section) -> list:
     return lines
 
 
-def markdown(studies, variant, grid, tolerance, quick, names, claims) -> str:
+def markdown(studies: Sequence[Study], variant: Study | None, grid: Grid, tolerance: float, quick: bool,
+             names: Mapping[str, str], claims: Sequence[Mapping[str, str]]) -> str:
     numbers = iter(range(1, 100))
 
     def section(title: str) -> str:

@@ -9,9 +9,10 @@ turns rounding-level noise into the exact value it stands for (a straight-drivin
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 #: Shown for a value that is undefined (NaN) or missing.
 UNDEFINED = "—"
@@ -26,7 +27,7 @@ NOISE_LATERAL = 1e-10
 NOISE_POSITION = 1e-9
 
 
-def json_safe(value):
+def json_safe(value: Any) -> Any:
     """``value`` (dicts, lists, tuples, numbers, NumPy scalars and arrays) with every number that
     JSON cannot hold — ``inf``, ``-inf``, NaN — as ``None`` (``null``; docs/decisions.md D15), NumPy
     numbers as Python ones, and everything else as it is."""
@@ -45,6 +46,11 @@ def json_safe(value):
     return value
 
 
+#: What :func:`tidy_values` may change (each copied before it is).
+_TIDIED = frozenset(("r", "yaw_rate", "curvature", "radius", "v", "sideslip", "lateral_acceleration", "steering_input",
+                     "roll_angle", "load_transfer_ratio", "X", "Y", "u", "speed"))
+
+
 def tidy_values(values: dict) -> dict:
     """Rounding-level noise in a state made exact (docs/decisions.md D15), in place and returned.
 
@@ -57,14 +63,17 @@ def tidy_values(values: dict) -> dict:
     :data:`NOISE_POSITION` is 0. Turning on the spot (no speed, a yaw rate) is R = 0 and κ = ±∞.
     """
     scalar = not isinstance(values.get("speed"), np.ndarray)
-    arrays = {name: np.atleast_1d(np.asarray(value, dtype=float)).copy() for name, value in values.items()
+    # the quantities the rules below change are copies; the others are the arrays given (read them only)
+    arrays = {name: np.atleast_1d(np.asarray(value, dtype=float)) for name, value in values.items()
               if isinstance(value, (int, float, np.ndarray, np.floating))}
+    for name in _TIDIED.intersection(arrays):
+        arrays[name] = arrays[name].copy()
     yaw = "r" if "r" in arrays else "yaw_rate"
     with np.errstate(invalid="ignore"):
         straight = np.abs(arrays[yaw]) < NOISE_YAW_RATE if yaw in arrays else np.zeros(1, dtype=bool)
         still = arrays["speed"] < NOISE_SPEED if "speed" in arrays else np.zeros_like(straight)
 
-        def set_(name, mask, value):
+        def set_(name: str, mask: NDArray[np.bool_], value: float) -> None:
             if name in arrays:
                 arrays[name][mask] = value
 
@@ -91,7 +100,7 @@ def tidy_values(values: dict) -> dict:
     return values
 
 
-def number(value, digits: int = 4, scale: float = 1.0) -> str:
+def number(value: float | None, digits: int = 4, scale: float = 1.0) -> str:
     """A number for a person: ``digits`` significant digits, ``∞``/``−∞``, ``—`` when undefined."""
     if value is None:
         return UNDEFINED

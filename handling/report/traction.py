@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Sequence
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..model.traction import TractionResult
 from .figures import save_figure
 from .palette import vehicle_colour, vehicle_style
 
 
-def traction_figure(results: Sequence, path, title: str | None = None):
+def traction_figure(results: Sequence[TractionResult], path: str | os.PathLike[str], title: str | None = None) -> Path:
     """Drawbar pull (kN, the tractive effort faint beside it) and sinkage (mm) against slip, one
     line per result (:class:`~handling.model.traction.TractionResult`), saved atomically."""
     figure = Figure(figsize=(11, 4.2))

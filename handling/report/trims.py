@@ -20,12 +20,15 @@ a skid steerer) and every row carries the point that was asked for.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..tabular import stack_tables, write_csv
 from ..units import label, shown_unit, to_shown
+from ..model import VehicleModel
 from ..trim import SHORT_REASONS, TrimBatch, TrimResult
 from ..trim.acceptance import short_reason
 from ..vehicle import SteeringKind
@@ -56,18 +59,30 @@ def column_name(name: str, unit: str) -> str:
     return name + _SUFFIX.get(unit, "_" + unit.replace("/", "_").replace(" ", "_"))
 
 
-def tidy(batch: TrimBatch) -> dict[str, np.ndarray]:
+#: The outputs the noise rules of :func:`handling.report.text.tidy_values` read besides the state.
+TIDIED = ("speed", "curvature", "radius", "sideslip", "lateral_acceleration", "steering_input", "roll_angle",
+          "load_transfer_ratio")
+
+
+def tidy(batch: TrimBatch, names: Sequence[str] | None = None) -> dict[str, np.ndarray]:
     """The batch's state, inputs and outputs by name, with rounding-level noise made exact
-    (:func:`handling.report.text.tidy_values`).
+    (:func:`handling.report.text.tidy_values`, which copies them).
+
+    Parameters
+    ----------
+    batch : TrimBatch
+    names : sequence of str, optional
+        The outputs wanted (with those the noise rules read, :data:`TIDIED`); default every one.
 
     Returns
     -------
     dict
-        ``u, v, r`` and every input and output name -> (N,) array (NaN where no steady state).
+        ``u, v, r``, every input and the outputs asked for -> (N,) array (NaN where no steady state).
     """
-    values = {name: batch.w[k].copy() for k, name in enumerate(("u", "v", "r"))}
-    values.update({name: batch.w[3 + k].copy() for k, name in enumerate(batch.input_names)})
-    values.update({name: batch.y[k].copy() for k, name in enumerate(batch.output_names)})
+    values = {name: batch.w[k] for k, name in enumerate(("u", "v", "r"))}
+    values.update({name: batch.w[3 + k] for k, name in enumerate(batch.input_names)})
+    wanted = None if names is None else set(names) | set(TIDIED)
+    values.update({name: batch.y[k] for k, name in enumerate(batch.output_names) if wanted is None or name in wanted})
     return tidy_values(values)
 
 
@@ -107,7 +122,8 @@ def _csv_key(key: str, kind: SteeringKind) -> str:
     return steering_column(kind) if key == "steering_input" else key
 
 
-def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], contacts: bool = False):
+def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str],
+              contacts: bool = False) -> tuple[list[str], list[Any]]:
     """The CSV columns of a batch: ``(names, columns)``.
 
     One column per quantity, SI units in the names: the two requested quantities first (as asked,
@@ -118,12 +134,15 @@ def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], conta
     (:data:`ROLL_OUTPUTS`, where the vehicle has one), the residual and the pass
     that solved the point, with ``contacts`` every per-contact quantity, and ``message`` last.
     """
-    values = tidy(batch)
+    names = [*_QUANTITY_ORDER, *MAIN_OUTPUTS, *POWERTRAIN_OUTPUTS, *ROLL_OUTPUTS]
+    if contacts:
+        names += [f"{label}_{contact}" for contact in batch.contact_names for label in CONTACT_OUTPUTS]
+    values = tidy(batch, names)
     columns_by_quantity = quantities(batch, kind, values)
-    names: list[str] = []
+    names = []
     columns: list[Any] = []
 
-    def add(name, column):
+    def add(name: str, column: ArrayLike) -> None:
         names.append(name)
         columns.append(column)
 
@@ -150,13 +169,14 @@ def csv_table(batch: TrimBatch, kind: SteeringKind, units: dict[str, str], conta
     return names, columns
 
 
-def write_trim_csv(path, batch: TrimBatch, kind: SteeringKind, units: dict[str, str], contacts: bool = False) -> None:
+def write_trim_csv(path: str | os.PathLike[str], batch: TrimBatch, kind: SteeringKind, units: dict[str, str],
+                   contacts: bool = False) -> None:
     """Write :func:`csv_table` to ``path`` (vectorised, atomically; :func:`handling.tabular.write_csv`)."""
     names, columns = csv_table(batch, kind, units, contacts)
     write_csv(path, names, columns)
 
 
-def write_trims_csv(path, trims: Sequence[tuple[TrimBatch, SteeringKind, dict[str, str]]],
+def write_trims_csv(path: str | os.PathLike[str], trims: Sequence[tuple[TrimBatch, SteeringKind, dict[str, str]]],
                     contacts: bool = False) -> None:
     """Write the batches of several vehicles to one CSV: :func:`csv_table` of each under a first
     column ``vehicle``, the union of their columns (one vehicle: :func:`write_trim_csv`'s table,
@@ -170,7 +190,7 @@ def write_trims_csv(path, trims: Sequence[tuple[TrimBatch, SteeringKind, dict[st
     write_csv(path, names[:last] + names[last + 1:] + ["message"], columns[:last] + columns[last + 1:] + [columns[last]])
 
 
-def _json_number(value):
+def _json_number(value: float) -> float | None:
     value = float(value)
     return value if math.isfinite(value) else None
 
@@ -200,7 +220,7 @@ def json_records(batch: TrimBatch, kind: SteeringKind, contacts: bool = True) ->
     return [json_record(batch, k, kind, values, contacts) for k in range(len(batch))]
 
 
-def summary_table(batch: TrimBatch, kind: SteeringKind, model=None) -> str:
+def summary_table(batch: TrimBatch, kind: SteeringKind, model: VehicleModel | None = None) -> str:
     """One row per point, one column per quantity (the two requested ones first), in the units a
     person reads (degrees for angles and the yaw rate, kN m for torques, kW for the engine power),
     and the status (the few words of :func:`~handling.trim.acceptance.short_reason`; ``model``: the
@@ -269,7 +289,7 @@ def grid_summary(batch: TrimBatch, kind: SteeringKind, written: Sequence[str] = 
     for reason, count in sorted(zip(reasons, counts), key=lambda item: -item[1]):
         lines.append(f"  {count} x {reason}")
     if ok.any():
-        values = tidy(batch)
+        values = tidy(batch, ("steering_input", "lateral_acceleration"))
         steering = np.where(ok, np.abs(values["steering_input"]), -np.inf)
         k = int(np.argmax(steering))
         point = ", ".join(f"{key} = {_display_point(key, batch.spec.user_values[row, k], kind)} "
@@ -289,7 +309,7 @@ def _display_unit(key: str, kind: SteeringKind) -> str:
     return shown_unit(key, {"radius": "m", "curvature": "1/m", "lateral_acceleration": "m/s^2"}.get(key, "m/s"))
 
 
-def _shown(key: str, value, kind: SteeringKind):
+def _shown(key: str, value: float, kind: SteeringKind) -> float:
     """A trim quantity's value in the unit a person reads (:mod:`handling.units`; the steering
     input in its kind's)."""
     return kind.to_display(value) if key == "steering_input" else to_shown(key, value)

@@ -29,21 +29,29 @@ checks the footprint against the lanes.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import make_interp_spline
 
 from .. import interrupts
 from ..errors import SpecificationError
-from ..model import LinearCriteria, ModelOptions
+from ..model import LinearCriteria, ModelOptions, VehicleModel
 from ..numbers import positive
-from .courses import Course
-from .driver import load_driver
+from ..trim import TrimResult
+from ..typing import FloatArray
+from ..vehicle import Vehicle
+from ..vehicle.files import VehicleLike
+from .courses import Course, Path
+from .driver import PreviewDriver, load_driver
 from .options import MAX_DURATION
 from .metrics import roll_metrics
 from .result import SimulationResult
-from .simulator import as_simulator
+from .simulator import Simulator, as_simulator
 
 #: the integration's tolerances and the output rate, Hz
 TOLERANCE, RATE = 1e-8, 100.0
@@ -57,7 +65,7 @@ END_STRETCH = 5.0
 DRIVER_STATES = ("path_progress", "steering_input", "speed_integral")
 
 
-def _spline(name, s, values) -> ca.Function:
+def _spline(name: str, s: ArrayLike, values: ArrayLike) -> ca.Function:
     """The cubic interpolating (not-a-knot) B-spline of ``values`` on ``s``, as a Function of s.
 
     Its coefficients come from SciPy (a banded solve, linear in the samples) and CasADi evaluates
@@ -68,13 +76,13 @@ def _spline(name, s, values) -> ca.Function:
     return ca.Function(name, [x], [ca.bspline(x, ca.DM(fit.c), [fit.t.tolist()], [3], 1, {})])
 
 
-def _end_curvature(path) -> float:
+def _end_curvature(path: Path) -> float:
     """The path's curvature over its last metres (the turn it continues with beyond its end)."""
     back = min(END_STRETCH, 0.5 * path.length)
     return float((path.heading[-1] - np.interp(path.length - back, path.s, path.heading)) / back)
 
 
-def _beyond(x_end, y_end, heading_end, curvature_end: float, b):
+def _beyond(x_end: ca.MX, y_end: ca.MX, heading_end: ca.MX, curvature_end: float, b: ca.MX) -> tuple[ca.MX, ca.MX]:
     """The point ``b`` (≥ 0, symbolic) beyond the end of a path that continues at its end's
     curvature: straight on, or round the circle of that curvature."""
     if abs(curvature_end) < 1e-9:
@@ -84,7 +92,7 @@ def _beyond(x_end, y_end, heading_end, curvature_end: float, b):
             y_end - (ca.cos(turned) - ca.cos(heading_end)) / curvature_end)
 
 
-def reach_of(speed: float, duration: float, driver) -> float:
+def reach_of(speed: float, duration: float, driver: PreviewDriver) -> float:
     """The farthest along a path that a run of ``duration`` s at about ``speed`` m/s can need: the
     distance at 1.5 × the speed plus the driver's preview there (m); the splines are built over
     no more (a circle of 100 km is not built whole for a 5 s run)."""
@@ -92,7 +100,8 @@ def reach_of(speed: float, duration: float, driver) -> float:
     return fast * duration + max(fast * driver.preview_time, driver.minimum_preview) + 10.0
 
 
-def _closed_loop(sim, course: Course, driver, speed: float, built: float):
+def _closed_loop(sim: Simulator, course: Course, driver: PreviewDriver, speed: float,
+                 built: float) -> tuple[dict[str, ca.MX], ca.Function, TrimResult]:
     """The augmented ODE ``(xa, p) -> xdot`` and the inputs ``(xa, p) -> u`` of one run, the path
     built up to arc length ``built`` (m)."""
     model, vehicle = sim.model, sim.vehicle
@@ -100,7 +109,7 @@ def _closed_loop(sim, course: Course, driver, speed: float, built: float):
     path = course.path
     linear = LinearCriteria.static(vehicle)
     straight = sim.trim(radius=math.inf, speed=speed)
-    ratio = float(straight.outputs["mean_speed_input"]) / speed
+    ratio = float(straight.solution()[2]["mean_speed_input"]) / speed
     keep = path.s <= built
     keep[: np.searchsorted(path.s, built, side="right") + 1] = True  # one sample past ``built``
     s_built = path.s[keep]
@@ -155,7 +164,7 @@ def _closed_loop(sim, course: Course, driver, speed: float, built: float):
     return {"x": xa, "p": p, "ode": ode}, extras, straight
 
 
-def path_time(path, speed: float) -> float:
+def path_time(path: Path, speed: float) -> float:
     """Time to drive ``path`` at its own speeds (or at ``speed`` where it has none), s."""
     if path.speed is None:
         return path.length / speed
@@ -183,18 +192,19 @@ def run_duration(path_time: float, duration: float | None, rate: float) -> float
     return duration
 
 
-def follow(vehicle, course: Course, speed: float, *, driver="preview", duration: float | None = None,
+def follow(vehicle: VehicleLike | VehicleModel | Simulator, course: Course, speed: float, *,
+           driver: PreviewDriver | str | os.PathLike[str] = "preview", duration: float | None = None,
            rate: float = RATE, to_end: bool = True, model_options: ModelOptions | None = None) -> SimulationResult:
     """Drive ``course`` in closed loop from straight driving at ``speed`` (see the module docstring).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     course : Course
         :mod:`handling.simulate.courses`.
     speed : float
         Entry (and reference) speed, m/s; a path with its own speeds overrides the reference.
-    driver : PreviewDriver, str or path
+    driver : PreviewDriver, str or path-like
         :func:`~handling.simulate.driver.load_driver`.
     duration : float, optional
         s; default the time to drive the path at its speeds (or at ``speed``) plus
@@ -226,7 +236,7 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
     start[[names.index("X"), names.index("Y"), names.index("psi")]] = path.x[0], path.y[0], path.heading[0]
     x0 = np.concatenate([start, [0.0, float(kind.steering_input(*straight.u)), 0.0]])
     times = np.arange(0.0, duration + 0.5 / rate, 1.0 / rate)
-    states = [x0]
+    rows = [x0]  # the states at the output times
     message, success = "", True
     chunk = 1.0  # s: integrated piece by piece, so that a failure keeps what was finished
     integrators = {}
@@ -240,7 +250,7 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
                                              {"abstol": TOLERANCE, "reltol": TOLERANCE, "max_num_steps": 100000,
                                               "disable_internal_warnings": True, "show_eval_warnings": False})
         with interrupts.solver_call() as call:
-            out = integrators[key](x0=states[-1], p=sim.p)
+            out = integrators[key](x0=rows[-1], p=sim.p)
         if call.failed:
             success, message = False, f"the integration failed at t = {times[k]:.3f} s ({str(call.error).splitlines()[0]})"
             break
@@ -248,11 +258,11 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
         if not np.all(np.isfinite(piece)):
             success, message = False, f"the states became non-finite after t = {times[k]:.3f} s"
             break
-        states.extend(piece)
+        rows.extend(piece)
         k = stop
         if piece[-1, n] >= path.length - 1e-9:
             break
-    states = np.array(states)
+    states = np.array(rows)
     ends = np.flatnonzero(states[:, n] >= path.length - 1e-9)
     if ends.size:
         states = states[: ends[0] + 1]
@@ -293,7 +303,8 @@ def follow(vehicle, course: Course, speed: float, *, driver="preview", duration:
     return result
 
 
-def footprint(x, y, heading, length: float, width: float, per_side: int = 9) -> tuple[np.ndarray, np.ndarray]:
+def footprint(x: FloatArray, y: FloatArray, heading: FloatArray, length: float, width: float,
+              per_side: int = 9) -> tuple[FloatArray, FloatArray]:
     """Points along the outline of a length × width rectangle centred at (x, y), for every sample:
     arrays (samples, points) of X and Y."""
     edge = np.linspace(-0.5, 0.5, per_side)
@@ -307,7 +318,7 @@ def footprint(x, y, heading, length: float, width: float, per_side: int = 9) -> 
     return X, Y
 
 
-def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
+def course_metrics(result: SimulationResult, course: Course, vehicle: Vehicle) -> dict[str, Any]:
     """``passed`` (the run reached the end and the footprint stayed in every lane),
     ``boundary_violations`` (per lane touched: when first, which side and how far, m),
     ``max_path_error`` (m, from the reference path, over the lanes' stretch of a course),
@@ -349,7 +360,7 @@ def course_metrics(result: SimulationResult, course: Course, vehicle) -> dict:
             "powertrain_limited": _limited_time(t, outputs), **roll_metrics(t, outputs, result.contact_names)}
 
 
-def _limited_time(t, outputs) -> float | None:
+def _limited_time(t: FloatArray, outputs: Mapping[str, FloatArray]) -> float | None:
     """How long the drive was limited by the powertrain (``drive_power_fraction`` < 1), s."""
     if "drive_power_fraction" not in outputs:
         return None
@@ -357,9 +368,10 @@ def _limited_time(t, outputs) -> float | None:
     return float(np.sum(np.diff(t)[limited[1:]])) if len(t) > 1 else 0.0
 
 
-def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, high: float = 40.0,
-                   tolerance: float = 0.1, scan: tuple | None = None,
-                   model_options: ModelOptions | None = None) -> dict:
+def find_max_speed(vehicle: VehicleLike | VehicleModel | Simulator, course_of: Course | Callable[[Vehicle], Course], *,
+                   driver: PreviewDriver | str | os.PathLike[str] = "preview", low: float = 2.0, high: float = 40.0,
+                   tolerance: float = 0.1, scan: tuple[float, ...] | None = None,
+                   model_options: ModelOptions | None = None) -> dict[str, Any]:
     """The highest entry speed at which ``course_of(vehicle)`` is passed, by bisection on the speed.
 
     ``course_of`` is a Course (or a function of the vehicle returning one). Returns ``max_speed``
@@ -374,11 +386,11 @@ def find_max_speed(vehicle, course_of, *, driver="preview", low: float = 2.0, hi
     return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance, scan=scan)
 
 
-def _highest_straight_speed(sim, low: float, high: float, tolerance: float) -> float:
+def _highest_straight_speed(sim: Simulator, low: float, high: float, tolerance: float) -> float:
     """``high``, or where the vehicle has no straight steady state at ``high`` (its powertrain's
     top speed lies below), the highest entry speed that has one, by bisection to ``tolerance``:
     a course is entered from straight driving."""
-    def straight(v):
+    def straight(v: float) -> bool:
         return sim.trimmer.solve(radius=math.inf, speed=v).success
 
     if straight(high) or not straight(low):
@@ -389,8 +401,8 @@ def _highest_straight_speed(sim, low: float, high: float, tolerance: float) -> f
     return low
 
 
-def highest_passing(trial, low: float, high: float, tolerance: float, try_high: bool = True,
-                    scan: tuple | None = None) -> dict:
+def highest_passing(trial: Callable[[float, SimulationResult | None], SimulationResult], low: float, high: float,
+                    tolerance: float, try_high: bool = True, scan: tuple[float, ...] | None = None) -> dict[str, Any]:
     """The highest entry speed that passes: ``trial(speed, best)`` runs the course (``best``: the
     fastest passing run so far, a warm start) and returns a run whose ``metrics["passed"]``
     decides. Without ``scan``, bisection from ``low`` (None when it does not pass) to ``high``
@@ -400,7 +412,7 @@ def highest_passing(trial, low: float, high: float, tolerance: float, try_high: 
     tried is listed with its outcome."""
     tried = []
 
-    def passes(v, best=None):
+    def passes(v: float, best: SimulationResult | None = None) -> SimulationResult:
         run = trial(v, best)
         tried.append({"speed": float(v), "passed": bool(run.metrics["passed"])})
         return run

@@ -27,10 +27,15 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from ..typing import FloatArray
 
 from ..errors import PathError, SpecificationError
 from ..units import to_shown
@@ -79,7 +84,7 @@ class Path:
         return float(self.s[-1])
 
     @classmethod
-    def through(cls, x, y, speed=None) -> "Path":
+    def through(cls, x: ArrayLike, y: ArrayLike, speed: ArrayLike | None = None) -> "Path":
         """The path through points (x, y), resampled every :data:`SPACING` m of arc length."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         step = np.hypot(np.diff(x), np.diff(y))
@@ -125,13 +130,14 @@ class Course:
                       self.vehicle_width)
 
 
-def _blend(x, x0, x1, y0, y1):
+def _blend(x: FloatArray, x0: float, x1: float, y0: float, y1: float) -> FloatArray:
     """y from y0 to y1 between x0 and x1 with zero slope and curvature at both ends (a quintic)."""
     t = np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
     return y0 + (y1 - y0) * t ** 3 * (10 - 15 * t + 6 * t * t)
 
 
-def _lane_change(name, sections, widths, middle_right, width, mirror) -> Course:
+def _lane_change(name: str, sections: Sequence[float], widths: tuple[float, float, float], middle_right: float,
+                 width: float, mirror: bool) -> Course:
     """Lanes 1, 3, 5(, 6) of a lane-change course and the centre line through them."""
     edges = np.concatenate([[0.0], np.cumsum(sections)])
     first, middle, last = widths
@@ -147,7 +153,7 @@ def _lane_change(name, sections, widths, middle_right, width, mirror) -> Course:
     return course.mirrored() if mirror else course
 
 
-def _width(width) -> float:
+def _width(width: float | str) -> float:
     width = float(width)
     if not (math.isfinite(width) and width > 0):
         raise SpecificationError(f"the vehicle width must be > 0 m, got {width!r}")
@@ -200,7 +206,7 @@ def straight(length: float = 100.0) -> Course:
     return Course(f"straight {length:g} m", Path.through(x, np.zeros_like(x)))
 
 
-def read_path(path) -> Course:
+def read_path(path: str | os.PathLike[str]) -> Course:
     """A path from a CSV file with columns ``X`` and ``Y`` (m) and optionally ``speed`` (m/s)."""
     file = FilePath(path)
     try:

@@ -9,12 +9,14 @@ on the steering input (δ of an Ackermann vehicle, σ of a skid steerer) and on 
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 from ..errors import PathError, SpecificationError
 from ..inputs import as_float, parse_toml, read_toml
+from ..vehicle import SteeringKind
 
 
 @dataclass(frozen=True)
@@ -29,7 +31,7 @@ class PreviewDriver:
     minimum_preview : float
         m (> 0): ... but at least this far.
     steering_gain : float
-        - (> 0): the commanded steering input per the linear model's steady-state input for the
+        Dimensionless (> 0): the commanded steering input per the linear model's steady-state input for the
         aimed curvature, L_eq (1 + K V²) κ (docs/design.md §6).
     steering_time_constant : float
         s (> 0): the first-order lag of the steering system.
@@ -38,7 +40,7 @@ class PreviewDriver:
     sigma_rate_limit : float
         1/s (> 0): the largest rate of the skid-steering input σ.
     speed_gain : float
-        - (≥ 0): mean speed input per m/s of speed error (proportional).
+        Dimensionless (≥ 0): mean speed input per m/s of speed error (proportional).
     speed_integral_gain : float
         1/s (≥ 0): mean speed input per m of integrated speed error.
     """
@@ -53,7 +55,7 @@ class PreviewDriver:
     speed_gain: float
     speed_integral_gain: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise SpecificationError(f"driver key 'name': must be a non-empty string, got {self.name!r}")
         for key in ("preview_time", "minimum_preview", "steering_gain", "steering_time_constant",
@@ -65,7 +67,7 @@ class PreviewDriver:
                 raise SpecificationError(f"driver key '{key}': must be {'> 0' if strict else '>= 0'}, got {value:g}")
             object.__setattr__(self, key, value)
 
-    def steering_rate_limit(self, kind) -> float:
+    def steering_rate_limit(self, kind: SteeringKind) -> float:
         """The rate limit of the steering input of ``kind`` (a SteeringKind): of the steer angle
         (rad/s) where it steers wheels, of σ (1/s) for a skid steerer."""
         return self.steer_rate_limit if kind.steers_wheels else self.sigma_rate_limit
@@ -79,7 +81,7 @@ def shipped_drivers() -> list[str]:
                   if p.name.endswith(".toml"))
 
 
-def load_driver(driver="preview") -> PreviewDriver:
+def load_driver(driver: PreviewDriver | str | os.PathLike[str] = "preview") -> PreviewDriver:
     """A driver: a :class:`PreviewDriver`, a shipped name or a driver file (TOML)."""
     if isinstance(driver, PreviewDriver):
         return driver

@@ -18,17 +18,19 @@ Every name here is also importable from :mod:`handling.simulate`.
 from __future__ import annotations
 
 import math
-from typing import Callable, Mapping
+import os
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from ..errors import SpecificationError
-from ..model import ModelOptions
+from ..model import ModelOptions, VehicleModel
 from ..numbers import finite, non_negative, positive
 from .metrics import step_response_metrics, transfer_estimate
 from .result import SimulationResult
-from .signals import Chirp, Constant, Ramp, Table, read_input_table
+from .signals import Chirp, Constant, Ramp, Signal, Table, read_input_table
 from .simulator import HANDLING_INPUTS, Simulator, as_simulator
+from ..vehicle.files import VehicleLike
 
 __all__ = ["point_turn", "constant_radius", "inner_track_slowdown", "speed_and_steering_ramp", "sine_sweep", "step_steer",
            "step_response_metrics", "table_inputs", "MANEUVERS"]
@@ -47,13 +49,14 @@ def _direction(direction: str) -> float:
     return 1.0 if direction == "left" else -1.0
 
 
-def point_turn(vehicle, track_speed: float = 7.0, duration: float = 20.0, *, direction: str = "left",
-               ramp_time: float = 0.0, model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+def point_turn(vehicle: VehicleLike | VehicleModel | Simulator, track_speed: float = 7.0, duration: float = 20.0, *,
+               direction: str = "left", ramp_time: float = 0.0, model_options: ModelOptions | None = None,
+               **run_options: Any) -> SimulationResult:
     """A point turn (turn on the spot) from rest: equal and opposite track or wheel speeds.
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
         A skid steerer (SSWV or a tracked vehicle).
     track_speed : float
         Peripheral speed V of each side, m/s (thesis Table 2: 3, 7, 10 m/s).
@@ -99,14 +102,14 @@ def point_turn(vehicle, track_speed: float = 7.0, duration: float = 20.0, *, dir
     return result
 
 
-def constant_radius(vehicle, radius: float = 100.0, speed: float = 7.0, duration: float = 20.0, *,
-                    start: float = 1.0, transition: float = 1.0, model_options: ModelOptions | None = None,
-                    **run_options) -> SimulationResult:
+def constant_radius(vehicle: VehicleLike | VehicleModel | Simulator, radius: float = 100.0, speed: float = 7.0,
+                    duration: float = 20.0, *, start: float = 1.0, transition: float = 1.0,
+                    model_options: ModelOptions | None = None, **run_options: Any) -> SimulationResult:
     """From straight driving at ``speed`` into the trimmed inputs of a turn of ``radius``.
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     radius : float
         Turn radius R, m (+ left, − right; thesis Table 3: 15, 100, 1000 m).
     speed : float
@@ -151,20 +154,20 @@ def constant_radius(vehicle, radius: float = 100.0, speed: float = 7.0, duration
     result = sim.run(inputs, duration, straight, maneuver=f"constant radius {radius:g} m at {speed:g} m/s",
                      **run_options)
     final_radius = result.final("radius") if len(result) else math.nan
-    result.metrics.update({"target_radius": radius, "target_speed": speed, "trimmed_inputs": dict(turn.inputs),
+    result.metrics.update({"target_radius": radius, "target_speed": speed, "trimmed_inputs": dict(turn.solution()[1]),
                            "trimmed_radius": turn.radius, "final_radius": final_radius,
                            "radius_error": (final_radius - radius) / radius})
     return result
 
 
-def inner_track_slowdown(vehicle, speed: float = 8.0, duration: float = 15.0, *, start: float = 1.0,
-                         slowdown_time: float = 3.0, fraction: float = 0.5, direction: str = "left",
-                         model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+def inner_track_slowdown(vehicle: VehicleLike | VehicleModel | Simulator, speed: float = 8.0, duration: float = 15.0, *,
+                         start: float = 1.0, slowdown_time: float = 3.0, fraction: float = 0.5, direction: str = "left",
+                         model_options: ModelOptions | None = None, **run_options: Any) -> SimulationResult:
     """Kitano and Kuma's maneuver: from straight driving the inner track slows to half its speed.
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
         A skid steerer.
     speed : float
         Initial vehicle speed, m/s (Kitano and Kuma: 6, 8, 10 m/s).
@@ -215,15 +218,16 @@ def inner_track_slowdown(vehicle, speed: float = 8.0, duration: float = 15.0, *,
     return result
 
 
-def speed_and_steering_ramp(vehicle, speed_input: float = 7.0, steering_input: float = 0.1, duration: float = 30.0,
-                            *, speed_ramp: tuple[float, float] = (0.0, 5.0),
-                            steering_ramp: tuple[float, float] = (10.0, 5.0),
-                            model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+def speed_and_steering_ramp(vehicle: VehicleLike | VehicleModel | Simulator, speed_input: float = 7.0,
+                            steering_input: float = 0.1, duration: float = 30.0, *,
+                            speed_ramp: tuple[float, float] = (0.0, 5.0),
+                            steering_ramp: tuple[float, float] = (10.0, 5.0), model_options: ModelOptions | None = None,
+                            **run_options: Any) -> SimulationResult:
     """From rest, a ramp of the speed input followed by a ramp of the steering input (Fig. 51).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     speed_input : float
         Final mean speed input (wheel speed, or mean track speed), m/s.
     steering_input : float
@@ -266,7 +270,7 @@ def _steering_text(sim: Simulator, value: float) -> str:
     return sim.vehicle.steering_kind.equation(value)  # "δ = 2.254°", "σ = 0.1"
 
 
-def _pair(value, name) -> tuple[float, float]:
+def _pair(value: Any, name: str) -> tuple[float, float]:
     try:
         start, length = value
     except (TypeError, ValueError):
@@ -274,14 +278,15 @@ def _pair(value, name) -> tuple[float, float]:
     return non_negative(start, f"{name} start"), non_negative(length, f"{name} duration")
 
 
-def step_steer(vehicle, speed: float = 10.0, step: float | None = None, duration: float = 10.0, *,
-               start: float = 1.0, ramp_time: float = 0.0, settle_window: float | None = None,
-               model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+def step_steer(vehicle: VehicleLike | VehicleModel | Simulator, speed: float = 10.0, step: float | None = None,
+               duration: float = 10.0, *, start: float = 1.0, ramp_time: float = 0.0,
+               settle_window: float | None = None, model_options: ModelOptions | None = None,
+               **run_options: Any) -> SimulationResult:
     """A step in the steering input from straight driving, at constant speed input (ISO 7401).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     speed : float
         Initial vehicle speed, m/s; the speed input stays at its straight-driving trim value.
     step : float, optional
@@ -341,15 +346,15 @@ def step_steer(vehicle, speed: float = 10.0, step: float | None = None, duration
     return result
 
 
-def sine_sweep(vehicle, speed: float = 10.0, amplitude: float | None = None, duration: float = 43.0, *,
-               low: float = 0.1, high: float = 3.0, start: float = 1.0, rate: float = 50.0,
-               model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+def sine_sweep(vehicle: VehicleLike | VehicleModel | Simulator, speed: float = 10.0, amplitude: float | None = None,
+               duration: float = 43.0, *, low: float = 0.1, high: float = 3.0, start: float = 1.0, rate: float = 50.0,
+               model_options: ModelOptions | None = None, **run_options: Any) -> SimulationResult:
     """A logarithmic sine sweep of the steering input about straight running, at constant speed
     input, and the transfer functions estimated from it (ISO 7401's frequency response, simulated).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     speed : float
         m/s; the speed input stays at its straight-driving trim value.
     amplitude : float, optional
@@ -410,14 +415,16 @@ def sine_sweep(vehicle, speed: float = 10.0, amplitude: float | None = None, dur
     return result
 
 
-def table_inputs(vehicle, table, duration: float | None = None, *, speed: float | None = None,
-                 model_options: ModelOptions | None = None, **run_options) -> SimulationResult:
+def table_inputs(vehicle: VehicleLike | VehicleModel | Simulator,
+                 table: Mapping[str, Signal | float] | str | os.PathLike[str], duration: float | None = None, *,
+                 speed: float | None = None, model_options: ModelOptions | None = None,
+                 **run_options: Any) -> SimulationResult:
     """Inputs from a table (a CSV file or a mapping of names to :class:`Table`).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
-    table : str, path or mapping
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
+    table : str, path-like or mapping
         A CSV file for :func:`read_input_table` (columns ``t`` and the model's input names, or
         ``steering_input`` and ``mean_speed_input``), or the signals themselves.
     duration : float, optional

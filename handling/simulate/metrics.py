@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from ..typing import FloatArray
 
 
-def step_response_metrics(t, y, reference_time: float, input_change: float, *, start: float | None = None,
-                          settle_window: float = 1.0, corners: tuple[float, ...] = ()) -> dict[str, float]:
+def step_response_metrics(t: ArrayLike, y: ArrayLike, reference_time: float, input_change: float, *,
+                          start: float | None = None, settle_window: float = 1.0,
+                          corners: tuple[float, ...] = ()) -> dict[str, float]:
     """Step-response metrics of a signal, ISO 7401 style.
 
     Parameters
@@ -66,7 +72,7 @@ def step_response_metrics(t, y, reference_time: float, input_change: float, *, s
     after = t >= start
     ta, fraction = t[after], (y[after] - initial) / change
 
-    def crossing(level):
+    def crossing(level: float) -> float:
         above = np.where(fraction >= level)[0]
         if not above.size:
             return nan
@@ -133,7 +139,7 @@ def _peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
     return float(t[k]), float(y[k])
 
 
-def roll_metrics(t, outputs: dict, contact_names) -> dict:
+def roll_metrics(t: FloatArray, outputs: Mapping[str, FloatArray], contact_names: Iterable[str]) -> dict[str, Any]:
     """The roll model's metrics of a run (a vehicle with suspensions in roll, :mod:`handling.model.roll`;
     empty without one).
 
@@ -164,7 +170,7 @@ def roll_metrics(t, outputs: dict, contact_names) -> dict:
             "max_roll_angle": float(np.max(np.abs(outputs["roll_angle"]))), "wheel_lift": lifts}
 
 
-def transfer_estimate(t, x, y, low: float, high: float) -> dict:
+def transfer_estimate(t: ArrayLike, x: ArrayLike, y: ArrayLike, low: float, high: float) -> dict[str, Any]:
     """The transfer function from ``x`` to ``y`` estimated from their time histories, within
     ``low``–``high`` Hz.
 

@@ -31,18 +31,25 @@ MPC's is); the simulation that judges has them.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from .. import interrupts
-from ..errors import SimulationError
+from ..errors import SimulationError, SpecificationError
+from ..model import VehicleModel
+from ..typing import FloatArray
+from ..vehicle import SteeringKind
+from ..vehicle.files import VehicleLike
 from .closed_loop import course_metrics, find_max_speed, follow, highest_passing
 from .courses import Course
-from .driver import load_driver
+from .driver import PreviewDriver, load_driver
 from .result import SimulationResult
 from .signals import Constant, Table
-from .simulator import as_simulator
+from .simulator import Simulator, as_simulator
 
 #: collocation intervals per metre travelled, and the degree of the Radau collocation
 NODES_PER_METRE, DEGREE = 1.0, 3
@@ -55,7 +62,7 @@ ASSIGNMENTS = 3
 CLIMB_FROM, CLIMB_RATIO = 2.0, 1.4
 #: the most optimisations of a continuation before its last one, at the speed asked for
 CLIMB_RUNGS = 8
-IPOPT = {"expand": False, "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 150,
+IPOPT: dict[str, Any] = {"expand": False, "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 150,
          "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-2, "ipopt.acceptable_iter": 3,
          "ipopt.acceptable_constr_viol_tol": 1e-9}
 #: IPOPT's outcomes taken as solved (the dual infeasibility of the smoothed contact laws stalls near
@@ -81,7 +88,7 @@ def _assignment(course: Course, states: np.ndarray, points: np.ndarray) -> list:
     return out
 
 
-def _rescaled(run: SimulationResult, speed: float):
+def _rescaled(run: SimulationResult, speed: float) -> tuple[FloatArray, dict[str, FloatArray], FloatArray]:
     """A run at another speed as a first guess at ``speed``: the same path, time scaled by the
     speed ratio, the velocities by its inverse."""
     ratio = speed / float(run.metrics["entry_speed"])
@@ -90,17 +97,18 @@ def _rescaled(run: SimulationResult, speed: float):
     return t, states, run.outputs["steering_input"]
 
 
-def optimal_run(vehicle, course: Course, speed: float, *, driver="preview",
-                start: SimulationResult | None = None, continuation: bool = True) -> SimulationResult:
+def optimal_run(vehicle: VehicleLike | VehicleModel | Simulator, course: Course, speed: float, *,
+                driver: PreviewDriver | str | os.PathLike[str] = "preview", start: SimulationResult | None = None,
+                continuation: bool = True) -> SimulationResult:
     """The course at ``speed`` with the optimal steering (see the module docstring).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     course : Course
     speed : float
         Entry speed, m/s.
-    driver : PreviewDriver, str or path
+    driver : PreviewDriver, str or path-like
         Whose steering limits hold (and whose run is the first guess).
     start : SimulationResult, optional
         An optimal run at another speed as the first guess — the warm start of a search over
@@ -141,8 +149,9 @@ def optimal_run(vehicle, course: Course, speed: float, *, driver="preview",
     return run
 
 
-def climb(trial, first: float, target: float, ratio: float = CLIMB_RATIO, halvings: int = 2,
-          most: int = CLIMB_RUNGS):
+def climb(trial: Callable[[float, SimulationResult | None], SimulationResult], first: float, target: float,
+          ratio: float = CLIMB_RATIO, halvings: int = 2,
+          most: int = CLIMB_RUNGS) -> tuple[SimulationResult | None, list[dict[str, Any]]]:
     """Continuation in speed: ``trial(speed, best)`` (``best`` the fastest passing run so far, the
     warm start; None for a cold start) from ``first`` up to ``target`` in steps of at most
     ``ratio``, a failing step halved up to ``halvings`` times, at most ``most`` trials before the
@@ -158,7 +167,7 @@ def climb(trial, first: float, target: float, ratio: float = CLIMB_RATIO, halvin
     """
     rungs = []
 
-    def attempt(v, best):
+    def attempt(v: float, best: SimulationResult | None) -> SimulationResult:
         run = trial(v, best)
         rungs.append({"speed": float(v), "passed": bool(run.metrics["passed"])})
         return run
@@ -186,7 +195,7 @@ def climb(trial, first: float, target: float, ratio: float = CLIMB_RATIO, halvin
     return (last_at_target if last_at_target is not None else attempt(target, best)), rungs
 
 
-def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | None = None,
+def _solve(sim: Simulator, course: Course, speed: float, driver: PreviewDriver, start: SimulationResult | None = None,
            preview: SimulationResult | None = None) -> SimulationResult:
     """One optimisation at ``speed`` (see the module docstring) from ``start`` (an optimal run at
     another speed, rescaled) or the preview driver's run at this speed (``preview``, else run
@@ -203,8 +212,11 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
         guess_t, guess_states, guess_steering = guess.t, guess.states, guess.outputs["steering_input"]
     plan = prediction(sim)  # the optimiser's model: the vehicle's, without its contacts' force lags
     straight = plan.trim(radius=math.inf, speed=speed)
-    mean = float(straight.outputs["mean_speed_input"])
+    mean = float(straight.solution()[2]["mean_speed_input"])
     duration = float(guess_t[-1])
+    if hull.overall_length is None or hull.overall_width is None:
+        raise SpecificationError(f"the {vehicle.name}'s file has no footprint: a course needs [hull] "
+                                 "overall_length and overall_width (m)")
     finish = (course.lanes[-1].end if course.lanes else course.path.x[-1]) + hull.overall_length / 2
     n = max(int(math.ceil(duration * speed * NODES_PER_METRE)), 4)
     dt = duration / n
@@ -279,7 +291,7 @@ def _solve(sim, course: Course, speed: float, driver, start: SimulationResult | 
     return result
 
 
-def prediction(sim):
+def prediction(sim: Simulator) -> Simulator:
     """The optimiser's prediction model of ``sim``: its vehicle without the contacts' relaxation
     lengths (``axles.relaxation_length``), whose short time constants (σ/V, under 0.2 s) made the
     collocated problem stiff (an ISO 3888-1 optimisation of the shipped 8RWTV: 312 s with them,
@@ -290,10 +302,11 @@ def prediction(sim):
     return as_simulator(sim.vehicle.with_parts(lag=False))
 
 
-def _interval_function(sim, kind, tau, C, D) -> ca.Function:
+def _interval_function(sim: Simulator, kind: SteeringKind, tau: Sequence[float], C: ca.DM,
+                       D: ca.DM) -> ca.Function:
     """One collocation interval, ``(x_k, X_c, a_k, w_k, mean, p, dt) -> (residual, x_{k+1})``: the
     Radau equations dt f(X_c,j, inputs(a_k + w_k dt τ_j, mean)) = Σ_r C_rj X_r and the end state."""
-    def build():
+    def build() -> ca.Function:
         size = len(sim.model.state_names)
         xk, Xc = ca.SX.sym("xk", size), ca.SX.sym("Xc", size * DEGREE)
         a, w, mean, dt = ca.SX.sym("a"), ca.SX.sym("w"), ca.SX.sym("mean"), ca.SX.sym("dt")
@@ -312,7 +325,8 @@ def _interval_function(sim, kind, tau, C, D) -> ca.Function:
     return sim.model.function(("optimal_interval", DEGREE, kind.name), build)
 
 
-def _verify(sim, course: Course, speed, times, steering, mean, x0, driver_name, finish) -> SimulationResult:
+def _verify(sim: Simulator, course: Course, speed: float, times: FloatArray, steering: FloatArray, mean: float,
+            x0: FloatArray, driver_name: str, finish: float) -> SimulationResult:
     """Simulate the optimal inputs and judge the run like the preview driver's."""
     run = sim.run({"steering_input": Table(tuple(times), tuple(steering)), "mean_speed_input": Constant(mean)},
                   float(times[-1]), x0, rate=100.0, maneuver=f"{course.name}, optimal driver, {speed:g} m/s")
@@ -334,15 +348,17 @@ def _verify(sim, course: Course, speed, times, steering, mean, x0, driver_name, 
     return run
 
 
-def find_max_speed_optimal(vehicle, course: Course, *, driver="preview", low: float = 2.0, high: float = 30.0,
-                           tolerance: float = 0.25, scan: tuple | None = None) -> dict:
+def find_max_speed_optimal(vehicle: VehicleLike | VehicleModel | Simulator, course: Course, *,
+                           driver: PreviewDriver | str | os.PathLike[str] = "preview", low: float = 2.0,
+                           high: float = 30.0, tolerance: float = 0.25,
+                           scan: tuple[float, ...] | None = None) -> dict[str, Any]:
     """The highest entry speed at which the optimal driver passes ``course`` (bisection, as
     :func:`~handling.simulate.closed_loop.find_max_speed`; each trial starts from the fastest
     passing run so far, then, if that fails, from the preview driver's run). An optimiser that
     fails at a speed counts as not passing there."""
     sim = as_simulator(vehicle)
 
-    def trial(v, best):
+    def trial(v: float, best: SimulationResult | None) -> SimulationResult:
         run = optimal_run(sim, course, v, driver=driver, start=best)
         if not run.metrics["passed"] and best is not None:  # the other first guess: the preview driver's run
             run = optimal_run(sim, course, v, driver=driver, continuation=False)

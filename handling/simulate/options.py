@@ -46,7 +46,7 @@ class SimulationOptions:
     collocation_degree: int = 3
     max_steps: int = 20000
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise SpecificationError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
         for name in ("relative_tolerance", "absolute_tolerance", "step"):

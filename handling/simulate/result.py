@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -83,7 +84,7 @@ class SimulationResult:
                 return group[name]
         raise KeyError(f"{name!r} is not a state, input or output of this result; see .names")
 
-    def __contains__(self, name) -> bool:
+    def __contains__(self, name: object) -> bool:
         return name == "t" or any(name in g for g in (self.states, self.inputs, self.outputs))
 
     def keys(self) -> list[str]:
@@ -112,7 +113,7 @@ class SimulationResult:
             raise SimulationError(self.message)
         return self
 
-    def to_csv(self, path) -> None:
+    def to_csv(self, path: str | os.PathLike[str]) -> None:
         """Write every sample as a CSV row.
 
         The header is ``t,u,v,r,X,Y,psi``, then the model's inputs, then the other outputs

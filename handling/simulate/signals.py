@@ -18,15 +18,18 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import SpecificationError
 from ..numbers import finite
+from ..typing import FloatArray, Symbol
 
 #: Largest input table read, rows and bytes.
 MAX_TABLE_ROWS = 100_000
@@ -56,7 +59,7 @@ class Signal:
         custom signal), for the simulator's check of the inputs' validity range."""
         return None
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """The signal at time ``t`` as a CasADi expression.
 
         Parameters
@@ -71,7 +74,7 @@ class Signal:
         """
         raise NotImplementedError
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> float | FloatArray:
         """Numeric value(s) at time(s) ``t`` (right-continuous at jumps)."""
         times = np.asarray(t, dtype=float)
         symbol = ca.SX.sym("t")
@@ -92,15 +95,15 @@ class Constant(Signal):
 
     value: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "value", finite(self.value, "Constant.value"))
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float] | None:
         """See :attr:`Signal.bounds`."""
         return (self.value, self.value)
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """See :meth:`Signal.expression`; the constant itself."""
         return self.value + 0 * t
 
@@ -126,21 +129,21 @@ class Step(Signal):
     final: float
     time: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("initial", "final", "time"):
             object.__setattr__(self, name, finite(getattr(self, name), f"Step.{name}"))
 
     @property
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[float, ...]:
         """The step time."""
         return (self.time,)
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float] | None:
         """See :attr:`Signal.bounds`."""
         return (min(self.initial, self.final), max(self.initial, self.final))
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """See :meth:`Signal.expression`."""
         return ca.if_else(segment_time < self.time, self.initial, self.final) + 0 * t
 
@@ -169,7 +172,7 @@ class Ramp(Signal):
     start: float
     duration: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("initial", "final", "start", "duration"):
             object.__setattr__(self, name, finite(getattr(self, name), f"Ramp.{name}"))
         if self.duration < 0:
@@ -181,16 +184,16 @@ class Ramp(Signal):
         return self.start + self.duration
 
     @property
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[float, ...]:
         """Start and end of the ramp."""
         return (self.start,) if self.duration == 0 else (self.start, self.end)
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float] | None:
         """See :attr:`Signal.bounds`."""
         return (min(self.initial, self.final), max(self.initial, self.final))
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """See :meth:`Signal.expression`."""
         if self.duration == 0:
             return Step(self.initial, self.final, self.start).expression(t, segment_time)
@@ -229,23 +232,23 @@ class Sine(Signal):
     start: float = 0.0
     phase: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("amplitude", "frequency", "offset", "start", "phase"):
             object.__setattr__(self, name, finite(getattr(self, name), f"Sine.{name}"))
         if not self.frequency > 0:
             raise SpecificationError(f"Sine.frequency must be > 0 Hz, got {self.frequency:g}")
 
     @property
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[float, ...]:
         """The start of the oscillation."""
         return (self.start,)
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float] | None:
         """See :attr:`Signal.bounds` (the whole wave's range)."""
         return (self.offset - abs(self.amplitude), self.offset + abs(self.amplitude))
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """See :meth:`Signal.expression`."""
         wave = self.offset + self.amplitude * ca.sin(2 * math.pi * self.frequency * (t - self.start) + self.phase)
         return ca.if_else(segment_time < self.start, self.offset + self.amplitude * math.sin(self.phase), wave)
@@ -282,7 +285,7 @@ class Chirp(Signal):
     offset: float = 0.0
     start: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("amplitude", "low", "high", "sweep_time", "offset", "start"):
             object.__setattr__(self, name, finite(getattr(self, name), f"Chirp.{name}"))
         if not 0 < self.low < self.high:
@@ -291,16 +294,16 @@ class Chirp(Signal):
             raise SpecificationError(f"Chirp.sweep_time must be > 0 s, got {self.sweep_time:g}")
 
     @property
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[float, ...]:
         """The start and the end of the sweep."""
         return (self.start, self.start + self.sweep_time)
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float] | None:
         """See :attr:`Signal.bounds`."""
         return (self.offset - abs(self.amplitude), self.offset + abs(self.amplitude))
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """See :meth:`Signal.expression`."""
         ratio = self.high / self.low
         phase = (2 * math.pi * self.low * self.sweep_time / math.log(ratio)
@@ -330,7 +333,7 @@ class Table(Signal):
     times: tuple[float, ...]
     values: tuple[float, ...]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         times = tuple(finite(t, "Table time") for t in self.times)
         values = tuple(finite(v, "Table value") for v in self.values)
         if len(times) != len(values):
@@ -344,16 +347,16 @@ class Table(Signal):
         object.__setattr__(self, "values", values)
 
     @property
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[float, ...]:
         """The row times."""
         return self.times
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float] | None:
         """See :attr:`Signal.bounds` (linear interpolation stays within the rows' values)."""
         return (min(self.values), max(self.values))
 
-    def expression(self, t, segment_time):
+    def expression(self, t: Symbol, segment_time: Symbol) -> Symbol:
         """See :meth:`Signal.expression`."""
         if len(self.times) == 1:
             return self.values[0] + 0 * t
@@ -361,7 +364,7 @@ class Table(Signal):
         return table(ca.fmin(ca.fmax(t, self.times[0]), self.times[-1]))
 
 
-def as_signal(value, name: str = "input") -> Signal:
+def as_signal(value: Signal | float, name: str = "input") -> Signal:
     """A :class:`Signal` from a signal or a number.
 
     Parameters
@@ -385,12 +388,12 @@ def as_signal(value, name: str = "input") -> Signal:
     return Constant(finite(value, name))
 
 
-def read_input_table(path, input_names: Sequence[str] | None = None) -> dict[str, Table]:
+def read_input_table(path: str | os.PathLike[str], input_names: Sequence[str] | None = None) -> dict[str, Table]:
     """Read input tables from a CSV file: a time column and one column per input.
 
     Parameters
     ----------
-    path : str or path
+    path : str or path-like
         CSV file with a header row. The time column is ``t`` or ``time`` (s); the other columns
         are input names (SI: m/s, rad, σ), e.g. ``track_speed_left,track_speed_right`` or
         ``steering_input,mean_speed_input``. Blank lines and lines starting with ``#`` are
@@ -460,10 +463,10 @@ def read_input_table(path, input_names: Sequence[str] | None = None) -> dict[str
     if len(data) > MAX_TABLE_ROWS:
         raise SpecificationError(f"input table {str(path)!r} has {len(data)} rows; at most {MAX_TABLE_ROWS} (every "
                                  "row is a corner where the integrator restarts); resample it")
-    data = np.array(data)
-    if not np.all(np.isfinite(data)):
+    table = np.array(data)
+    if not np.all(np.isfinite(table)):
         raise SpecificationError(f"input table {str(path)!r} has non-finite entries")
-    times = data[:, k_time]
+    times = table[:, k_time]
     if np.any(np.diff(times) <= 0):
         raise SpecificationError(f"input table {str(path)!r}: times must be strictly increasing")
-    return {name: Table(tuple(times), tuple(data[:, header.index(name)])) for name in wanted}
+    return {name: Table(tuple(times), tuple(table[:, header.index(name)])) for name in wanted}

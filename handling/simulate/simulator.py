@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Hashable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import interrupts
 from ..errors import SimulationError, SpecificationError, TrimError
@@ -26,7 +27,9 @@ from ..model.evaluate import evaluate
 from ..numbers import finite, flag
 from ..trim import Trimmer, TrimResult
 from ..trim.options import TrimOptions
-from ..vehicle import load_vehicle
+from ..typing import FloatArray
+from ..vehicle import SteeringKind, load_vehicle
+from ..vehicle.files import VehicleLike
 from .options import MAX_DURATION, MAX_STEPS, METHODS, SimulationOptions
 from .metrics import roll_metrics
 from .result import SimulationResult
@@ -57,7 +60,7 @@ _CVODES_FLAGS = {
 }
 
 
-def _explain(error: Exception) -> str:
+def _explain(error: BaseException | None) -> str:
     text = str(error)
     match = re.search(r'"(CV_[A-Z_]+)"', text)
     if match:
@@ -66,7 +69,8 @@ def _explain(error: Exception) -> str:
     return "the integrator failed: " + text.strip().splitlines()[-1] if text.strip() else "the integrator failed"
 
 
-def check_steering(kind, value: float, what: str = "the steering input", options: TrimOptions | None = None) -> None:
+def check_steering(kind: SteeringKind, value: float, what: str = "the steering input",
+                   options: TrimOptions | None = None) -> None:
     """Refuse a steering input beyond the model's validity: an Ackermann steer angle larger than
     the trims' bound ``TrimOptions.max_steer_angle`` (60° by default; the one owner of that bound,
     applied to trims, limits, drivers and simulations alike); skid steering has no such bound.
@@ -115,7 +119,7 @@ class Simulator:
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
         The vehicle (or a shipped name / TOML path).
     model_options : ModelOptions, optional
     model : VehicleModel, optional
@@ -137,8 +141,9 @@ class Simulator:
     10 ms.
     """
 
-    def __init__(self, vehicle, model_options: ModelOptions | None = None, model: VehicleModel | None = None,
-                 compiled: bool = False, trim_options: TrimOptions | None = None):
+    def __init__(self, vehicle: VehicleLike, model_options: ModelOptions | None = None,
+                 model: VehicleModel | None = None, compiled: bool = False,
+                 trim_options: TrimOptions | None = None) -> None:
         compiled = flag(compiled, "compiled", none=False)  # "yes" would be truthy: refused by name
         if trim_options is not None and not isinstance(trim_options, TrimOptions):
             raise SpecificationError(f"trim_options must be a TrimOptions or None, got {type(trim_options).__name__}")
@@ -152,7 +157,9 @@ class Simulator:
         # the right-hand side and the outputs: CasADi's virtual machine (SX graphs), or compiled
         # to C (handling.model.compiled; f with its Jacobian, which CVODES needs) inside MX graphs
         self.compiled = False
-        self._f, self._outputs, self._symbol = model.f, model.outputs, ca.SX
+        # the symbols of the simulation's graphs: ca.SX, or ca.MX around the compiled Functions
+        self._symbol: Any = ca.SX
+        self._f, self._outputs = model.f, model.outputs
         if compiled:
             f = model_function(model, ("f",), lambda: model.f, compiled=True, jacobian=True)
             if f is not model.f:
@@ -169,7 +176,7 @@ class Simulator:
             self._trimmer = Trimmer(self.vehicle, model=self.model, options=self.trim_options)
         return self._trimmer
 
-    def trim(self, **spec) -> TrimResult:
+    def trim(self, **spec: Any) -> TrimResult:
         """A verified steady state of this vehicle.
 
         Parameters
@@ -216,14 +223,14 @@ class Simulator:
                 check_steering(kind, max(bounds, key=abs), f"the input {key}", self.trim_options)
         return keys, signals
 
-    def _input_expression(self, keys, signals, t, segment_time):
+    def _input_expression(self, keys: tuple[str, ...], signals: tuple[Signal, ...], t: Any, segment_time: Any) -> Any:
         values = [s.expression(t, segment_time) for s in signals]
         if keys != HANDLING_INPUTS:
             return ca.vertcat(*values)
         return ca.vertcat(*self.vehicle.steering_kind.inputs(*values))
 
     # ---------------------------------------------------------------- building blocks
-    def _dae(self, keys, signals, normalised: bool):
+    def _dae(self, keys: tuple[str, ...], signals: tuple[Signal, ...], normalised: bool) -> dict[str, Any]:
         model, sym = self.model, self._symbol
         x = sym.sym("x", len(model.state_names))
         p = sym.sym("p", len(self.p))
@@ -239,20 +246,21 @@ class Simulator:
         u = self._input_expression(keys, signals, t, segment_time)
         return {"x": x, "t": t, "u": segment_time, "p": p, "ode": self._f(x, u, p)}
 
-    def _cached(self, key, build) -> ca.Function:
+    def _cached(self, key: tuple[Hashable, ...], build: Callable[[], ca.Function]) -> ca.Function:
         """A Function of this simulator's kind (virtual machine or compiled), memoised on the model
         (integrators and samplers do not depend on the vehicle's values, which enter as ``p``)."""
         return self.model.function(("simulation", self.compiled, self.vehicle.steering) + key, build)
 
-    def _integrator(self, keys, signals, grid: np.ndarray, options: SimulationOptions) -> ca.Function:
+    def _integrator(self, keys: tuple[str, ...], signals: tuple[Signal, ...], grid: np.ndarray,
+                    options: SimulationOptions) -> ca.Function:
         key = ("integrator", keys, signals, grid.tobytes(), options)
 
-        def build():
+        def build() -> ca.Function:
             dae = self._dae(keys, signals, normalised=False)
             if options.method == "cvodes":
-                opts = {"abstol": options.absolute_tolerance, "reltol": options.relative_tolerance,
-                        "max_num_steps": options.max_steps, "disable_internal_warnings": True,
-                        "show_eval_warnings": False}
+                opts: dict[str, Any] = {"abstol": options.absolute_tolerance, "reltol": options.relative_tolerance,
+                                        "max_num_steps": options.max_steps, "disable_internal_warnings": True,
+                                        "show_eval_warnings": False}
             else:
                 elements = fixed_steps(grid[-1] - grid[0], options.step, len(grid) - 1)
                 opts = {"number_of_finite_elements": elements}
@@ -262,9 +270,9 @@ class Simulator:
 
         return self._cached(key, build)
 
-    def _stepper(self, keys, signals, options: SimulationOptions) -> ca.Function:
+    def _stepper(self, keys: tuple[str, ...], signals: tuple[Signal, ...], options: SimulationOptions) -> ca.Function:
         """A CVODES integrator over one interval of free start and length (to locate failures)."""
-        def build():
+        def build() -> ca.Function:
             dae = self._dae(keys, signals, normalised=True)
             return ca.integrator("locate", "cvodes", dae, 0.0, 1.0,
                                  {"abstol": options.absolute_tolerance, "reltol": options.relative_tolerance,
@@ -273,8 +281,8 @@ class Simulator:
 
         return self._cached(("stepper", keys, signals, options), build)
 
-    def _samplers_for(self, keys, signals, count: int):
-        def build():
+    def _samplers_for(self, keys: tuple[str, ...], signals: tuple[Signal, ...], count: int) -> ca.Function:
+        def build() -> ca.Function:
             sym = self._symbol
             t = sym.sym("t")
             segment_time = sym.sym("segment_time")
@@ -287,9 +295,9 @@ class Simulator:
 
         return self._cached(("sampler", keys, signals, count), build)
 
-    def validity_end(self, outputs, out_times):
+    def validity_end(self, outputs: FloatArray, out_times: FloatArray) -> tuple[int, str] | None:
         """``(k, reason)`` of the first sample past the load transfer's validity, or None: a wheel's
-        lift-off with the rigid load transfer; rollover — every wheel of one side lifted, |LTR| = 1 —
+        lift-off with the rigid load transfer; rollover — every wheel of one side lifted, ``|LTR| = 1`` —
         with a roll model (:mod:`handling.model.roll`), which carries single lifted wheels."""
         model = self.model
         if "lift_off" in model.replaced_margins:
@@ -309,8 +317,8 @@ class Simulator:
                    "model's load transfer does not hold past lift-off, so the simulation stops there")
 
     # ---------------------------------------------------------------- running
-    def run(self, inputs: Mapping[str, Any], duration: float, initial_state=None, *, rate: float = DEFAULT_RATE,
-            times: Sequence[float] | None = None, options: SimulationOptions | None = None,
+    def run(self, inputs: Mapping[str, Any], duration: float, initial_state: ArrayLike | TrimResult | None = None, *,
+            rate: float = DEFAULT_RATE, times: Sequence[float] | None = None, options: SimulationOptions | None = None,
             stop_on_lift_off: bool = True, maneuver: str = "custom inputs") -> SimulationResult:
         """Integrate the model from ``initial_state`` under ``inputs``.
 
@@ -410,7 +418,7 @@ class Simulator:
             metrics=roll_metrics(out_times, {name: outputs[i] for i, name in enumerate(model.output_names)},
                                  model.contact_names))
 
-    def _output_times(self, duration, rate, times) -> np.ndarray:
+    def _output_times(self, duration: float, rate: float, times: Sequence[float] | None) -> FloatArray:
         if times is not None:
             out = np.asarray(times, dtype=float).ravel()
             if out.size < 2 or not np.all(np.isfinite(out)) or np.any(np.diff(out) <= 0):
@@ -427,7 +435,7 @@ class Simulator:
                                      f"{MAX_STEPS:.0e} allowed; lower the rate or the duration")
         return np.linspace(0.0, duration, max(intervals, 1) + 1)
 
-    def _initial_state(self, initial_state) -> np.ndarray:
+    def _initial_state(self, initial_state: ArrayLike | TrimResult | None) -> FloatArray:
         if initial_state is None:
             return np.zeros(len(self.model.state_names))
         if isinstance(initial_state, TrimResult):
@@ -438,7 +446,8 @@ class Simulator:
                                      f"({', '.join(self.model.state_names)}), got {initial_state!r}")
         return x0
 
-    def _integrate(self, keys, signals, grid, segment, x0, options):
+    def _integrate(self, keys: tuple[str, ...], signals: tuple[Signal, ...], grid: FloatArray, segment: FloatArray,
+                   x0: FloatArray, options: SimulationOptions) -> tuple[FloatArray, str | None, float | None]:
         """States on the integration grid (possibly cut short), the failure reason and time."""
         integrator = self._integrator(keys, signals, grid, options)
         controls = ca.DM(segment).T
@@ -457,12 +466,14 @@ class Simulator:
             return states[:, :k], reason, float(grid[k - 1])
         return states, None, None
 
-    def _locate_failure(self, keys, signals, grid, segment, x0, options, error):
+    def _locate_failure(self, keys: tuple[str, ...], signals: tuple[Signal, ...], grid: FloatArray, segment: FloatArray,
+                        x0: FloatArray, options: SimulationOptions,
+                        error: RuntimeError | None) -> tuple[FloatArray, str | None, float | None]:
         """March the grid one interval at a time, then bisect the failing interval."""
         stepper = self._stepper(keys, signals, options)
         f = self.model.f
 
-        def advance(x, t_a, h, piece):
+        def advance(x: FloatArray, t_a: float, h: float, piece: float) -> tuple[FloatArray | None, RuntimeError | None]:
             with interrupts.solver_call() as call:
                 x_next = np.array(stepper(x0=x, p=np.concatenate([[t_a, h, piece], self.p]))["xf"]).ravel()
             if call.failed:
@@ -501,12 +512,15 @@ class Simulator:
         # the one-shot call failed but the marching did not: keep the marched solution
         return np.array(columns).T, None, None
 
-    def _input_at(self, keys, signals, t, segment_time):
+    def _input_at(self, keys: tuple[str, ...], signals: tuple[Signal, ...], t: float,
+                  segment_time: float) -> FloatArray:
         ts, ss = ca.SX.sym("t"), ca.SX.sym("s")
         function = ca.Function("u", [ts, ss], [self._input_expression(keys, signals, ts, ss)])
         return np.array(function(t, segment_time)).ravel()
 
-    def _sample(self, keys, signals, grid, segment, is_output, states, count):
+    def _sample(self, keys: tuple[str, ...], signals: tuple[Signal, ...], grid: FloatArray, segment: FloatArray,
+                is_output: NDArray[np.bool_], states: FloatArray,
+                count: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         if count == 0:
             empty = np.zeros((0, 0))
             return (np.zeros((len(self.model.input_names), 0)), np.zeros((len(self.model.output_names), 0)), empty)
@@ -521,7 +535,8 @@ class Simulator:
         return u, y, y[rows]
 
 
-def _integration_grid(output_times: np.ndarray, breakpoints: Sequence[float]):
+def _integration_grid(output_times: np.ndarray,
+                      breakpoints: Sequence[float]) -> tuple[FloatArray, NDArray[np.bool_], FloatArray]:
     """Union of output times and breakpoints, with the segment time of every interval.
 
     Returns ``(grid, is_output, segment)``: ``segment[k]`` is the mid-time of the smooth input
@@ -563,12 +578,12 @@ def _segment_of(times: np.ndarray, segment: np.ndarray, grid: np.ndarray) -> np.
     return segment[index]
 
 
-def simulator(vehicle, model_options: ModelOptions | None = None, compiled: bool = False) -> Simulator:
+def simulator(vehicle: VehicleLike, model_options: ModelOptions | None = None, compiled: bool = False) -> Simulator:
     """A cached :class:`Simulator` for a vehicle.
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
         A vehicle, a shipped name or a TOML path.
     model_options : ModelOptions, optional
     compiled : bool
@@ -587,7 +602,8 @@ def simulator(vehicle, model_options: ModelOptions | None = None, compiled: bool
     return Simulator(vehicle, model_options, compiled=compiled)
 
 
-def as_simulator(vehicle, model_options: ModelOptions | None = None, compiled: bool = False) -> Simulator:
+def as_simulator(vehicle: VehicleLike | VehicleModel | Simulator, model_options: ModelOptions | None = None,
+                 compiled: bool = False) -> Simulator:
     """The simulator for a vehicle, a shipped name, a path, a model or a simulator."""
     if isinstance(vehicle, Simulator):
         return vehicle
@@ -596,13 +612,14 @@ def as_simulator(vehicle, model_options: ModelOptions | None = None, compiled: b
     return simulator(vehicle, model_options, compiled)
 
 
-def simulate(vehicle, inputs: Mapping[str, Any], duration: float, initial_state=None, *,
-             model_options: ModelOptions | None = None, compiled: bool = False, **run_options) -> SimulationResult:
+def simulate(vehicle: VehicleLike | VehicleModel | Simulator, inputs: Mapping[str, Any], duration: float,
+             initial_state: ArrayLike | TrimResult | None = None, *, model_options: ModelOptions | None = None,
+             compiled: bool = False, **run_options: Any) -> SimulationResult:
     """Simulate a vehicle under given inputs (see :meth:`Simulator.run`).
 
     Parameters
     ----------
-    vehicle : Vehicle, str, path, VehicleModel or Simulator
+    vehicle : Vehicle, str, path-like, VehicleModel or Simulator
     inputs : mapping of str to Signal or float
         The model's input names, or ``steering_input`` and ``mean_speed_input``.
     duration : float

@@ -18,9 +18,11 @@ which the analyser inherits.
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, Literal, overload
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
 from ..numbers import flag, non_negative
@@ -30,7 +32,9 @@ from ..model.evaluate import evaluate_points
 from ..model.linearise import LINEAR_STATES, quasi_steady_output_jacobian
 from ..trim import Specification, TrimOptions, Trimmer, TrimResult
 from ..trim.engine import compile_for
+from ..typing import FloatArray
 from ..vehicle import load_vehicle
+from ..vehicle.files import VehicleLike
 from .results import ContactStiffness, ParameterSensitivity, Sensitivities, StabilityResult
 from .stiffness import axle_levers, criteria_function, stiffness_function, trim_derivatives
 from .sweeps import SteadyStateSweeps
@@ -41,7 +45,7 @@ class StabilityAnalyser(SteadyStateSweeps):
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     model_options : ModelOptions, optional
     trim_options : TrimOptions, optional
     tolerance : float
@@ -58,9 +62,9 @@ class StabilityAnalyser(SteadyStateSweeps):
         library is cached already).
     """
 
-    def __init__(self, vehicle, model_options: ModelOptions | None = None,
+    def __init__(self, vehicle: VehicleLike, model_options: ModelOptions | None = None,
                  trim_options: TrimOptions | None = None, tolerance: float = NEUTRAL_TOLERANCE,
-                 model: VehicleModel | None = None, compiled: bool = False):
+                 model: VehicleModel | None = None, compiled: bool = False) -> None:
         vehicle = load_vehicle(vehicle)
         tolerance = non_negative(tolerance, "tolerance")
         classify(0.0, tolerance)  # validates the tolerance
@@ -74,7 +78,8 @@ class StabilityAnalyser(SteadyStateSweeps):
         self._stiffness = stiffness_function(model, self.compiled)
 
     # ------------------------------------------------------------------ at a point
-    def at_point(self, x, u, p=None, trim: TrimResult | None = None, spec: dict | None = None) -> StabilityResult:
+    def at_point(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None, trim: TrimResult | None = None,
+                 spec: Mapping[str, float] | None = None) -> StabilityResult:
         """Stiffnesses, linear criteria and modes at a state and input (normally a trim).
 
         Parameters
@@ -138,8 +143,8 @@ class StabilityAnalyser(SteadyStateSweeps):
             side_longitudinal_stiffness=sides, linear=LinearCriteria(cornering_stiffness=axle, **common),
             linear_effective=LinearCriteria(cornering_stiffness=axle_effective, **common), linearisation=lin)
 
-    def criteria(self, states, inputs, p=None, compiled: bool | None = None, threads: int | None = None
-                 ) -> dict[str, np.ndarray]:
+    def criteria(self, states: ArrayLike, inputs: ArrayLike, p: ArrayLike | None = None, compiled: bool | None = None,
+                 threads: int | None = None) -> dict[str, NDArray[Any]]:
         """The linear criteria at many steady states in one mapped call.
 
         Parameters
@@ -185,7 +190,7 @@ class StabilityAnalyser(SteadyStateSweeps):
         out["classification"] = classify_many(out["static_margin"], self.tolerance)
         return out
 
-    def at_trim(self, sensitivities: bool = True, guess=None, **spec) -> StabilityResult:
+    def at_trim(self, sensitivities: bool = True, guess: ArrayLike | None = None, **spec: Any) -> StabilityResult:
         """Trim for a specification (see :func:`handling.trim.trim`) and analyse it.
 
         Returns a result with ``success`` False and the trim's message when there is no steady
@@ -203,7 +208,15 @@ class StabilityAnalyser(SteadyStateSweeps):
         return analysis
 
     # ------------------------------------------------------------------ sensitivities
-    def _implicit(self, result: TrimResult, spec: dict[str, Any], full: bool = False):
+    @overload
+    def _implicit(self, result: TrimResult, spec: Mapping[str, Any],
+                  full: Literal[False] = False) -> tuple[tuple[str, str], FloatArray, FloatArray]: ...
+    @overload
+    def _implicit(self, result: TrimResult, spec: Mapping[str, Any],
+                  full: Literal[True]) -> tuple[tuple[str, str], FloatArray, FloatArray, FloatArray]: ...
+    def _implicit(self, result: TrimResult, spec: Mapping[str, Any], full: bool = False
+                  ) -> tuple[tuple[str, str], FloatArray, FloatArray] | tuple[tuple[str, str], FloatArray, FloatArray,
+                                                                               FloatArray]:
         specification = Specification.of(self.vehicle, spec)
         keys, values = specification.keys, specification.values[:, 0]
         w = result.w
@@ -214,7 +227,7 @@ class StabilityAnalyser(SteadyStateSweeps):
             return keys, h.ravel(), h_w @ dw_dq + h_q, dw_dq
         return keys, h.ravel(), h_w @ dw_dq + h_q
 
-    def sensitivities(self, result: TrimResult, **spec) -> Sensitivities:
+    def sensitivities(self, result: TrimResult, **spec: Any) -> Sensitivities:
         """Exact derivatives of the steering input and of S with respect to every parameter.
 
         Parameters
@@ -241,14 +254,14 @@ class StabilityAnalyser(SteadyStateSweeps):
                              parameters=rows)
 
 
-def analyser(vehicle, model_options: ModelOptions | None = None,
+def analyser(vehicle: VehicleLike, model_options: ModelOptions | None = None,
              tolerance: float = NEUTRAL_TOLERANCE) -> StabilityAnalyser:
     """A :class:`StabilityAnalyser` (cheap: the graph and its Functions come from the registry)."""
     return StabilityAnalyser(vehicle, model_options, tolerance=tolerance)
 
 
-def analyse(vehicle, *, tolerance: float = NEUTRAL_TOLERANCE, sensitivities: bool = True,
-            model_options: ModelOptions | None = None, **spec) -> StabilityResult:
+def analyse(vehicle: VehicleLike, *, tolerance: float = NEUTRAL_TOLERANCE, sensitivities: bool = True,
+            model_options: ModelOptions | None = None, **spec: Any) -> StabilityResult:
     """Trim a vehicle and return its stability analysis there.
 
     Examples

@@ -50,8 +50,8 @@ def bayar_three_axle(a: float, b: float, c: float, c_front: float, c_middle: flo
 
     Notes
     -----
-    Neutral for a C_f = b C_m + c C_r, understeer for |a C_f| < |b C_m + c C_r|, oversteer for
-    |a C_f| > |b C_m + c C_r|. It is the sign of S = Σ x_i C_i with x = (a, −b, −c).
+    Neutral for a C_f = b C_m + c C_r, understeer for ``|a C_f| < |b C_m + c C_r|``, oversteer for
+    ``|a C_f| > |b C_m + c C_r|``. It is the sign of S = Σ x_i C_i with x = (a, −b, −c).
     """
     return _thesis_statement(a * c_front, b * c_middle + c * c_rear)
 
@@ -61,7 +61,7 @@ def bayar_four_axle(a: float, b: float, c: float, d: float, c1: float, c2: float
 
     Notes
     -----
-    Neutral for a C_1 + b C_2 = c C_3 + d C_4, understeer for |a C_1 + b C_2| < |c C_3 + d C_4|;
+    Neutral for a C_1 + b C_2 = c C_3 + d C_4, understeer for ``|a C_1 + b C_2| < |c C_3 + d C_4|``;
     the sign of S with x = (a, b, −c, −d).
     """
     return _thesis_statement(a * c1 + b * c2, c * c3 + d * c4)
@@ -72,7 +72,7 @@ def bayar_five_axle(a: float, b: float, d: float, e: float, c1: float, c2: float
 
     Notes
     -----
-    Neutral for a C_1 + b C_2 = d C_4 + e C_5, understeer for |a C_1 + b C_2| < |d C_4 + e C_5|;
+    Neutral for a C_1 + b C_2 = d C_4 + e C_5, understeer for ``|a C_1 + b C_2| < |d C_4 + e C_5|``;
     the sign of S with x = (a, b, 0, −d, −e) — valid only when the third axle sits at the CG
     (the middle axle's stiffness then does not enter), as on the 10RWTV.
     """

@@ -12,10 +12,29 @@ branch there, with the contacts' use of their friction.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal, Protocol
 
+from ..model import VehicleModel
+from ..trim import Trimmer
 from ..trim.acceptance import friction_utilisation, utilisation_text
 from ..trim.branch_ends import end_ahead
 from ..trim.branch_equations import limit_text, limited_by
+from ..typing import FloatArray
+from ..vehicle import Vehicle
+
+
+class Analyser(Protocol):
+    """What a branch's end reads of the stability analyser (:class:`handling.stability.StabilityAnalyser`,
+    whose sweeps ask)."""
+
+    @property
+    def model(self) -> VehicleModel: ...
+    @property
+    def p(self) -> FloatArray: ...
+    @property
+    def vehicle(self) -> Vehicle: ...
+    @property
+    def trimmer(self) -> Trimmer: ...
 
 #: speeds per level of the march's closing in on its end, between the last speed with a steady
 #: state and the first without
@@ -43,7 +62,8 @@ class BranchEnd:
                 "(highest first)")
 
 
-def branch_end(analyser, mode: str, fixed: float, last: tuple, before: tuple | None, failed: float):
+def branch_end(analyser: Analyser, mode: str, fixed: float, last: tuple[float, FloatArray],
+               before: tuple[float, FloatArray] | None, failed: float) -> BranchEnd | Literal["closer"] | None:
     """The end of the branch between the steady state ``last`` and the speed ``failed``.
 
     Parameters

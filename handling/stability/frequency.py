@@ -16,15 +16,20 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from collections.abc import Mapping
+
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
-from ..model import VehicleModel
+from ..model import Linearisation, VehicleModel
 from ..model.linearise import linearise
 from ..model.linear import finite_or_none
 from ..trim import Trimmer, TrimResult
+from ..typing import FloatArray
 from ..units import to_shown, to_si
+from ..vehicle.files import VehicleLike
 
 #: The responses of a frequency response, as outputs of the model (``roll_angle`` where it has one).
 RESPONSES = ("yaw_rate", "lateral_acceleration", "sideslip", "roll_angle")
@@ -127,11 +132,11 @@ def frequency_grid(low: float = DEFAULT_FREQUENCIES[0], high: float = DEFAULT_FR
     return np.unique(np.append(grid, 1.0)) if low < 1.0 < high else grid
 
 
-def steering_direction(model: VehicleModel, inputs) -> np.ndarray:
+def steering_direction(model: VehicleModel, inputs: FloatArray) -> FloatArray:
     """d(inputs)/d(steering input) at the inputs, the mean speed input held (exact, CasADi)."""
     kind = model.steering
 
-    def build():
+    def build() -> ca.Function:
         steering, mean = ca.SX.sym("steering"), ca.SX.sym("mean")
         return ca.Function("steering_direction", [steering, mean],
                            [ca.jacobian(ca.vertcat(*kind.inputs(steering, mean)), steering)])
@@ -141,7 +146,8 @@ def steering_direction(model: VehicleModel, inputs) -> np.ndarray:
     return np.array(direction(float(value[0]), float(value[1]))).ravel()
 
 
-def transfer(lin, direction: np.ndarray, rows: dict, frequency_hz: np.ndarray) -> dict:
+def transfer(lin: Linearisation, direction: FloatArray, rows: Mapping[str, tuple[str, int]],
+             frequency_hz: FloatArray) -> dict[str, NDArray[np.complex128]]:
     """G(j2πf) of every row of ``rows`` (name -> ("state" or "output", index)), complex arrays."""
     b = lin.B @ direction
     d = lin.D @ direction
@@ -154,7 +160,7 @@ def transfer(lin, direction: np.ndarray, rows: dict, frequency_hz: np.ndarray) -
     return out
 
 
-def _static(lin, direction: np.ndarray, kind: str, i: int) -> float:
+def _static(lin: Linearisation, direction: FloatArray, kind: str, i: int) -> float:
     x = -np.linalg.solve(lin.A, lin.B @ direction)
     return float(x[i] if kind == "state" else lin.C[i] @ x + lin.D[i] @ direction)
 
@@ -181,13 +187,13 @@ def characteristics(name: str, frequency_hz: np.ndarray, values: np.ndarray, sta
                     bandwidth, phase_1hz, -phase_1hz / 360.0 if math.isfinite(phase_1hz) else math.nan)
 
 
-def frequency_response(vehicle, *, radius: float = math.inf, speed: float, frequency_hz=None,
-                       trimmer: Trimmer | None = None) -> FrequencyResponse:
+def frequency_response(vehicle: VehicleLike, *, radius: float = math.inf, speed: float,
+                       frequency_hz: ArrayLike | None = None, trimmer: Trimmer | None = None) -> FrequencyResponse:
     """The frequency response of ``vehicle`` about its steady state on ``radius`` at ``speed``.
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     radius : float
         m (+ left; ``inf``: straight running, the ISO 7401 case).
     speed : float

@@ -87,17 +87,23 @@ class StabilityResult:
     linearisation: Linearisation | None = None
     sensitivities: "Sensitivities | None" = None
 
+    def _linear(self) -> LinearCriteria:
+        """The linear criteria (:class:`TrimError` with the message where the point has none)."""
+        if not self.success or self.linear is None:
+            raise TrimError(self.message)
+        return self.linear
+
     @property
     def classification(self) -> str:
-        return self.linear.classification if self.success else "undefined"
+        return self._linear().classification if self.success else "undefined"
 
     @property
     def bayar(self) -> float:
-        return self.linear.S
+        return self._linear().S
 
     @property
     def stability_factor(self) -> float:
-        return self.linear.stability_factor
+        return self._linear().stability_factor
 
     @property
     def roll(self) -> dict[str, Any] | None:
@@ -108,14 +114,15 @@ class StabilityResult:
         ``static_margin_per_share``: the static margin's change per unit of the total roll stiffness
         moved from the last axle to the first, (∂SM/∂K_1 − ∂SM/∂K_n) ΣK_φ (the anti-roll
         stiffnesses' exact sensitivities of the static margin SM = −S/(C L))."""
-        if not self.success or self.trim is None or "roll_angle" not in self.trim.outputs:
+        outputs = None if not self.success or self.trim is None else self.trim.outputs
+        if outputs is None or "roll_angle" not in outputs:
             return None
-        out = self.trim.outputs
-        data = {key: out[key] for key in ("roll_angle", "roll_gradient", "load_transfer_ratio", "rollover_threshold",
-                                          "static_stability_factor")}
+        out = outputs
+        data: dict[str, Any] = {key: out[key] for key in ("roll_angle", "roll_gradient", "load_transfer_ratio",
+                                                          "rollover_threshold", "static_stability_factor")}
         if self.sensitivities is not None:
             value = {row.name: row.value for row in self.sensitivities.parameters}
-            n = len(self.linear.positions)
+            n = len(self._linear().positions)
             stiffness = [0.5 * value[f"suspension_stiffness_{i + 1}"] * value["track_width"] ** 2
                          + value[f"anti_roll_stiffness_{i + 1}"] for i in range(n)]
             first, last = self.sensitivities["anti_roll_stiffness_1"], self.sensitivities[f"anti_roll_stiffness_{n}"]
@@ -138,7 +145,11 @@ class StabilityResult:
             data.update({k: None for k in ("classification", "bayar", "static_margin", "stability_factor",
                                             "cornering_stiffness", "longitudinal_stiffness", "eigenvalues")})
             return data
-        lin, out = self.linear, self.trim.outputs if self.trim is not None else {}
+        lin, effective, linearisation = self._linear(), self.linear_effective, self.linearisation
+        axle, axle_effective, sides = (self.axle_cornering_stiffness, self.axle_cornering_stiffness_effective,
+                                       self.side_longitudinal_stiffness)
+        assert (effective is not None and linearisation is not None and axle is not None and axle_effective is not None
+                and sides is not None)  # a point with its linear criteria has them all (StabilityAnalyser.at_point)
         data.update({
             "classification": lin.classification,
             "tolerance": lin.tolerance,
@@ -148,21 +159,22 @@ class StabilityResult:
             "stability_factor_published": finite_or_none(lin.stability_factor_published),
             "equivalent_wheelbase": finite_or_none(lin.equivalent_wheelbase),
             "speed_kind": lin.speed_kind, "speed_limit": finite_or_none(lin.speed),
-            "cornering_stiffness": self.axle_cornering_stiffness.tolist(),
-            "cornering_stiffness_effective": self.axle_cornering_stiffness_effective.tolist(),
-            "longitudinal_stiffness": dict(self.side_longitudinal_stiffness),
-            "eigenvalues": [[float(l.real), float(l.imag)] for l in self.linearisation.eigenvalues],
-            "modes": [m.to_dict() for m in self.linearisation.modes],
-            "stable": self.linearisation.stable,
+            "cornering_stiffness": axle.tolist(),
+            "cornering_stiffness_effective": axle_effective.tolist(),
+            "longitudinal_stiffness": dict(sides),
+            "eigenvalues": [[float(l.real), float(l.imag)] for l in linearisation.eigenvalues],
+            "modes": [m.to_dict() for m in linearisation.modes],
+            "stable": linearisation.stable,
             "linear": lin.to_dict(),
-            "linear_effective": self.linear_effective.to_dict(),
+            "linear_effective": effective.to_dict(),
             "contacts": [c.to_dict() for c in self.contacts],
         })
         if self.trim is not None:
+            state, inputs, out = self.trim.solution()
             data["operating_point"] = {
-                "speed": out["speed"], "radius": finite_or_none(out["radius"]), "yaw_rate": self.trim.state["r"],
+                "speed": out["speed"], "radius": finite_or_none(out["radius"]), "yaw_rate": state["r"],
                 "sideslip": out["sideslip"], "lateral_acceleration": out["lateral_acceleration"],
-                "steering_input": out["steering_input"], "inputs": dict(self.trim.inputs)}
+                "steering_input": out["steering_input"], "inputs": dict(inputs)}
         if self.roll is not None:
             data["roll"] = {key: finite_or_none(v) if isinstance(v, float) else v for key, v in self.roll.items()}
         if self.sensitivities is not None:
@@ -232,8 +244,8 @@ class Sensitivities:
     parameters: list[ParameterSensitivity]
 
     def top(self, count: int = 5, by: str = "steering") -> list[ParameterSensitivity]:
-        """The ``count`` parameters that matter most, by |elasticity| (``by``: "steering" or "bayar")."""
-        def magnitude(value):
+        """The ``count`` parameters that matter most, by ``|elasticity|`` (``by``: "steering" or "bayar")."""
+        def magnitude(value: float) -> float:
             return abs(value) if math.isfinite(value) else -1.0
 
         key = {"steering": lambda s: magnitude(s.steering_elasticity),

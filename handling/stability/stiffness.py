@@ -11,13 +11,17 @@ compiled to C.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import casadi as ca
 
 from ..model import LINEAR_QUANTITIES, VehicleModel, linear_relations, model_function, physics
 from ..model.force_laws import LAWS
+from ..model.options import SX_OPTIONS
 from ..model.soft_ground import segment_forces
 from ..vehicle.laws import CONTACT_GEOMETRY
 from ..trim.residual import trim_residual
+from ..typing import FloatArray, Value
 
 
 def _law_names(model: VehicleModel) -> tuple[str, ...]:
@@ -30,13 +34,13 @@ def _law_names(model: VehicleModel) -> tuple[str, ...]:
 def law_derivatives(model: VehicleModel) -> ca.Function:
     """``(s_x, s_y, α, F_z, law parameters) -> (∂F_x/∂s_x, ∂F_y/∂s_y, ∂F_y/∂α)`` of the model's
     force law (parameters ordered as :func:`_law_names`)."""
-    def build():
+    def build() -> ca.Function:
         law_name = model.vehicle.ground.law
         law = LAWS[law_name]
         names = _law_names(model)
         s_x, s_y, alpha, load = (ca.SX.sym(n) for n in ("s_x", "s_y", "alpha", "F_z"))
         values = ca.SX.sym("law", len(names))
-        par = {n: values[k] for k, n in enumerate(names)}
+        par: dict[str, Value] = {n: values[k] for k, n in enumerate(names)}
         par["slip_scale"] = model.options.slip_scale
         f_x, f_y = law.function(s_x, s_y, alpha, load, par)
         return ca.Function(f"{law_name}_stiffness", [s_x, s_y, alpha, load, values],
@@ -45,8 +49,10 @@ def law_derivatives(model: VehicleModel) -> ca.Function:
     return model.function(("law_derivatives",), build)
 
 
-def stiffness_expressions(model: VehicleModel, x, u_in, p):
-    """Per-contact cornering and longitudinal slip stiffnesses as CasADi expressions.
+def stiffness_expressions(model: VehicleModel, x: ca.SX, u_in: ca.SX, p: ca.SX,
+                          y: ca.SX | None = None) -> tuple[ca.SX, ca.SX, dict[str, ca.SX], ca.SX]:
+    """Per-contact cornering and longitudinal slip stiffnesses as CasADi expressions (``y``: the
+    model's outputs there, if known).
 
     Notes
     -----
@@ -66,7 +72,7 @@ def stiffness_expressions(model: VehicleModel, x, u_in, p):
     the stiffness of its share (:func:`_track_stiffness`).
     """
     x = model.steady_state(x, u_in, p)  # a steady state: the model's parts at their steady values
-    y = model.outputs(x, u_in, p)
+    y = model.outputs(x, u_in, p) if y is None else y
     par = {name: p[k] for k, name in enumerate(model.parameter_names)}
     eps = model.options.speed_scale
     law = LAWS[model.vehicle.ground.law]
@@ -77,7 +83,7 @@ def stiffness_expressions(model: VehicleModel, x, u_in, p):
     for name in model.contact_names:
         axle = int(name[:-1])
 
-        def out(label):
+        def out(label: str) -> ca.SX:
             return y[model.output_index(f"{label}_{name}")]
 
         s_x, s_y, alpha, load, v_p = out("sx"), out("sy"), out("alpha"), out("Fz"), out("Vp")
@@ -96,7 +102,8 @@ def stiffness_expressions(model: VehicleModel, x, u_in, p):
     return ca.vertcat(*cornering), ca.vertcat(*longitudinal), par, levers
 
 
-def _track_stiffness(model: VehicleModel, x, y, par):
+def _track_stiffness(model: VehicleModel, x: ca.SX, y: ca.SX,
+                     par: dict[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX], ca.SX]:
     """Cornering and longitudinal stiffness of each road wheel's share of a track, for the laws that
     act along the track (:func:`~handling.model.soft_ground.segment_forces`).
 
@@ -115,7 +122,7 @@ def _track_stiffness(model: VehicleModel, x, y, par):
     for name in model.contact_names:
         axle = int(name[:-1]) - 1
 
-        def out(label):
+        def out(label: str) -> ca.SX:
             return y[model.output_index(f"{label}_{name}")]
 
         s_x, s_y, load, v_p = out("sx"), out("sy"), out("Fz"), out("Vp")
@@ -133,7 +140,7 @@ def _track_stiffness(model: VehicleModel, x, y, par):
     return ca.vertcat(*cornering), ca.vertcat(*longitudinal), par, ca.vertcat(*levers)
 
 
-def bayar_expression(model: VehicleModel, cornering, levers):
+def bayar_expression(model: VehicleModel, cornering: ca.SX, levers: ca.SX) -> Value:
     """Bayar's S = Σ x_i C_i over the contacts, x_i each contact's lever (docs/design.md §6)."""
     return sum(levers[k] * cornering[k] for k in range(len(model.contact_names)))
 
@@ -143,7 +150,8 @@ def along_track(model: VehicleModel) -> bool:
     return LAWS[model.vehicle.ground.law].distributed and model.vehicle.contact == "track"
 
 
-def axle_levers(model: VehicleModel, cornering, levers, positions) -> list:
+def axle_levers(model: VehicleModel, cornering: ca.SX | FloatArray, levers: ca.SX | FloatArray,
+                positions: Sequence[Value]) -> list[Value]:
     """Per axle, where its lateral stiffness acts: the axle position for point contacts; along a
     track, the stiffness-weighted lever of its two contacts (so that Σ x_axle C_axle = S)."""
     if not along_track(model):
@@ -154,7 +162,7 @@ def axle_levers(model: VehicleModel, cornering, levers, positions) -> list:
 
 def stiffness_function(model: VehicleModel, compiled: bool = False) -> ca.Function:
     """``(x, u, p) -> (cornering, longitudinal, bayar)``: per-contact stiffnesses and S."""
-    def build():
+    def build() -> ca.Function:
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
         p = ca.SX.sym("p", len(model.parameter_names))
@@ -170,8 +178,16 @@ def trim_derivatives(model: VehicleModel, keys: tuple[str, str], compiled: bool 
     """``(w, q) -> (g_w, g_q, h, h_w, h_q, A)`` for the trim residual g of canonical ``keys``
     (:func:`handling.trim.residual.trim_residual`), h = (steering input, lateral acceleration,
     curvature, speed, S, C·L) and the state Jacobian A = ∂(u̇, v̇, ṙ)/∂(u, v, r); every output dense
-    (so that it maps over many steady states straight into NumPy arrays)."""
-    def build():
+    (so that it maps over many steady states straight into NumPy arrays).
+
+    Notes
+    -----
+    h and ẋ are the model form at the accelerations the load loop solves; their derivatives are
+    taken with the accelerations following its solution by the implicit-function theorem, as the
+    Jacobians of :func:`~handling.model.linearise.jacobian_function` (the same numbers to rounding;
+    the 10RWTV: 29 311 instructions instead of 47 450), except with open differentials, whose
+    loop's steps are differentiated."""
+    def build() -> ca.Function:
         residual = trim_residual(model, keys)
         layout = model.trim_layout
         w = ca.SX.sym("w", layout.base)
@@ -180,22 +196,55 @@ def trim_derivatives(model: VehicleModel, keys: tuple[str, str], compiled: bool 
         u_in = layout.inputs(w)
         x = model.steady_state(layout.x(w), u_in, p)  # the model's parts at their steady values
         g = residual(w, q)
-        y = model.outputs(x, u_in, p)
-        cornering, _, par, levers = stiffness_expressions(model, x, u_in, p)
-        span = par["position_1"] - par[f"position_{model.axle_count}"]
-        h = ca.vertcat(y[model.output_index("steering_input")], y[model.output_index("lateral_acceleration")],
-                       y[model.output_index("curvature")], y[model.output_index("speed")],
-                       bayar_expression(model, cornering, levers), ca.sum1(cornering) * span)
-        xdot = model.f(x, u_in, p)[:3]
-        outputs = [ca.jacobian(g, w), ca.jacobian(g, q), h, ca.jacobian(h, w), ca.jacobian(h, q),
-                   ca.jacobian(xdot, layout.state(w))]
+        form = model.form_at
+        if form is None:
+            h, xdot = _trim_quantities(model, x, u_in, p, model.outputs(x, u_in, p), model.f(x, u_in, p))
+            derivatives = [ca.jacobian(h, w), ca.jacobian(h, q), ca.jacobian(xdot, layout.state(w))]
+        else:
+            h, *derivatives = _following_the_loop(model, form, w, q, x, u_in, p)
+        outputs = [ca.jacobian(g, w), ca.jacobian(g, q), h, *derivatives]
         return ca.Function("trim_derivatives", [w, q], [ca.densify(v) for v in outputs],
                            ["w", "q"], ["g_w", "g_q", "h", "h_w", "h_q", "A"])
 
     return model_function(model, ("trim_derivatives", keys), build, compiled=compiled)
 
 
-def criteria_function(model: VehicleModel, compiled: bool = False) -> ca.Function:
+def _trim_quantities(model: VehicleModel, x: ca.SX, u_in: ca.SX, p: ca.SX, y: ca.SX,
+                     xdot: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """h = (steering input, lateral acceleration, curvature, speed, S, C·L) and (u̇, v̇, ṙ) of
+    :func:`trim_derivatives` from the outputs ``y`` and the state derivative ``xdot``."""
+    cornering, _, par, levers = stiffness_expressions(model, x, u_in, p, y)
+    span = par["position_1"] - par[f"position_{model.axle_count}"]
+    h = ca.vertcat(y[model.output_index("steering_input")], y[model.output_index("lateral_acceleration")],
+                   y[model.output_index("curvature")], y[model.output_index("speed")],
+                   bayar_expression(model, cornering, levers), ca.sum1(cornering) * span)
+    return h, xdot[:3]
+
+
+def _following_the_loop(model: VehicleModel, form: ca.Function, w: ca.SX, q: ca.SX, x: ca.SX, u_in: ca.SX,
+                        p: ca.SX) -> list[ca.SX]:
+    """h, ∂h/∂w, ∂h/∂q and A of :func:`trim_derivatives` on the model form at given accelerations
+    (``form``, :attr:`VehicleModel.form_at <handling.model.VehicleModel.form_at>`), the accelerations
+    following the load loop's solution a*: along v = (w, q) they move by da/dv = −(∂ρ/∂a)⁻¹ ∂ρ/∂v
+    (the form at a* + (da/dv)(v − v₀), differentiated at v₀ = v)."""
+    v = ca.vertcat(w, q)
+    a = ca.SX.sym("a", 2)
+    slope = ca.SX.sym("S", 2, v.numel())
+    at = ca.SX.sym("v0", v.numel())
+    xdot_a, y_a = form(a + ca.mtimes(slope, v - at), x, u_in, p)
+    h, xdot = _trim_quantities(model, x, u_in, p, y_a, xdot_a)
+    along = ca.Function("trim_derivatives_along", [a, slope, at, w, q],
+                        [h, ca.jacobian(h, w), ca.jacobian(h, q), ca.jacobian(xdot, model.trim_layout.state(w))],
+                        SX_OPTIONS)
+    loop = model.load_loop(a, x, u_in, p)
+    loop_jacobians = ca.Function("load_loop_jacobians", [a, w, q], [ca.jacobian(loop, a), ca.jacobian(loop, v)],
+                                 SX_OPTIONS)
+    accel = model.accelerations(x, u_in, p)
+    rho_a, rho_v = loop_jacobians(accel, w, q)
+    return list(along(accel, -ca.solve(rho_a, rho_v), v, w, q))
+
+
+def criteria_function(model: VehicleModel, compiled: bool | None = False) -> ca.Function:
     """``(x, u, p) -> (criteria)``: the linear criteria at a steady state, one graph.
 
     ``criteria`` holds :data:`~handling.model.linear.LINEAR_QUANTITIES` in order (C, S, Q, P,
@@ -211,7 +260,7 @@ def criteria_function(model: VehicleModel, compiled: bool = False) -> ca.Functio
     k_i = ∂δ_i/∂δ (mean of the two wheels) as exact derivatives of the graph's wheel steer
     angles, then :func:`~handling.model.linear.linear_relations` on the symbols.
     """
-    def build():
+    def build() -> ca.Function:
         vehicle = model.vehicle
         n = model.axle_count
         x = ca.SX.sym("x", len(model.state_names))

@@ -11,15 +11,19 @@ bisection. The results are the classes of :mod:`handling.stability.steady_state`
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Callable, Iterable
+from typing import Any, Literal, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
-from ..model import classify_many
+from ..model import VehicleModel, classify_many
 from ..model.evaluate import evaluate_points
 from ..model.linearise import decays
-from ..trim import Specification, TrimResult
+from ..trim import Specification, Trimmer, TrimResult
+from ..typing import FloatArray
+from ..vehicle import Vehicle
 from .ends import FINE, LEVELS, BranchEnd, branch_end
 from .stiffness import trim_derivatives
 from .steady_state import ConstantInputSweep, ConstantRadiusSweep, SteadyStatePoint
@@ -29,6 +33,8 @@ GAIN_STEERING_INPUT = 0.1
 
 #: Speed at which the low-speed reference steering input (or curvature gain) is trimmed, m/s.
 REFERENCE_SPEED = 0.5
+#: a sweep's specification at its speeds (one, or an array of them): ``{quantity: value}``
+MakeSpec = Callable[[Any], dict[str, Any]]
 
 
 def _stack(values: np.ndarray, n: int) -> np.ndarray:
@@ -41,7 +47,21 @@ class SteadyStateSweeps:
     """Constant-radius and constant-input sweeps; needs ``trimmer``, ``model``, ``p``, ``vehicle``,
     ``tolerance``, ``compiled`` and ``criteria`` (a :class:`~handling.stability.StabilityAnalyser`)."""
 
-    def _along(self, keys, h, dw_dq, dh_dq, column, u):
+    trimmer: Trimmer
+    model: VehicleModel
+    p: FloatArray
+    vehicle: Vehicle
+    tolerance: float
+    compiled: bool
+
+    def criteria(self, states: ArrayLike, inputs: ArrayLike, p: ArrayLike | None = None,
+                 compiled: bool | None = None, threads: int | None = None) -> dict[str, NDArray[Any]]:
+        """The linear criteria at many steady states (:meth:`StabilityAnalyser.criteria
+        <handling.stability.StabilityAnalyser.criteria>`)."""
+        raise NotImplementedError
+
+    def _along(self, keys: tuple[str, str], h: FloatArray, dw_dq: FloatArray, dh_dq: FloatArray, column: int,
+               u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Derivatives of h along one specification quantity, total and with the speed-dependent
         resistances held, for a stack of steady states (leading axis: the points).
 
@@ -65,8 +85,8 @@ class SteadyStateSweeps:
             - density * (par["air_density"] * (d_speed / speed + d_u / u))[..., None]
         return total, held
 
-    def _points(self, good: list[tuple[float, TrimResult]], make_spec, kind: str, reference: float
-                ) -> list[SteadyStatePoint]:
+    def _points(self, good: list[tuple[float, TrimResult]], make_spec: MakeSpec, kind: str,
+                reference: float) -> list[SteadyStatePoint]:
         """The points of a sweep from its trims, every derivative of all of them in one mapped call.
 
         Notes
@@ -97,15 +117,15 @@ class SteadyStateSweeps:
         total, held = self._along(keys, h, dw_dq, dh_dq, column, w[0])
         layout = self.model.trim_layout
         criteria = self.criteria(layout.state(w).T, layout.inputs(w).T)
-        out = {name: np.array([r.outputs[name] for r in trims])
+        out = {name: np.array([r.solution()[2][name] for r in trims])
                for name in ("speed", "radius", "lateral_acceleration", "steering_input", "curvature", "sideslip",
                             "mean_speed_input")}
         if kind == "radius":
             gradient_total, gradient = total[:, 0] / total[:, 1], held[:, 0] / held[:, 1]
-            k_trim = gradient / (reference / spec.column("curvature"))
+            k_trim = gradient / (reference / spec.fixed("curvature"))
         else:
             gradient_total, gradient = total[:, 2] / total[:, 3], held[:, 2] / held[:, 3]
-            steering_input = spec.column("steering_input")
+            steering_input = spec.fixed("steering_input")
             curvature_gain = out["curvature"] / steering_input
             # K = κ0 d(1/κ)/d(V²) = −κ0 (dκ/dV) / (2 V κ²), κ per unit input
             k_trim = -reference * (gradient / steering_input) / (2 * out["speed"] * curvature_gain ** 2)
@@ -128,7 +148,7 @@ class SteadyStateSweeps:
             stability_factor_linear=float(criteria["stability_factor"][k]), stable=bool(stable[k]))
             for k in range(n)]
 
-    def _batched_march(self, speeds: list[float], make_spec) -> list[tuple[float, TrimResult]]:
+    def _batched_march(self, speeds: list[float], make_spec: MakeSpec) -> list[tuple[float, TrimResult]]:
         """The leading trims of a march along ``speeds``, found in batched runs.
 
         The march trims each speed warm-started from the previous speed's trim. Batched: every
@@ -146,7 +166,8 @@ class SteadyStateSweeps:
             return []
         return self._rounds(spec, speeds, np.array(cold.w), [(speeds[0], cold.point(0))])
 
-    def _rounds(self, spec: Specification, speeds, current: np.ndarray, good: list) -> list:
+    def _rounds(self, spec: Specification, speeds: Sequence[float], current: np.ndarray,
+                good: list[tuple[float, TrimResult]]) -> list[tuple[float, TrimResult]]:
         """The march's trims along ``speeds`` (of ``spec``) in batched rounds, from the settled
         ``good`` (the first of them) and the current trims or guesses ``current`` (5, N).
 
@@ -175,7 +196,8 @@ class SteadyStateSweeps:
             current[:, settled + solved] = warm.w[:, solved]
         return good
 
-    def _closing_in(self, good: list, failed: float, make_spec, mode: str, fixed: float):
+    def _closing_in(self, good: list[tuple[float, TrimResult]], failed: float, make_spec: MakeSpec, mode: str,
+                    fixed: float) -> tuple[Literal["end"], BranchEnd, float] | tuple[Literal["reached"], TrimResult] | None:
         """Close in on the end of the march between its last steady state and ``failed`` (the first
         speed without one) with :data:`~handling.stability.ends.FINE` finer speeds per level, and
         solve the end directly (:func:`~handling.stability.ends.branch_end`).
@@ -204,7 +226,8 @@ class SteadyStateSweeps:
                 return None
         return None
 
-    def _march(self, speeds, make_spec, refine: int, mode: str, fixed: float, where: str):
+    def _march(self, speeds: Iterable[float], make_spec: MakeSpec, refine: int, mode: str, fixed: float,
+               where: str) -> tuple[list[tuple[float, TrimResult]], float | None, str, float | None]:
         """Trim along increasing speeds with warm starts; where a speed has no steady state, find the
         end of the steady states between it and the last good one.
 
@@ -230,10 +253,11 @@ class SteadyStateSweeps:
         if not speeds or speeds[0] <= 0:
             raise SpecificationError("speeds must be a non-empty list of positive values, m/s")
 
-        def warm(point):
+        def warm(point: tuple[float, TrimResult]) -> FloatArray:
             return point[1].w
 
-        def bisect(low, high, continuation):
+        def bisect(low: tuple[float, TrimResult], high: tuple[float, TrimResult],
+                   continuation: bool) -> tuple[tuple[float, TrimResult], tuple[float, TrimResult]]:
             for _ in range(refine):
                 middle = 0.5 * (low[0] + high[0])
                 if not low[0] < middle < high[0]:
@@ -331,7 +355,7 @@ class SteadyStateSweeps:
         if not math.isfinite(steering_input) or steering_input == 0:
             raise SpecificationError("a constant-input sweep needs a finite, non-zero steering input")
 
-        def spec(speed):
+        def spec(speed: float | FloatArray) -> dict[str, Any]:
             return {"steering_input": steering_input, "mean_speed_input": speed}
 
         reference = self.trimmer.solve(**spec(REFERENCE_SPEED))
@@ -340,7 +364,7 @@ class SteadyStateSweeps:
                                       f"no steady state at a speed input of {REFERENCE_SPEED} m/s: "
                                       f"{reference.message}", None, reference.message,
                                       steering_input=steering_input)
-        kappa0 = reference.outputs["curvature"] / steering_input
+        kappa0 = reference.solution()[2]["curvature"] / steering_input
         good, end, end_message, last = self._march(speeds, spec, refine, "mean_speed_input", steering_input,
                                                    f"at a steering input of {steering_input:g}")
         points = self._points(good, spec, "input", kappa0)

@@ -29,8 +29,9 @@ chunk), :mod:`~handling.sweep.storage` (the folder's files), :mod:`~handling.swe
 from .chunks import ChunkOutput, ChunkTask, solve_chunk, worker_info
 from .run import ChunkFailure, SweepResult, check_scheduler, run_sweep
 from .spec import (DEFAULT_CHUNK_SIZE, DEFAULT_OUTPUTS, INSTALL_HINT, MAX_POINTS, MAX_VARIANTS, STABILITY_OUTPUTS,
-                   STATE_OUTPUTS, Chunk, SweepSpec, Variation, load_spec, parse_spec, show_value)
+                   STATE_OUTPUTS, Chunk, SweepSpec, load_spec, parse_spec, show_value)
 from .storage import read_results
+from .variations import Variation
 
 __all__ = ["DEFAULT_CHUNK_SIZE", "DEFAULT_OUTPUTS", "INSTALL_HINT", "MAX_POINTS", "MAX_VARIANTS", "STABILITY_OUTPUTS",
            "STATE_OUTPUTS", "Chunk", "ChunkFailure", "ChunkOutput", "ChunkTask", "SweepResult", "SweepSpec",

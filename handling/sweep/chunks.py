@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import socket
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -19,9 +20,10 @@ import numpy as np
 from .. import __version__
 from ..model.compiled import cache_dir, compiler
 from ..stability import StabilityAnalyser
-from ..trim import TrimEngine
+from ..trim import TrimBatch, TrimEngine
 from ..vehicle import Vehicle
 from .spec import STABILITY_OUTPUTS, Chunk
+from .variations import Setting
 
 #: Test hook: called with the chunk index at the start of :func:`solve_chunk` (in local mode).
 CHUNK_HOOK: Callable[[int], None] | None = None
@@ -52,7 +54,7 @@ class ChunkTask:
 
     chunk: Chunk
     vehicle: Vehicle
-    values: tuple[tuple[str, float], ...]
+    values: tuple[tuple[str, Setting], ...]
     point_keys: tuple[str, str]
     point_axes: tuple[tuple[float, ...], tuple[float, ...]]
     outputs: tuple[str, ...]
@@ -148,7 +150,7 @@ def solve_chunk(task: ChunkTask) -> ChunkOutput:
                        seconds=time.perf_counter() - started, passes=dict(result.passes), worker=worker_name())
 
 
-def stability_columns(engine: TrimEngine, result, outputs) -> dict[str, np.ndarray]:
+def stability_columns(engine: TrimEngine, result: TrimBatch, outputs: Iterable[str]) -> dict[str, np.ndarray]:
     """Classification, S, K and the static margin at every steady state of a chunk, in one mapped
     call (:meth:`StabilityAnalyser.criteria <handling.stability.StabilityAnalyser.criteria>`);
     empty (nan, "") where the point has no steady state."""

@@ -27,7 +27,8 @@ import time
 import traceback
 import uuid
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from collections.abc import Iterable, Mapping, Sized
+from typing import Any, Callable, Protocol, Sequence
 
 from .. import __version__, interrupts
 from ..errors import HandlingError, PathError, SpecificationError
@@ -37,12 +38,21 @@ from .chunks import ChunkOutput, ChunkTask, solve_chunk, worker_info
 from .spec import INSTALL_HINT, Chunk, SweepSpec, load_spec, parse_spec, show_value
 from .storage import (COMBINED_CSV, MANIFEST, STORAGE, chunk_files, chunk_name, count_failures, file_checksum,
                       read_manifest, read_results, verify_chunk, write_chunk, write_combined_csv, write_json)
+from .variations import Setting
 
 #: The manifest is rewritten after a chunk unless the last write took more than this fraction of
 #: the time since (a sweep of very many chunks: then several chunks are recorded per write).
 MANIFEST_SHARE = 0.1
 
 #: Scheduler addresses Dask understands: ``tcp://host:port`` (or another protocol), or ``host:port``.
+class ProgressBar(Protocol):
+    """The chunks' progress bar: a tqdm bar, or one that shows nothing."""
+
+    def update(self, n: int = 1) -> object: ...
+    def set_postfix_str(self, text: str) -> object: ...
+    def close(self) -> None: ...
+
+
 SCHEDULER_ADDRESS = re.compile(r"^(?:(?:tcp|tls|inproc|ucx|ws|wss)://[^\s/][^\s]*|[A-Za-z0-9_.\-\[\]]+:\d+)$")
 
 
@@ -67,7 +77,7 @@ class ChunkFailure:
     variant: int
     start: int
     stop: int
-    values: dict[str, float]
+    values: dict[str, Setting]
     error: str
     details: str = field(default="", repr=False)
 
@@ -135,7 +145,7 @@ class SweepResult:
     point_failures: int
     elapsed: float
     files: list[pathlib.Path]
-    csv: pathlib.Path | None = None
+    csv: str | os.PathLike[str] | None = None
     notes: list[str] = field(default_factory=list)
     damaged: int = 0
 
@@ -158,7 +168,7 @@ class SweepResult:
             lines.append(f"combined CSV: {self.csv}")
         return "\n".join(lines)
 
-    def table(self, columns: Sequence[str] | None = None):
+    def table(self, columns: Sequence[str] | None = None) -> Any:
         """The rows as a ``pyarrow.Table`` (see :func:`read_results`)."""
         return read_results(self.out, columns)
 
@@ -177,7 +187,7 @@ def check_scheduler(address: str) -> str:
     return address.strip()
 
 
-def _client(scheduler, connect_timeout: float = 20.0):
+def _client(scheduler: Any, connect_timeout: float = 20.0) -> tuple[Any, bool]:
     """A Dask client for an address (we own it) or the client given (the caller owns it)."""
     try:
         import distributed  # noqa: F401
@@ -200,7 +210,7 @@ def _client(scheduler, connect_timeout: float = 20.0):
                             "runs") from None
 
 
-def _check_workers(client) -> list[dict[str, Any]]:
+def _check_workers(client: Any) -> list[dict[str, Any]]:
     try:
         client.wait_for_workers(1, timeout=60)
     except Exception as error:
@@ -217,18 +227,18 @@ def _check_workers(client) -> list[dict[str, Any]]:
     return list(info.values())
 
 
-def _progress(total: int, initial: int, enabled: bool | None):
+def _progress(total: int, initial: int, enabled: bool | None) -> ProgressBar:
     if enabled is None:
         enabled = sys.stderr.isatty()
     if not enabled:
         class _Quiet:
-            def update(self, n=1):
+            def update(self, n: int = 1) -> None:
                 pass
 
-            def set_postfix_str(self, text):
+            def set_postfix_str(self, text: str) -> None:
                 pass
 
-            def close(self):
+            def close(self) -> None:
                 pass
         return _Quiet()
     from tqdm import tqdm
@@ -253,24 +263,24 @@ def _prepare_folder(folder: pathlib.Path) -> None:
                         "folder")
 
 
-def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | None = None,
-              csv: bool | str | os.PathLike = False,
-              progress: bool | None = None, threads: int | None = None, overwrite: bool = False,
-              connect_timeout: float = 20.0, log: Callable[[str], None] | None = None) -> SweepResult:
+def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[str], *, client: Any = None,
+              scheduler: str | None = None, csv: bool | str | os.PathLike[str] = False, progress: bool | None = None,
+              threads: int | None = None, overwrite: bool = False, connect_timeout: float = 20.0,
+              log: Callable[[str], None] | None = None) -> SweepResult:
     """Run a sweep: every missing chunk, locally or on a Dask cluster; write the results.
 
     Parameters
     ----------
-    spec : SweepSpec, path or dict
+    spec : SweepSpec, path-like or dict
         The specification (a file path is read with :func:`load_spec`).
-    out : path
+    out : path-like
         Output folder (created). A folder that already holds this sweep's chunks is continued:
         only the missing or damaged chunks are computed.
     client : dask.distributed.Client, optional
         Run the chunks on this cluster (the caller keeps the client open).
     scheduler : str, optional
         Address of a Dask scheduler (``tcp://host:8786``); the client is opened and closed here.
-    csv : bool or path
+    csv : bool or path-like
         Also write every row into one CSV file: True, ``_results.csv`` in ``out``; a path, that file
         (``-``: standard output).
     progress : bool or None
@@ -355,7 +365,7 @@ def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | Non
         bar.close()
         with contextlib.suppress(PathError):  # a full disk: the chunks already written are verified on restart
             ledger.manifest(state, ledger.elapsed())
-        if own_client:
+        if own_client and dask_client is not None:
             with contextlib.suppress(Exception):
                 dask_client.close()
     files = [folder / status[c.index]["file"] for c in chunks if status[c.index]["status"] == "done"]
@@ -374,7 +384,7 @@ def run_sweep(spec, out: str | os.PathLike, *, client=None, scheduler: str | Non
                        elapsed=elapsed, files=files, csv=combined, notes=notes, damaged=damaged)
 
 
-def _point_failures(folder: pathlib.Path, chunks, status) -> int:
+def _point_failures(folder: pathlib.Path, chunks: Sequence[Chunk], status: Mapping[int, dict[str, Any]]) -> int:
     """The points without a steady state in every finished chunk (counted from a chunk's file
     where its record does not say)."""
     total = 0
@@ -387,7 +397,9 @@ def _point_failures(folder: pathlib.Path, chunks, status) -> int:
     return total
 
 
-def _verified_chunks(folder: pathlib.Path, spec_hash: str, chunks, kinds, notes: list, log):
+def _verified_chunks(folder: pathlib.Path, spec_hash: str, chunks: Sequence[Chunk], kinds: Sequence[tuple[str, str]],
+                     notes: list[str],
+                     log: Callable[[str], None]) -> tuple[dict[int, dict[str, Any]], set[int], int]:
     """Every chunk's manifest record, the chunks whose files in ``folder`` are verified (kept),
     and how many files were damaged (removed, with a notice: computed again)."""
     remove_stale_temporaries(folder)  # a killed run's half-written files (never renamed into place)
@@ -426,7 +438,8 @@ class _Ledger:
     """The manifest of a running sweep: every chunk's record, rewritten atomically as chunks
     finish (throttled: see MANIFEST_SHARE), the failures and the count of chunks computed."""
 
-    def __init__(self, folder, spec, spec_hash, kinds, chunks, status, mode):
+    def __init__(self, folder: pathlib.Path, spec: SweepSpec, spec_hash: str, kinds: Sequence[tuple[str, str]],
+                 chunks: Sequence[Chunk], status: dict[int, dict[str, Any]], mode: str) -> None:
         self.folder, self.spec, self.spec_hash, self.kinds = folder, spec, spec_hash, kinds
         self.chunks, self.status, self.mode = chunks, status, mode
         self.path = folder / MANIFEST
@@ -470,7 +483,8 @@ class _Ledger:
         self.checkpoint()
 
 
-def _run_locally(pending, task, ledger: _Ledger, bar) -> None:
+def _run_locally(pending: Iterable[Chunk], task: Callable[[Chunk], ChunkTask], ledger: _Ledger,
+                 bar: ProgressBar) -> None:
     """Each pending chunk in this process; a failing chunk is reported and the others go on."""
     for chunk in pending:
         try:
@@ -497,7 +511,7 @@ def _claim_folder(folder: pathlib.Path, spec: SweepSpec, spec_hash: str, overwri
     if not (foreign or other):
         return
     if not overwrite:
-        old = manifest.get("spec_hash", "?")[:12] if other else foreign[0].name.split("-")[2].split(".")[0]
+        old = manifest.get("spec_hash", "?")[:12] if other and manifest is not None else foreign[0].name.split("-")[2].split(".")[0]
         raise SpecificationError(
             f"{folder} holds the results of another sweep specification (hash {old}, this one {spec_hash[:12]}); "
             "choose another output folder, or overwrite them (--overwrite)")
@@ -511,7 +525,9 @@ def _claim_folder(folder: pathlib.Path, spec: SweepSpec, spec_hash: str, overwri
         raise path_error(folder, error, "clear the output folder") from None
 
 
-def _run_on_dask(client, pending: list[Chunk], task, record, fail, bar, failures) -> None:
+def _run_on_dask(client: Any, pending: list[Chunk], task: Callable[[Chunk], ChunkTask],
+                 record: Callable[[ChunkOutput], None], fail: Callable[..., None], bar: ProgressBar,
+                 failures: Sized) -> None:
     """Submit the chunks to the cluster, a bounded window at a time, and collect them as they finish."""
     from distributed import as_completed
 
@@ -524,7 +540,7 @@ def _run_on_dask(client, pending: list[Chunk], task, record, fail, bar, failures
     queue = list(pending)
     by_key: dict[str, Chunk] = {}
 
-    def submit(chunk: Chunk):
+    def submit(chunk: Chunk) -> Any:
         future = client.submit(solve_chunk, task(chunk), key=f"handling-sweep-{token}-chunk-{chunk.index}",
                                pure=False)
         by_key[future.key] = chunk
@@ -543,9 +559,9 @@ def _run_on_dask(client, pending: list[Chunk], task, record, fail, bar, failures
                 else:
                     record(output)
             else:
-                error = future.exception()
+                problem = future.exception()
                 details = "".join(traceback.format_tb(future.traceback())) if future.traceback() else ""
-                fail(chunk, error if error is not None else f"the task ended as {future.status}", details)
+                fail(chunk, problem if problem is not None else f"the task ended as {future.status}", details)
             future.release()
             bar.update(1)
             if failures:

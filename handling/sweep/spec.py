@@ -16,6 +16,7 @@ import json
 import math
 import os
 import pathlib
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,9 +27,9 @@ from ..errors import SpecificationError, VehicleError
 from ..inputs import read_toml
 from ..model import shared_model
 from ..trim.spec import Specification
-from ..vehicle import Vehicle, load_vehicle, shipped_vehicles, with_terrain
+from ..vehicle import SteeringKind, Vehicle, load_vehicle, shipped_vehicles, with_terrain
 from ..vehicle.files import part_switches
-from .variations import (Variation, check_values, spec_error, suggest, terrain_reference, values_of, variants_of,
+from .variations import (Setting, Variation, check_values, spec_error, suggest, terrain_reference, values_of, variants_of,
                          variations_of)
 
 #: What to install for the Dask part.
@@ -53,8 +54,9 @@ STATE_OUTPUTS = ("yaw_rate", "residual")
 #: Points per chunk when the specification does not say.
 DEFAULT_CHUNK_SIZE = 4096
 
-#: Default limits of one sweep (raised with ``handling sweep --max-variants/--max-points``).
+#: Default limits of one sweep (raised with ``handling sweep --max-variants/--max-points``): variants.
 MAX_VARIANTS = 10_000
+#: Default limits of one sweep (raised with ``handling sweep --max-variants/--max-points``): points.
 MAX_POINTS = 100_000_000
 #: Most points in one chunk.
 MAX_CHUNK_SIZE = 100_000
@@ -144,7 +146,7 @@ class SweepSpec:
     def total_points(self) -> int:
         return len(self.variants) * self.points_per_variant
 
-    def variant_values(self, variant: int) -> dict[str, float]:
+    def variant_values(self, variant: int) -> dict[str, Setting]:
         """The varied parameters of one variant, ``{key: value}``."""
         counts = [len(v.values) for v in self.variations]
         indices = np.unravel_index(variant, counts) if counts else ()
@@ -152,7 +154,8 @@ class SweepSpec:
 
     def chunks(self) -> list[Chunk]:
         """Every chunk of the sweep, in order."""
-        chunks, per = [], self.points_per_variant
+        chunks: list[Chunk] = []
+        per = self.points_per_variant
         for variant in range(len(self.variants)):
             for start in range(0, per, self.chunk_size):
                 chunks.append(Chunk(len(chunks), variant, start, min(start + self.chunk_size, per)))
@@ -200,7 +203,7 @@ def _plural(count: int, noun: str) -> str:
     return f"{count} {noun}" + ("" if count == 1 else "s")
 
 
-def show_value(value) -> str:
+def show_value(value: object) -> str:
     """A varied value as the summary lines show it (``1.1``, ``4``, ``open``)."""
     return f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
@@ -253,7 +256,7 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
         As in :func:`load_spec`.
     source : str
         Named in error messages.
-    base_dir : path, optional
+    base_dir : path-like, optional
         Folder that a relative vehicle path is taken from (default: the working directory).
     max_variants, max_points : int
         Largest number of variants and of trims (variants × points) accepted; the sizes are
@@ -322,7 +325,7 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
                      description=description, available=available)
 
 
-def _base_vehicle(data, source, base_dir) -> Vehicle:
+def _base_vehicle(data: Mapping[str, Any], source: str, base_dir: str | os.PathLike[str] | None) -> Vehicle:
     if "vehicle" not in data:
         raise spec_error(source, "vehicle", f"missing: name the base vehicle ({', '.join(shipped_vehicles())}) "
                                         "or a vehicle file")
@@ -340,13 +343,14 @@ def _base_vehicle(data, source, base_dir) -> Vehicle:
         raise spec_error(source, "vehicle", str(error)) from None
 
 
-def steering_key(kind) -> str:
+def steering_key(kind: SteeringKind) -> str:
     """The name of the steering input in a specification: ``steer_angle`` (rad) for Ackermann
     vehicles, ``sigma`` for skid steerers (the names of the command-line options)."""
     return kind.option.replace("-", "_")
 
 
-def _points(data, vehicle: Vehicle, source: str):
+def _points(data: Mapping[str, Any], vehicle: Vehicle,
+            source: str) -> tuple[tuple[str, str], tuple[tuple[float, ...], tuple[float, ...]]]:
     if "points" not in data:
         raise spec_error(source, "points", "missing: give a table [points] with two quantities, e.g. radius and speed")
     table = data["points"]
@@ -366,13 +370,14 @@ def _points(data, vehicle: Vehicle, source: str):
     if len(table) != 2:
         raise spec_error(source, "points", f"needs exactly two quantities (got {', '.join(table) or 'none'}); "
                                        f"e.g. radius and speed, or {steering} and speed")
-    keys = tuple(table)
-    if set(keys) == {"radius", "curvature"}:
+    first, second = table  # exactly two
+    if {first, second} == {"radius", "curvature"}:
         raise spec_error(source, "points", "radius and curvature are the same quantity; give two different ones")
-    return keys, tuple(values_of(table[key], f"points.{key}", source) for key in keys)
+    return (first, second), (values_of(table[first], f"points.{first}", source),
+                             values_of(table[second], f"points.{second}", source))
 
 
-def _check_points(vehicle: Vehicle, keys: tuple[str, str], axes, source: str) -> None:
+def _check_points(vehicle: Vehicle, keys: tuple[str, str], axes: Sequence[Sequence[float]], source: str) -> None:
     """Every point of the grid through the checks of ``handling trim`` (:meth:`Specification.of
     <handling.trim.spec.Specification.of>`, their one owner), a block at a time: a point that a trim
     would refuse (a zero or vanishing radius, a speed that is not > 0, ...) is refused here, naming
@@ -391,8 +396,9 @@ def _check_points(vehicle: Vehicle, keys: tuple[str, str], axes, source: str) ->
                                           "accepts)") from None
 
 
-def _outputs(data, variants, point_keys, source):
-    structures = {}
+def _outputs(data: Mapping[str, Any], variants: Sequence[Vehicle], point_keys: Sequence[str],
+             source: str) -> tuple[tuple[str, ...], tuple[tuple[tuple[Any, ...], frozenset[str]], ...]]:
+    structures: dict[tuple[Any, ...], Vehicle] = {}
     for variant in variants:
         structures.setdefault(variant.structure, variant)
     model_names: set[str] = set()

@@ -19,7 +19,7 @@ import json
 import os
 import pathlib
 import re
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
@@ -47,13 +47,14 @@ def chunk_name(index: int, spec_hash: str) -> str:
     return f"chunk-{index:06d}-{spec_hash[:12]}.parquet"
 
 
-def _arrow_types():
+def _arrow_types() -> dict[str, Any]:
     import pyarrow as pa
 
     return {"int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(), "str": pa.string()}
 
 
-def arrow_table(columns: dict[str, np.ndarray], kinds: Sequence[tuple[str, str]], metadata: dict[str, str] | None = None):
+def arrow_table(columns: dict[str, np.ndarray], kinds: Sequence[tuple[str, str]],
+                metadata: dict[str, str] | None = None) -> Any:
     """The rows of a chunk as a ``pyarrow.Table`` with the sweep's schema."""
     import pyarrow as pa
 
@@ -73,7 +74,8 @@ def file_checksum(path: pathlib.Path) -> str:
     return digest.hexdigest()
 
 
-def write_chunk(folder: pathlib.Path, output: "ChunkOutput", kinds, spec_hash: str) -> tuple[pathlib.Path, str]:
+def write_chunk(folder: pathlib.Path, output: "ChunkOutput", kinds: Sequence[tuple[str, str]],
+                spec_hash: str) -> tuple[pathlib.Path, str]:
     """Write one chunk atomically; returns its path and SHA-256.
 
     Raises
@@ -129,7 +131,8 @@ def verify_chunk(path: pathlib.Path, index: int, rows: int | None, spec_hash: st
     return _verified(path, index, rows, spec_hash, checksum, columns)[1]
 
 
-def _verified(path, index, rows, spec_hash, checksum, columns, read: Sequence[str] | None = ()):
+def _verified(path: pathlib.Path, index: int, rows: int | None, spec_hash: str, checksum: str | None,
+              columns: Sequence[str] | None, read: Sequence[str] | None = ()) -> tuple[Any, str | None]:
     """``(table, problem)``: the verification of :func:`verify_chunk`, and the rows read (the
     columns ``read``; None: all; ``()``: none unless the check reads them anyway)."""
     import pyarrow.parquet as pq
@@ -173,7 +176,8 @@ def _verified(path, index, rows, spec_hash, checksum, columns, read: Sequence[st
     return (table.replace_schema_metadata(None) if table is not None else None), None
 
 
-def read_results(out: str | os.PathLike, columns: Sequence[str] | None = None, *, log=None):
+def read_results(out: str | os.PathLike[str], columns: Sequence[str] | None = None, *,
+                 log: Callable[[str], None] | None = None) -> Any:
     """All rows of a sweep's output folder as one ``pyarrow.Table``, in sweep order.
 
     Every chunk file is verified before its rows are read (:func:`verify_chunk`): against the
@@ -183,7 +187,7 @@ def read_results(out: str | os.PathLike, columns: Sequence[str] | None = None, *
 
     Parameters
     ----------
-    out : path
+    out : path-like
         The output folder of :func:`~handling.sweep.run_sweep`.
     columns : sequence of str, optional
         Read only these columns.
@@ -252,14 +256,15 @@ def read_results(out: str | os.PathLike, columns: Sequence[str] | None = None, *
     if not tables:
         if names is None:
             raise SpecificationError(f"{folder} holds no sweep results: no chunk file can be trusted")
-        kinds = dict(tuple(c) for c in manifest["columns"])
+        assert manifest is not None  # the column names came from it
+        kinds: dict[str, str] = dict(tuple(c) for c in manifest["columns"])
         types = _arrow_types()
         schema = pa.schema([pa.field(name, types[kinds[name]]) for name in (columns or names)])
         return schema.empty_table()
     return pa.concat_tables(tables)
 
 
-def _check_columns(folder, columns, names) -> None:
+def _check_columns(folder: pathlib.Path, columns: Sequence[str] | None, names: Sequence[str]) -> None:
     unknown = [c for c in columns or () if c not in names]
     if unknown:
         raise SpecificationError(f"{unknown[0]!r} is not a column of {folder}; the columns are {', '.join(names)}")
@@ -293,7 +298,8 @@ def write_json(path: pathlib.Path, data: dict[str, Any]) -> None:
         handle.write("{\n" + ",\n".join(lines) + "\n}\n")
 
 
-def write_combined_csv(folder: pathlib.Path, files: list[pathlib.Path], kinds, target=None):
+def write_combined_csv(folder: pathlib.Path, files: list[pathlib.Path], kinds: Sequence[tuple[str, str]],
+                       target: str | os.PathLike[str] | None = None) -> str | os.PathLike[str]:
     """Every row of the chunk files in one CSV file (``target``; default ``_results.csv`` in
     ``folder``; ``-``: standard output), atomically; returns where it went."""
     import pyarrow.csv as pacsv

@@ -17,9 +17,10 @@ import difflib
 import itertools
 import math
 import pathlib
+import os
 import re
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 
@@ -32,6 +33,8 @@ from ..vehicle.suspension import Suspension
 _INTEGER_KEYS = {("axles", "count")}
 #: keys of a section whose values are names: a terrain (shipped name or file) replaces the ground
 _CHOICE_KEYS = {("ground", "terrain")}
+#: a swept value: a number, or a choice's name (a driveline, a terrain)
+Setting = float | int | str
 #: top-level vehicle-file keys that take one of a few strings (varied as a list of them)
 _CHOICES = tuple(name for name in ("driveline",) if name in {f.name for f in dataclasses.fields(Vehicle)})
 
@@ -80,7 +83,7 @@ class Variation:
     section: str
     name: str
     axle: int | None
-    values: tuple[float, ...]
+    values: tuple[Setting, ...]
 
     @property
     def dotted(self) -> str:
@@ -141,7 +144,7 @@ def resolve_key(key: str, source: str) -> tuple[str, str, int | None]:
     return sections[0], name, axle
 
 
-def _number(value, key, source, integer=False) -> float | int:
+def _number(value: Any, key: str, source: str, integer: bool = False) -> float | int:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise spec_error(source, key, f"values must be numbers, got {type(value).__name__} {value!r}")
     # too large for a float, or NaN: refused naming the key (infinities pass: an infinite radius is straight)
@@ -153,7 +156,7 @@ def _number(value, key, source, integer=False) -> float | int:
     return number
 
 
-def _range(start, stop, step, key, source, integer=False) -> list[float]:
+def _range(start: Any, stop: Any, step: Any, key: str, source: str, integer: bool = False) -> list[float | int]:
     start, stop, step = (_number(v, key, source) for v in (start, stop, step))
     if not all(map(math.isfinite, (start, stop, step))):
         raise spec_error(source, key, "a range needs finite start, stop and step")
@@ -170,7 +173,7 @@ def _range(start, stop, step, key, source, integer=False) -> list[float]:
     return values
 
 
-def values_of(raw, key: str, source: str, integer: bool = False) -> tuple:
+def values_of(raw: Any, key: str, source: str, integer: bool = False) -> tuple[float | int, ...]:
     """A list of numbers, a ``{start, stop, step}`` table, or a ``"start:stop:step"`` string
     (comma-separated items of either kind)."""
     if isinstance(raw, dict):
@@ -196,7 +199,8 @@ def values_of(raw, key: str, source: str, integer: bool = False) -> tuple:
                     numbers = [float(p) for p in pieces]
                 except ValueError:
                     raise spec_error(source, key, f"bad range {item!r}: start, stop and step must be numbers") from None
-                values += _range(*numbers, key, source, integer)
+                start, stop, step = numbers
+                values += _range(start, stop, step, key, source, integer)
             else:
                 try:
                     number = float(item)
@@ -223,17 +227,19 @@ def values_of(raw, key: str, source: str, integer: bool = False) -> tuple:
     return tuple(values)
 
 
-def terrain_reference(name: str, base_dir) -> str:
+def terrain_reference(name: str, base_dir: str | os.PathLike[str] | None) -> str:
     """A terrain name as given, or a terrain file relative to the specification's folder."""
     if base_dir is not None and not pathlib.Path(name).is_absolute() and (pathlib.Path(base_dir) / name).is_file():
         return str(pathlib.Path(base_dir) / name)
     return name
 
 
-def variations_of(vary, vehicle: Vehicle, source: str, base_dir=None) -> tuple[Variation, ...]:
+def variations_of(vary: Any, vehicle: Vehicle, source: str,
+                  base_dir: str | os.PathLike[str] | None = None) -> tuple[Variation, ...]:
     if not isinstance(vary, dict):
         raise spec_error(source, "vary", "must be a table [vary] of vehicle-file keys and their values")
-    variations, seen = [], {}
+    variations: list[Variation] = []
+    seen: dict[str, str] = {}
     base = vehicle.to_dict()
     for key, raw in vary.items():
         section, name, axle = resolve_key(key, source)
@@ -249,6 +255,7 @@ def variations_of(vary, vehicle: Vehicle, source: str, base_dir=None) -> tuple[V
             if axle > len(current):
                 raise spec_error(source, f"vary.{key}", f"{vehicle.name} has {len(current)} axles; axle {axle} "
                                                     "does not exist")
+        values: tuple[Setting, ...]
         if not section or (section, name) in _CHOICE_KEYS:
             values = _choices(raw, f"vary.{key}", source)
             if (section, name) == ("ground", "terrain"):
@@ -257,7 +264,7 @@ def variations_of(vary, vehicle: Vehicle, source: str, base_dir=None) -> tuple[V
             values = values_of(raw, f"vary.{key}", source, integer=(section, name) in _INTEGER_KEYS)
         if (section, name) == ("axles", "count"):  # before any vehicle is built: a huge count would hang
             for value in values:
-                if value > MAX_AXLES:
+                if isinstance(value, (int, float)) and value > MAX_AXLES:
                     raise spec_error(source, f"vary.{key}", f"{value} axles is more than a vehicle may have "
                                                         f"(at most {MAX_AXLES}: the model grows with the axle "
                                                         "count and each trim would take minutes)")
@@ -276,7 +283,7 @@ def check_values(vehicle: Vehicle, variations: tuple[Variation, ...], source: st
             _apply(vehicle, [(variation, value)], source, key_for_error=f"vary.{variation.key}")
 
 
-def _choices(raw, key: str, source: str) -> tuple[str, ...]:
+def _choices(raw: Any, key: str, source: str) -> tuple[str, ...]:
     """A list of strings (or one string) for a choice key such as the driveline."""
     values = [raw] if isinstance(raw, str) else raw
     if not isinstance(values, (list, tuple)) or not values or not all(isinstance(v, str) for v in values):
@@ -286,18 +293,18 @@ def _choices(raw, key: str, source: str) -> tuple[str, ...]:
     return tuple(values)
 
 
-def _uniform(values: list, key: str, source: str, vehicle: Vehicle, why: str):
+def _uniform(values: list[Any], key: str, source: str, vehicle: Vehicle, why: str) -> Any:
     if len(set(values)) != 1:
         raise spec_error(source, why, f"cannot change the axle count of {vehicle.name}: its {key} differs per axle "
                                   f"({values}); give it one value in the vehicle file, or do not vary the count")
     return values[0]
 
 
-def _apply(vehicle: Vehicle, assignment: Sequence[tuple[Variation, float]], source: str,
+def _apply(vehicle: Vehicle, assignment: Sequence[tuple[Variation, Setting]], source: str,
            key_for_error: str | None = None) -> Vehicle:
     """The base vehicle with some parameters set (validated by the vehicle loader)."""
     data = vehicle.to_dict()
-    layout: dict[str, float] = {}
+    layout: dict[str, Setting] = {}
     axles = len(data["axles"]["positions"])
     # a key for every axle first, then one axle's value (``shape`` then ``shape[1]``), whatever the order
     for variation, value in sorted(assignment, key=lambda item: item[0].axle is not None):

@@ -46,10 +46,12 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
 from ..model import VehicleModel, soft_ground
+from ..typing import FloatArray
 from ..model.force_laws import LAWS, law_parameters
 from ..vehicle import Vehicle
 from .options import TrimOptions
@@ -147,7 +149,7 @@ def verify(model: VehicleModel, options: TrimOptions, spec: Specification, w: np
             deep = np.max(y[rows], axis=0) > limit
     for margin in reversed(model.part_margins):  # the parts' own limits, checked after the model's
         with np.errstate(invalid="ignore"):
-            codes[y[model.output_index(margin.output)] < 0] = margin.reason
+            codes[y[model.output_index(margin.named_output)] < 0] = margin.reason
     for code, failed in (("too_deep", deep), ("wheel_spin", spin), ("steer_limit", steer),
                          ("wrong_direction", wrong), ("at_rest", rest), ("lift_off", lift_off > 0.5),
                          ("not_converged", ~converged)):
@@ -191,7 +193,7 @@ def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndar
     messages: list[str | None] = [None] * n
     direction, by_input = implied_direction(vehicle, spec)
     keys = set(spec.keys)
-    col = spec.column
+    col = spec.fixed  # of the quantities given (asked for only where they are)
     # the steering input is undefined without motion
     if "steering_input" in keys and ("mean_speed_input" in keys or keys & set(vehicle.input_names)):
         for k in np.flatnonzero(by_input & (direction == 0)):
@@ -217,16 +219,17 @@ def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndar
     backwards = (direction < 0) & ~by_input
     for k in np.flatnonzero(backwards & (codes == "ok")):
         codes[k] = "reverse"
-        messages[k] = (f"no steady state driving forward: {_backwards_reason(spec, k)}; only driving backwards "
+        messages[k] = (f"no steady state driving forward: {_backwards_reason(spec, int(k))}; only driving backwards "
                        "could hold it, and no negative speed input asks for that")
     with np.errstate(all="ignore"):
-        asked, how, change = _lateral_acceleration_asked(spec)
+        demand = _lateral_acceleration_asked(spec)
     limit, coefficient = friction_limit(vehicle)
-    if asked is not None:
+    if demand is not None:
+        asked, how, change = demand
         for k in np.flatnonzero((asked > limit) & (codes == "ok")):
             codes[k] = "friction_limit"
             messages[k] = (f"no steady state: the turn asks for a lateral acceleration of {asked[k]:.2f} m/s^2 "
-                           f"({how(k)}), but the ground gives at most {limit:.2f} m/s^2 (the {vehicle.ground.law} "
+                           f"({how(int(k))}), but the ground gives at most {limit:.2f} m/s^2 (the {vehicle.ground.law} "
                            f"law's largest force per unit load {coefficient:g} * g {vehicle.environment.gravity:g}); "
                            f"choose {change}")
     return codes, direction, messages
@@ -234,7 +237,7 @@ def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndar
 
 def friction_limit(vehicle: Vehicle) -> tuple[float, float]:
     """The largest lateral acceleration the ground can give, m/s², and the force law's largest
-    force per unit load it comes from: max over axles of (|F|/F_z)_max times g cos θ."""
+    force per unit load it comes from: max over axles of ``(|F|/F_z)_max`` times g cos θ."""
     return _friction_limit(vehicle)
 
 
@@ -250,7 +253,8 @@ def force_limits(vehicle: Vehicle) -> list[float]:
     return [law.limit(law_parameters(vehicle, i)) for i in range(vehicle.axle_count)]
 
 
-def friction_utilisation(vehicle: Vehicle, contact_names, outputs: dict) -> dict[str, float]:
+def friction_utilisation(vehicle: Vehicle, contact_names: Iterable[str],
+                         outputs: Mapping[str, float]) -> dict[str, float]:
     """|F|/(μ_max F_z) of every contact at a steady state with ``outputs`` (``{name: value}``):
     the share of its force law's largest force it uses (0 for the linear law, which has none; 1 for
     a contact without load)."""
@@ -270,10 +274,10 @@ def utilisation_text(utilisation: dict[str, float], count: int = 4) -> str:
     return ", ".join(f"{name} {100 * share:.0f}%" for name, share in ranked)
 
 
-def _lateral_acceleration_asked(spec: Specification):
+def _lateral_acceleration_asked(spec: Specification) -> tuple[FloatArray, Callable[[int], str], str] | None:
     """(N,) the lateral acceleration every point asks for, how (for the message) and what to change
-    (in the quantities given), or ``(None, None, None)`` where the pair does not fix it."""
-    keys, col = set(spec.keys), spec.column
+    (in the quantities given), or None where the pair does not fix it."""
+    keys, col = set(spec.keys), spec.fixed
     if {"speed", "curvature"} <= keys:
         speed, curvature = col("speed"), col("curvature")
         with np.errstate(divide="ignore"):
@@ -289,13 +293,13 @@ def _lateral_acceleration_asked(spec: Specification):
         return yaw_rate ** 2 / np.abs(curvature), lambda k: (
             f"V^2/R with V = r R = {abs(yaw_rate[k] / curvature[k]):g} m/s on R = {1 / abs(curvature[k]):g} m"), \
             "a larger radius or a lower yaw rate"
-    return None, None, None
+    return None
 
 
 def speed_asked(spec: Specification) -> np.ndarray | None:
     """(N,) the speed V every point implies before solving — given, or from two turning quantities
     (V = r/κ, a_y/r, √(a_y/κ)) — or None where the pair does not fix it."""
-    keys, col = set(spec.keys), spec.column
+    keys, col = set(spec.keys), spec.fixed
     with np.errstate(divide="ignore", invalid="ignore"):
         if "speed" in keys:
             return col("speed")

@@ -8,11 +8,16 @@ that decides a verified steady state are those of every other door (:mod:`handli
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import SpecificationError
 from ..model import ModelOptions
 from ..numbers import real_array
+from ..vehicle.files import VehicleLike
 from .engine import TrimEngine
 from .options import TrimOptions
 from .result import TrimBatch
@@ -27,7 +32,7 @@ class BatchTrimmer(TrimEngine):
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
     keys : pair of str
         The specified quantities, e.g. ``("radius", "speed")`` (as in :func:`handling.trim.trim`).
     model_options : ModelOptions, optional
@@ -43,16 +48,16 @@ class BatchTrimmer(TrimEngine):
         results take about 1 kB a point).
     """
 
-    def __init__(self, vehicle, keys=("radius", "speed"), *, model_options: ModelOptions | None = None,
-                 options: TrimOptions | None = None, compiled: bool | None = None, threads: int | None = None,
-                 max_points: int | None = None):
+    def __init__(self, vehicle: VehicleLike, keys: Iterable[str] = ("radius", "speed"), *,
+                 model_options: ModelOptions | None = None, options: TrimOptions | None = None,
+                 compiled: bool | None = None, threads: int | None = None, max_points: int | None = None) -> None:
         super().__init__(vehicle, model_options, options, compiled=compiled, threads=threads, max_points=max_points)
         if isinstance(keys, (str, bytes)) or not hasattr(keys, "__iter__"):
             raise SpecificationError(f"keys must be a pair of trim quantities, e.g. ('radius', 'speed'), got {keys!r:.60}")
         self.user_keys = tuple(keys)
         self.specification({k: 1.0 for k in self.user_keys})  # checks the pair
 
-    def solve_points(self, grid: bool = True, progress: bool | None = None, **values) -> TrimBatch:
+    def solve_points(self, grid: bool = True, progress: bool | None = None, **values: Any) -> TrimBatch:
         """Trim every point.
 
         Parameters
@@ -77,11 +82,12 @@ class BatchTrimmer(TrimEngine):
         return self.run(self.specification(dict(zip(self.user_keys, (a, b)))), progress=progress)
 
     #: ``solve(grid=True, **values)``: as :meth:`solve_points` (the batch trimmer's own signature).
-    solve = solve_points
+    solve = solve_points  # type: ignore[assignment]  # the batch's own solve (a grid), not the engine's one point
 
 
-def batch_trim(vehicle, *, grid: bool = True, compiled: bool | None = None, model_options: ModelOptions | None = None,
-               max_points: int | None = None, **values) -> TrimBatch:
+def batch_trim(vehicle: VehicleLike, *, grid: bool = True, compiled: bool | None = None,
+               model_options: ModelOptions | None = None, max_points: int | None = None,
+               **values: Any) -> TrimBatch:
     """Trims of many points at once (see :class:`BatchTrimmer`; at most ``max_points`` points,
     default :data:`handling.trim.spec.MAX_POINTS`).
 

@@ -24,14 +24,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import interrupts
+from ..model import VehicleModel
+from ..model.declarations import Margin
+from ..typing import FloatArray
 from .branch_equations import branch_functions, event_system, fold_system
 from .connected import scaled_distance
 from .homotopy import TRUST
+from .options import TrimOptions
 from .residual import robust_start
-from .validity import Margin, margins, steady_outputs
+from .validity import margins, steady_outputs
 
 #: a validity margin counts as kept down to this (rounding at a margin's own zero)
 KEPT = -1e-9
@@ -52,8 +58,9 @@ class EndAhead:
     near: bool
 
 
-def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: float, before: tuple | None = None,
-              beyond: np.ndarray | None = None) -> EndAhead | None:
+def end_ahead(model: VehicleModel, p: FloatArray, options: TrimOptions, mode: str, fixed: float,
+              last: tuple[float, ArrayLike], limit: float, before: tuple[float, ArrayLike] | None = None,
+              beyond: FloatArray | None = None) -> EndAhead | None:
     """The end of the branch ``mode`` (λ free, ``fixed`` held) between ``last`` and ``limit``.
 
     Parameters
@@ -83,10 +90,10 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
     """
     functions = branch_functions(model, mode, options)
 
-    def on_branch(lam, w):  # Y = (z, λ) of the trim unknowns w at λ
+    def on_branch(lam: float, w: ArrayLike) -> FloatArray:  # Y = (z, λ) of the trim unknowns w at λ
         return np.concatenate([robust_start(model, np.asarray(w, dtype=float), p), [lam]])
 
-    def margins_at(Y):
+    def margins_at(Y: FloatArray) -> FloatArray:
         return np.array(functions(Y, fixed, p)[2]).ravel()
 
     lam_last, w_last = last[0], np.asarray(last[1], dtype=float)
@@ -94,7 +101,7 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
     n = Y.size - 1
     _, J, h_last = (np.array(value) for value in functions(Y, fixed, p))
     h_last = h_last.ravel()
-    found = []  # (Y, margin index or None)
+    found: list[tuple[FloatArray, int | None]] = []  # (Y, margin index or None)
     outside = []  # (λ, margins) of points beyond the validity, to extrapolate from the last steady state
     if beyond is None:
         seed = np.zeros(n + 1)
@@ -115,7 +122,7 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
     else:
         outside.append((limit, margins_at(on_branch(limit, beyond))))
 
-    def share(lam):  # the way from the last steady state to the limit (λ may grow or fall)
+    def share(lam: float) -> float:  # the way from the last steady state to the limit (λ may grow or fall)
         return (lam - lam_last) / (limit - lam_last)
 
     crossings = []  # (share of the way, estimated; margin index)
@@ -140,24 +147,24 @@ def end_ahead(model, p, options, mode: str, fixed: float, last: tuple, limit: fl
         if event is not None:
             found.append((event, k))
             break
-    best = None
-    for Y_end, k in found:
+    best: tuple[FloatArray, int | None] | None = None
+    for Y_end, index in found:
         G, _, h = (np.array(value).ravel() for value in functions(Y_end, fixed, p))
-        others = h if k is None else np.delete(h, k)
+        others = h if index is None else np.delete(h, index)
         if (np.max(np.abs(G)) <= options.tolerance and np.all(others >= KEPT) and -1e-12 <= share(Y_end[n]) <= 1.0
                 and (best is None or share(Y_end[n]) < share(best[0][n]))):
-            best = (Y_end, k)
+            best = (Y_end, index)
     if best is None:
         return None
-    Y_end, k = best
+    Y_end, index = best
     z = Y_end[:n]
-    margin = None if k is None else margins(model, options)[k]
+    margin = None if index is None else margins(model, options)[index]
     near = bool(scaled_distance(model, p, model.trim_layout.steady(z)[:, None], w_last[:, None])[0] <= TRUST)
     return EndAhead(float(Y_end[n]), z, np.array(steady_outputs(model, z, p)).ravel(),
                     "fold" if margin is None else margin.reason, margin, near)
 
 
-def _solve(system, start: np.ndarray, q: np.ndarray) -> np.ndarray | None:
+def _solve(system: ca.Function, start: FloatArray, q: FloatArray) -> FloatArray | None:
     """The root of an extended system from ``start``, or None where Newton does not converge."""
     with interrupts.solver_call() as call:
         root = np.array(system(start, q)).ravel()

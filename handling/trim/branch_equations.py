@@ -78,7 +78,7 @@ def unknown_count(model: VehicleModel) -> int:
     return model.trim_layout.size
 
 
-def _split(model, mode, Y, fixed):
+def _split(model: VehicleModel, mode: str, Y: ca.SX, fixed: ca.SX) -> tuple[ca.SX, ca.SX, tuple[str, str]]:
     """z, the specified pair c and the trim keys at Y = (z, λ) for the branch ``mode``."""
     n = unknown_count(model)
     z, free = Y[:n], Y[n]
@@ -90,7 +90,7 @@ def _split(model, mode, Y, fixed):
 def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Function:
     """``(Y, fixed, p) -> (G, J, h)``: the trim residual at Y, its exact Jacobian dG/dY and the
     validity margins (see the module docstring; ``mode`` is the free quantity)."""
-    def build():
+    def build() -> ca.Function:
         n = unknown_count(model)
         Y, fixed = ca.SX.sym("Y", n + 1), ca.SX.sym("fixed")
         p = ca.SX.sym("p", len(model.parameter_names))
@@ -105,7 +105,7 @@ def branch_functions(model: VehicleModel, mode: str, options: TrimOptions) -> ca
 
 def corrector(model: VehicleModel, mode: str) -> ca.Function:
     """Newton on the pseudo-arclength system: ``(Y0, [fixed, p, t, Yp, scale]) -> Y``."""
-    def build():
+    def build() -> ca.Function:
         n = unknown_count(model)
         Y = ca.SX.sym("Y", n + 1)
         fixed, p = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names))
@@ -121,7 +121,7 @@ def corrector(model: VehicleModel, mode: str) -> ca.Function:
 
 def fold_system(model: VehicleModel, mode: str) -> ca.Function:
     """Newton on the extended system of a fold: ``([Y, φ], [fixed, p, c]) -> [Y, φ]``."""
-    def build():
+    def build() -> ca.Function:
         n = unknown_count(model)
         Y, phi = ca.SX.sym("Y", n + 1), ca.SX.sym("phi", n)
         fixed, p, c_vec = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names)), ca.SX.sym("c", n)
@@ -138,7 +138,7 @@ def fold_system(model: VehicleModel, mode: str) -> ca.Function:
 
 def event_system(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Function:
     """Newton on [G(Y) = 0; eᵀh(Y) = level]: ``(Y0, [fixed, p, e, level]) -> Y``."""
-    def build():
+    def build() -> ca.Function:
         n = unknown_count(model)
         Y = ca.SX.sym("Y", n + 1)
         fixed, p = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names))

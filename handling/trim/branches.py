@@ -24,16 +24,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import interrupts
 from ..errors import TrimError
 from ..model import VehicleModel
+from ..model.declarations import Margin
+from ..typing import FloatArray
 from .branch_equations import branch_functions, corrector, event_system, fold_system, scales, unknown_count
 from .options import TrimOptions
-from .validity import Margin, margins
+from .validity import margins
 
 #: most continuation steps per branch
 MAX_STEPS = 600
@@ -100,16 +104,16 @@ class Branch:
         The validity limits (steer angle, wheel slip).
     """
 
-    def __init__(self, model: VehicleModel, p: np.ndarray, mode: str, fixed: float, options: TrimOptions):
+    def __init__(self, model: VehicleModel, p: FloatArray, mode: str, fixed: float, options: TrimOptions) -> None:
         self.model, self.p, self.mode, self.fixed, self.options = model, np.asarray(p, dtype=float), mode, float(fixed), options
         self.n = unknown_count(model)
         self.functions = branch_functions(model, mode, options)
         self.margins = margins(model, options)
         reference = fixed if mode in ("curvature", "steering_input") else 10.0
         self.scale = scales(model, mode, reference)
-        self._last = None
+        self._last: tuple[bytes, tuple[FloatArray, FloatArray, FloatArray]] | None = None
 
-    def evaluate(self, Y):
+    def evaluate(self, Y: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(G, J, h) at Y as arrays (the last evaluation is kept: a corrected point is checked and
         then stepped from)."""
         key = np.asarray(Y, dtype=float).tobytes()
@@ -118,7 +122,7 @@ class Branch:
             self._last = (key, (np.array(G).ravel(), np.array(J), np.array(h).ravel()))
         return self._last[1]
 
-    def _tangent(self, Y, previous, J=None):
+    def _tangent(self, Y: FloatArray, previous: FloatArray, J: FloatArray | None = None) -> FloatArray:
         """The unit tangent (in scaled coordinates) oriented along ``previous`` (``J``: dG/dY at Y,
         if already evaluated)."""
         if J is None:
@@ -130,7 +134,7 @@ class Branch:
         t = np.linalg.solve(A, b)
         return t / np.linalg.norm(t)
 
-    def _correct(self, Yp, t):
+    def _correct(self, Yp: FloatArray, t: FloatArray) -> FloatArray | None:
         q = np.concatenate([[self.fixed], self.p, t, Yp, self.scale])
         with interrupts.solver_call() as call:
             Y = np.array(corrector(self.model, self.mode)(Yp, q)).ravel()
@@ -141,7 +145,7 @@ class Branch:
             return None
         return Y
 
-    def polish(self, Y) -> np.ndarray:
+    def polish(self, Y: ArrayLike) -> FloatArray:
         """Y solved on the branch equations at its own λ (the corrector along λ).
 
         Raises
@@ -157,8 +161,9 @@ class Branch:
             raise TrimError("the trim does not solve the branch equations; the branch cannot start there")
         return solved
 
-    def follow(self, start: np.ndarray, direction: float = 1.0, bound: float = math.inf,
-               return_share: float = RETURN, max_step: float = MAX_STEP, watch=None) -> BranchEnd:
+    def follow(self, start: FloatArray, direction: float = 1.0, bound: float = math.inf, return_share: float = RETURN,
+               max_step: float = MAX_STEP,
+               watch: Callable[[FloatArray, FloatArray], object] | None = None) -> BranchEnd:
         """Follow the branch from the steady state ``start`` = (z, λ) towards growing λ·direction,
         through its folds, until it ends, λ·direction reaches ``bound``, or, after a fold,
         λ·direction falls below ``return_share`` of the farthest fold (0: until the branch returns
@@ -182,7 +187,7 @@ class Branch:
             t = -t
         step, path, steps, folds, reach = FIRST_STEP, [Y.copy()], 0, [], math.inf
 
-        def watched():  # the watcher stops the trace at the piece just added
+        def watched() -> bool:  # the watcher stops the trace at the piece just added
             return watch is not None and len(path) > 1 and bool(watch(path[-2], path[-1]))
 
         while steps < MAX_STEPS:
@@ -241,19 +246,20 @@ class Branch:
             step = min(step * 1.4, max_step * max(1.0, size / 2.0))  # long steps far out, where the branch is straight
         return BranchEnd("stalled", Y, path=path, steps=steps, folds=folds)
 
-    def _event(self, Y, Y_new, crossed, path, steps, exact_only: bool) -> BranchEnd | None:
+    def _event(self, Y: FloatArray, Y_new: FloatArray, crossed: list[int], path: list[FloatArray], steps: int,
+               exact_only: bool) -> BranchEnd | None:
         """The first margin to reach zero between Y and Y_new, located on the branch."""
         _, _, h = self.evaluate(Y)
         _, _, h_new = self.evaluate(Y_new)
         # linear estimate of where each crossed margin reaches its level; the earliest ends the branch
         fractions = {k: h[k] / (h[k] - h_new[k]) for k in crossed}
-        k = min(fractions, key=fractions.get)
+        k = min(fractions, key=fractions.__getitem__)
         e = np.zeros(len(self.margins))
         e[k] = 1.0
         q = np.concatenate([[self.fixed], self.p, e, [0.0]])
         # from the interpolated point, then from the last point inside (a clamped margin, such as a
         # normal load held at zero past lift-off, has no slope to follow outside)
-        Y_end = None
+        Y_end: FloatArray | None = None
         for guess in (Y + fractions[k] * (Y_new - Y), Y):
             with interrupts.solver_call() as call:
                 trial = np.array(event_system(self.model, self.mode, self.options)(guess, q)).ravel()
@@ -266,14 +272,14 @@ class Branch:
                 Y_end = trial
                 break
         exact = Y_end is not None
-        if not exact:
+        if Y_end is None:
             if exact_only:
                 return None
             Y_end = Y  # the last verified state inside, within LOCATE_STEP of the end
         path.append(Y_end)
         return BranchEnd(self.margins[k].reason, Y_end, self.margins[k], path=path, steps=steps, exact=exact)
 
-    def _fold(self, Y, Y_new, t, t_new) -> "Fold":
+    def _fold(self, Y: FloatArray, Y_new: FloatArray, t: FloatArray, t_new: FloatArray) -> "Fold":
         """The turning point of λ between Y and Y_new, on the extended system."""
         # the tangent's λ-component passes through zero: interpolate the point and the null vector there
         a = t[-1] / (t[-1] - t_new[-1])
@@ -282,7 +288,8 @@ class Branch:
         c = phi / float(phi @ phi)
         q = np.concatenate([[self.fixed], self.p, c])
         with interrupts.solver_call() as call:
-            root = np.array(fold_system(self.model, self.mode)(np.concatenate([guess, phi]), q)).ravel()
+            system = fold_system(self.model, self.mode)
+            root: FloatArray | None = np.array(system(np.concatenate([guess, phi]), q)).ravel()
         if call.failed:
             root = None
         sign = np.sign(t[-1])

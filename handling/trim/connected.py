@@ -43,17 +43,25 @@ from a caller's guess are not assessed (``connected`` is None).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
+from typing import Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import interrupts
 from ..errors import TrimError
+from ..model import LinearCriteria, VehicleModel
+from ..typing import FloatArray
 from ..units import to_shown
+from ..vehicle import SteeringKind, Vehicle
 from .acceptance import REASONS
 from .branches import Branch
 from .guess import initial_guess
 from .homotopy import TRUST, axle_span, unknown_scale
+from .options import TrimOptions
 from .residual import robust_residual, robust_start
+from .result import TrimBatch
 from .spec import Specification, straight_origin
 
 #: steps of the homotopy that follows the turn (step 2 of the module docstring)
@@ -73,7 +81,7 @@ ITERATIONS = 8
 SAME_ROOT = 1e-2
 
 
-def scaled_distance(model, p, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def scaled_distance(model: VehicleModel, p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
     """(N,) max |a − b| / scale over the five trim unknowns, scaled at b
     (:func:`~handling.trim.homotopy.unknown_scale`)."""
     speed = np.maximum(np.hypot(b[0], b[1]), 1.0)
@@ -86,12 +94,13 @@ def scaled_distance(model, p, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(layout.steady(a)).all(axis=0), distance, np.inf)
 
 
-def one_step(model, p, roots: np.ndarray, guesses: np.ndarray) -> np.ndarray:
+def one_step(model: VehicleModel, p: FloatArray, roots: FloatArray, guesses: FloatArray) -> NDArray[np.bool_]:
     """(N,) bool: the root lies within the trust region of its linear-model guess (step 1)."""
     return scaled_distance(model, p, roots, guesses) <= TRUST
 
 
-def straight_start(vehicle, linear, spec: Specification, direction: np.ndarray):
+def straight_start(vehicle: Vehicle, linear: LinearCriteria, spec: Specification,
+                   direction: FloatArray) -> tuple[FloatArray, FloatArray] | None:
     """The straight-driving counterpart of ``spec`` and the linear model's guesses there:
     ``(origin values, start guesses)``, or None when ``spec`` has no straight counterpart
     (:func:`~handling.trim.spec.straight_origin`). A homotopy runs from there to ``spec``, whose
@@ -109,7 +118,8 @@ def held_quantity(keys: tuple[str, str]) -> str:
     return "speed" if "speed" in keys else "mean_speed_input"
 
 
-def certification_spec(vehicle, along: str, held: str, w: np.ndarray, y: np.ndarray, output_index) -> Specification:
+def certification_spec(vehicle: Vehicle, along: str, held: str, w: FloatArray, y: FloatArray,
+                       output_index: Callable[[str], int]) -> Specification:
     """The specification of each root w along which it is certified (step 3): the root's value of
     ``along`` (``"steering_input"`` or ``"curvature"``) and of ``held`` (``"speed"`` or
     ``"mean_speed_input"``; the mean speed input also when driving backwards)."""
@@ -119,7 +129,7 @@ def certification_spec(vehicle, along: str, held: str, w: np.ndarray, y: np.ndar
     return Specification.of(vehicle, {along: turn, "speed": np.hypot(w[0], w[1])})
 
 
-def off_branch_message(kind, contact: str, outputs: dict, held: str = "speed") -> str:
+def off_branch_message(kind: SteeringKind, contact: str, outputs: Mapping[str, float], held: str = "speed") -> str:
     """The message of a point whose only root found has no certificate (``contact``: ``"track"``
     or ``"tyre"``; ``held``: what the certificate held, :func:`held_quantity`)."""
     slips = [abs(value) for name, value in outputs.items() if name.startswith("sx_") and math.isfinite(value)]
@@ -138,7 +148,8 @@ def off_branch_message(kind, contact: str, outputs: dict, held: str = "speed") -
 TRACED = {"speed": "curvature", "mean_speed_input": "steering_input"}
 
 
-def connected_branch(vehicle, model, p, options, linear, held: str, fixed: float):
+def connected_branch(vehicle: Vehicle, model: VehicleModel, p: FloatArray, options: TrimOptions, linear: LinearCriteria,
+                     held: str, fixed: float) -> tuple[Branch, FloatArray] | None:
     """The branch of steady states connected to straight driving with ``held`` (``"speed"`` or
     ``"mean_speed_input"``) at ``fixed``, and its straight-driving start Y = (z, 0) — the start
     and the branch :mod:`handling.limits` follows — or None where straight driving forwards has
@@ -159,17 +170,45 @@ def connected_branch(vehicle, model, p, options, linear, held: str, fixed: float
 RADIUS_START, SLOWEST = 1.0, 0.05
 
 
+class Solver(Protocol):
+    """What the traced pass asks of the robust path (:class:`handling.trim.robust.RobustSolver`)."""
+
+    def _attempt(self, keys: tuple[str, str], values: FloatArray, guess: ArrayLike,
+                 short: bool = False) -> tuple[FloatArray | None, float, int]: ...
+    def _check(self, keys: tuple[str, str], values: FloatArray, w: FloatArray | None, residual: float,
+               direction: float) -> tuple[str, FloatArray | None]: ...
+
+
+class Engine(Protocol):
+    """What the traced pass reads of the trim engine (:class:`handling.trim.engine.TrimEngine`, which
+    runs it)."""
+
+    @property
+    def vehicle(self) -> Vehicle: ...
+    @property
+    def model(self) -> VehicleModel: ...
+    @property
+    def p(self) -> FloatArray: ...
+    @property
+    def options(self) -> TrimOptions: ...
+    @property
+    def linear(self) -> LinearCriteria: ...
+    @property
+    def robust(self) -> Solver: ...
+    def run(self, spec: Specification) -> TrimBatch: ...
+
+
 class Traces:
     """The branches connected to straight driving (step 4), each traced once per run: by pseudo-
     arclength continuation (:class:`~handling.trim.branches.Branch`, as :mod:`handling.limits`
     traces it) from straight driving towards one side, through its folds, until it ends at a
     validity limit or at the saturation asymptote, or returns to straight driving."""
 
-    def __init__(self, engine):
+    def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self.paths: dict = {}
 
-    def path(self, held: str, fixed: float, side: float) -> list:
+    def path(self, held: str, fixed: float, side: float) -> list[FloatArray]:
         """The points Y = (z, λ) of the branch at ``held`` = ``fixed`` towards λ·side > 0 ([] where
         it cannot be started). ``held`` ``"curvature"``: the branch on that radius with the speed
         free, from :data:`RADIUS_START` (side +1 faster, −1 slower, down to :data:`SLOWEST`)."""
@@ -187,7 +226,7 @@ class Traces:
             self.paths[key] = path
         return self.paths[key]
 
-    def _begin(self, held, fixed):
+    def _begin(self, held: str, fixed: float) -> tuple[Branch, FloatArray] | None:
         engine = self.engine
         if held != "curvature":
             return connected_branch(engine.vehicle, engine.model, engine.p, engine.options, engine.linear, held, fixed)
@@ -202,8 +241,8 @@ class Traces:
             return None
 
 
-def traced_root(engine, traces: Traces, keys: tuple, values: np.ndarray, held: str, fixed: float,
-                sides=(1.0, -1.0)):
+def traced_root(engine: Engine, traces: Traces, keys: tuple[str, str], values: FloatArray, held: str, fixed: float,
+                sides: tuple[float, ...] = (1.0, -1.0)) -> tuple[FloatArray, float, FloatArray] | None:
     """Step 4 for one point of canonical ``keys`` at ``values`` (2,): the first state, from straight
     driving, where the connected branch at ``held`` (``"speed"``, ``"mean_speed_input"``, or
     ``"curvature"``: the branch on a radius, :meth:`Traces.path`) = ``fixed`` meets the
@@ -234,5 +273,6 @@ def traced_root(engine, traces: Traces, keys: tuple, values: np.ndarray, held: s
                 continue
             code, y = engine.robust._check(keys, values, w, res, 1.0)
             if code == "ok" and scaled_distance(model, p, w[:, None], model.trim_layout.steady(guess)[:, None])[0] <= TRUST:
+                assert y is not None  # verified (_check)
                 return w, res, y
     return None

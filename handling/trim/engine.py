@@ -31,16 +31,21 @@ from __future__ import annotations
 import math
 import os
 import sys
+from collections.abc import Iterable, Mapping
+from typing import Any, Protocol
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
 from ..model import LinearCriteria, ModelOptions, VehicleModel, shared_model
 from ..model.evaluate import BLOCK, evaluate_points
 from ..model.registry import loaded_compiled
 from ..numbers import count, flag
+from ..typing import FloatArray
 from ..vehicle import load_vehicle
+from ..vehicle.files import VehicleLike
 from . import connected as branch
 from .acceptance import precheck, verify
 from .guess import initial_guess
@@ -113,9 +118,9 @@ class TrimEngine:
         batch keeps every point's outputs, about 1 kB a point).
     """
 
-    def __init__(self, vehicle, model_options: ModelOptions | None = None, options: TrimOptions | None = None,
-                 model: VehicleModel | None = None, compiled: bool | None = None, threads: int | None = None,
-                 max_points: int | None = None):
+    def __init__(self, vehicle: VehicleLike, model_options: ModelOptions | None = None,
+                 options: TrimOptions | None = None, model: VehicleModel | None = None, compiled: bool | None = None,
+                 threads: int | None = None, max_points: int | None = None) -> None:
         for value, cls, name in ((model_options, ModelOptions, "model_options"), (options, TrimOptions, "options"),
                                  (model, VehicleModel, "model")):
             if value is not None and not isinstance(value, cls):
@@ -131,7 +136,7 @@ class TrimEngine:
         self.robust = RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear)
 
     # ------------------------------------------------------------------ specifications
-    def specification(self, points) -> Specification:
+    def specification(self, points: Mapping[str, Any]) -> Specification:
         """Check and canonicalise ``{quantity: values}`` (see :meth:`Specification.of`)."""
         return Specification.of(self.vehicle, points, self.max_points)
 
@@ -140,10 +145,11 @@ class TrimEngine:
         return initial_guess(self.vehicle, self.linear, spec, precheck(self.vehicle, spec)[1])
 
     # ------------------------------------------------------------------ the batched pass
-    def _point(self, keys, points: int = 1) -> ca.Function:
+    def _point(self, keys: tuple[str, str], points: int = 1) -> ca.Function:
         return point_function(self.model, keys, self.options.batch_iterations, compile_for(points, self.compiled))
 
-    def _run(self, keys, guesses: np.ndarray, values: np.ndarray, progress: bool | None = False):
+    def _run(self, keys: tuple[str, str], guesses: FloatArray, values: FloatArray,
+             progress: bool | None = False) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The fused point on every column: w (5, N), residual (N,), y (ny, N); a progress bar over a
         large grid when ``progress`` (a parameter, not an attribute: one engine serves several threads).
 
@@ -158,7 +164,9 @@ class TrimEngine:
         bar.close()
         return w_all, r_all[0], y_all
 
-    def _follow(self, keys, steps: int, starts, ends, origin, values, grading: int = 1, run_size: int = 0):
+    def _follow(self, keys: tuple[str, str], steps: int, starts: FloatArray, ends: FloatArray, origin: FloatArray,
+                values: FloatArray, grading: int = 1,
+                run_size: int = 0) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
         """The homotopy point (:func:`~handling.trim.homotopy.homotopy_function`) on every column:
         w (5, N), residual (N,), y (ny, N), reached (N,) bool. It serves the points the batched pass
         does not certify, usually few: compiled when the run they belong to (``run_size`` points)
@@ -166,6 +174,7 @@ class TrimEngine:
         loaded."""
         n = values.shape[1]
         key = homotopy_key(self.options, keys, steps, branch.ITERATIONS, grading)
+        compiled: bool | None
         if self.compiled is False:
             compiled = False
         elif n >= COMPILE_AT or compile_for(run_size, self.compiled):
@@ -191,7 +200,9 @@ class TrimEngine:
             path_spec = spec.subset(index) if along is None else branch.certification_spec(
                 self.vehicle, along, held, w[:, index], y[:, index], self.model.output_index)
             direction = implied_direction(self.vehicle, path_spec)[0]
-            origin, starts = branch.straight_start(self.vehicle, self.linear, path_spec, direction)
+            start = branch.straight_start(self.vehicle, self.linear, path_spec, direction)
+            assert start is not None  # certified roots have a straight-driving counterpart (assessed)
+            origin, starts = start
             ends = initial_guess(self.vehicle, self.linear, path_spec, direction)
             w_c, r_c, y_c, reached = self._follow(path_spec.keys, steps, starts, ends, origin, path_spec.values, grading)
             ok = verify(self.model, self.options, path_spec, w_c, r_c, y_c, direction) == "ok"
@@ -199,7 +210,8 @@ class TrimEngine:
             certified[index[ok & reached & same]] = True
         return certified
 
-    def _traced(self, spec: Specification, k: int, traces, y: np.ndarray | None):
+    def _traced(self, spec: Specification, k: int, traces: branch.Traces,
+                y: FloatArray | None) -> tuple[FloatArray, float, FloatArray] | None:
         """Step 4 of :mod:`handling.trim.connected` for point ``k``: the root where the branch traced
         from straight driving meets it, ``(w, residual, y)`` or None. The branch holds the point's
         speed (or mean speed input), or, where the specification fixes neither, the root ``y``'s."""
@@ -220,7 +232,7 @@ class TrimEngine:
         return branch.traced_root(self, traces, spec.keys, spec.values[:, k], held, float(fixed), sides)
 
     # ------------------------------------------------------------------ solving
-    def run(self, spec: Specification, guess: np.ndarray | None = None, *, continuation: bool = True,
+    def run(self, spec: Specification, guess: ArrayLike | None = None, *, continuation: bool = True,
             neighbours: bool = True, robust: bool = True, progress: bool | None = None) -> TrimBatch:
         """Trim every point of ``spec``.
 
@@ -282,7 +294,9 @@ class TrimEngine:
             raise stop from (None if stop is caught else caught)
         return points.batch()
 
-    def _attempt(self, points: RunPoints, index, start, label, follow=None, progress=False) -> np.ndarray:
+    def _attempt(self, points: RunPoints, index: NDArray[np.intp], start: FloatArray, label: str,
+                 follow: tuple[FloatArray, FloatArray] | None = None,
+                 progress: bool | None = False) -> NDArray[np.bool_]:
         """One batched pass over the points ``index`` from ``start`` (the Newton solve, or with
         ``follow`` = (origin, targets) the homotopy from straight driving); keeps the verified
         roots within the pass's trust region and returns which they are."""
@@ -305,7 +319,8 @@ class TrimEngine:
         points.keep(index, good, w_k, r_k, y_k, label)
         return good
 
-    def _certify_or_follow(self, points: RunPoints, solved, failed, assessed, guesses) -> np.ndarray:
+    def _certify_or_follow(self, points: RunPoints, solved: NDArray[np.intp], failed: NDArray[np.intp],
+                           assessed: NDArray[np.bool_], guesses: FloatArray) -> NDArray[np.intp]:
         """Step 2 of :mod:`handling.trim.connected`: one step certifies most roots; the others, and
         the assessed points that failed, are followed from straight driving. Returns the points
         still failed."""
@@ -315,13 +330,15 @@ class TrimEngine:
         if not doubtful.size:
             return failed
         direction = points.direction
-        origin, starts = branch.straight_start(self.vehicle, self.linear, points.spec.subset(doubtful),
-                                               direction[doubtful])
+        start = branch.straight_start(self.vehicle, self.linear, points.spec.subset(doubtful), direction[doubtful])
+        assert start is not None  # assessed points have a straight-driving counterpart (run)
+        origin, starts = start
         reached = self._attempt(points, doubtful, starts, "homotopy", follow=(origin, guesses[:, doubtful]))
         points.connected[doubtful[reached]] = True
         return np.sort(np.concatenate([failed[~assessed[failed]], doubtful[~reached & (points.codes[doubtful] != "ok")]]))
 
-    def _from_neighbours(self, points: RunPoints, failed, solved) -> np.ndarray:
+    def _from_neighbours(self, points: RunPoints, failed: NDArray[np.intp],
+                         solved: NDArray[np.intp]) -> NDArray[np.intp]:
         """The neighbour pass: each failed point from its nearest solved one; returns those still failed."""
         values = points.spec.values
         scale = np.maximum(np.abs(values).max(axis=1, keepdims=True), 1e-12)
@@ -336,7 +353,7 @@ class TrimEngine:
         good = self._attempt(points, failed, points.w[:, nearest], "neighbour")
         return failed[~good]
 
-    def _robust_pass(self, points: RunPoints, remaining: list, guesses, continuation: bool) -> None:
+    def _robust_pass(self, points: RunPoints, remaining: list[int], guesses: FloatArray, continuation: bool) -> None:
         """The robust path for each point of ``remaining``, one by one (a point leaves the list
         once decided: on Ctrl-C the rest are marked interrupted).
 
@@ -360,13 +377,15 @@ class TrimEngine:
             points.iterations[k], points.steps[k] = outcome.iterations, outcome.steps
             codes[k], messages[k] = outcome.code, outcome.message
             if outcome.code == "ok":
+                assert outcome.w is not None and outcome.y is not None  # a verified steady state
                 points.set_point(k, outcome.w, outcome.residual, outcome.y)
                 points.solved_by[k] = "robust"
             elif outcome.closest is not None:
                 points.closest[int(k)] = self._closest(outcome.closest)
             remaining.pop(0)
 
-    def _connect(self, points: RunPoints, assessed, todo, traces, pending: list, traced: bool):
+    def _connect(self, points: RunPoints, assessed: NDArray[np.bool_], todo: NDArray[np.intp], traces: branch.Traces,
+                 pending: list[int], traced: bool) -> None:
         """The last passes of :meth:`run` (steps 3 and 4 of :mod:`handling.trim.connected`), on its
         arrays in place: the roots not yet certified are certified, replaced by the root the branch
         traced from straight driving meets, or fail with ``not_connected``; the points no pass
@@ -376,7 +395,8 @@ class TrimEngine:
         w, residual, y, connected, solved_by, closest = (points.w, points.residual, points.y, points.connected,
                                                          points.solved_by, points.closest)
         model = self.model
-        candidates = np.flatnonzero((codes == "ok") & np.equal(connected, None) & assessed)
+        unassessed = np.equal(connected, None)  # type: ignore[call-overload]  # numpy's stubs: no None operand
+        candidates = np.flatnonzero((codes == "ok") & unassessed & assessed)
         if candidates.size:
             pending[:] = candidates.tolist()
             certified = self._certify(spec.subset(candidates), w[:, candidates], y[:, candidates])
@@ -413,7 +433,7 @@ class TrimEngine:
                 closest.pop(int(k), None)
             pending.pop(0)
 
-    def _closest(self, closest) -> TrimResult:
+    def _closest(self, closest: tuple[FloatArray, FloatArray, dict[str, float]]) -> TrimResult:
         w, y, point = closest
         model = self.model
         outputs = dict(zip(model.output_names, y.tolist()))
@@ -423,7 +443,7 @@ class TrimEngine:
                           solved_by="robust", contact_names=list(model.contact_names),
                           state_names=list(model.state_names))
 
-    def solve(self, guess=None, continuation: bool = True, **point) -> TrimResult:
+    def solve(self, guess: ArrayLike | None = None, continuation: bool = True, **point: Any) -> TrimResult:
         """Trim one point given as ``quantity=value`` (see :func:`handling.trim.trim`).
 
         ``continuation=False`` gives up after the Newton solve from the guess (for callers that
@@ -432,15 +452,22 @@ class TrimEngine:
         return self.run(self.specification(point), guess, continuation=continuation).point(0)
 
 
+class ProgressBar(Protocol):
+    """A progress bar: a tqdm bar, or one that shows nothing."""
+
+    def update(self, n: int = 1) -> object: ...
+    def close(self) -> None: ...
+
+
 class _NoBar:
-    def update(self, n=1):
+    def update(self, n: int = 1) -> None:
         pass
 
-    def close(self):
+    def close(self) -> None:
         pass
 
 
-def progress_bar(total: int, enabled: bool | None, unit: str):
+def progress_bar(total: int, enabled: bool | None, unit: str) -> ProgressBar:
     """A tqdm bar on stderr (``enabled`` None: when stderr is a terminal), or one that shows nothing."""
     if enabled is False or (enabled is None and not sys.stderr.isatty()):
         return _NoBar()

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import LinearCriteria
-from ..vehicle import Vehicle
+from ..typing import FloatArray
+from ..vehicle import SteeringKind, Vehicle
 from .spec import Specification
 
 #: Speed assumed where a specification fixes none (two turning quantities that do not determine
@@ -51,9 +52,9 @@ def _guess(vehicle: Vehicle, linear: LinearCriteria, spec: Specification, direct
     kind = vehicle.steering_kind
     names = vehicle.input_names
     n = len(spec)
-    col = spec.column
+    col = spec.fixed  # of the quantities given (the branches below ask for those only)
     given = [name for name in names if name in spec.keys]
-    speed = col("speed")
+    speed = spec.column("speed")
     if speed is None:
         if "mean_speed_input" in spec.keys:
             speed = np.abs(col("mean_speed_input"))
@@ -116,7 +117,7 @@ def _guess(vehicle: Vehicle, linear: LinearCriteria, spec: Specification, direct
     return np.vstack([u, v, r, first, second])
 
 
-def _turning_curvature(spec: Specification, speed):
+def _turning_curvature(spec: Specification, speed: FloatArray) -> FloatArray | None:
     """The curvature a specification's turning quantity gives at ``speed`` — itself, κ = r/V or
     κ = a_y/V² — or None where it holds none of them."""
     curvature = spec.column("curvature")
@@ -124,13 +125,13 @@ def _turning_curvature(spec: Specification, speed):
         return curvature
     with np.errstate(divide="ignore", invalid="ignore"):
         if "yaw_rate" in spec.keys:
-            return spec.column("yaw_rate") / speed
+            return spec.fixed("yaw_rate") / speed
         if "lateral_acceleration" in spec.keys:
-            return spec.column("lateral_acceleration") / speed ** 2
+            return spec.fixed("lateral_acceleration") / speed ** 2
     return None
 
 
-def _speed_from_one_side(kind, linear: LinearCriteria, spec: Specification, name: str, index: int,
+def _speed_from_one_side(kind: SteeringKind, linear: LinearCriteria, spec: Specification, name: str, index: int,
                          iterations: int = 6) -> np.ndarray:
     """The speed V at which one side's speed input takes the value given beside a turning quantity.
 
@@ -141,10 +142,13 @@ def _speed_from_one_side(kind, linear: LinearCriteria, spec: Specification, name
     V = |V_side|/(1 + s), exact at once in straight driving. (The fallback speed put a straight
     start at 0.77 m/s on one side at 5 m/s, where Newton's method did not converge.)
     """
-    known = np.abs(spec.column(name))
+    known = np.abs(spec.fixed(name))
     speed = known / (1.0 + linear.drive_slip)
     for _ in range(iterations):
-        curvature = np.where(np.isfinite(curvature := _turning_curvature(spec, speed)), curvature, 0.0)
+        turning = _turning_curvature(spec, speed)
+        if turning is None:  # pragma: no cover - the caller gives a turning quantity beside the side's speed
+            raise TypeError("a side's speed is given beside a turning quantity here")
+        curvature = np.where(np.isfinite(turning), turning, 0.0)
         steering = linear.steering_per_curvature(np.maximum(speed, LOW_SPEED)) * curvature
         side = np.abs(np.asarray(kind.inputs(steering, speed * (1.0 + linear.drive_slip))[index], dtype=float))
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -28,11 +28,20 @@ residual and the validity margins of every step are call nodes of the graph, not
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Sequence
+
+from typing import Any
+
 import casadi as ca
 
 from ..model import VehicleModel, model_function
+from ..typing import Value, Vector
+
+#: the Functions every homotopy step calls (:func:`_parts`): the last step's and an intermediate step's
+#: Newton solve, the scaled residual, the least validity margin and the outputs
+_Parts = tuple[ca.Function, ca.Function, ca.Function, ca.Function, ca.Function]
 from .options import TrimOptions
-from .residual import nan_aware_max_norm, robust_residual
+from .residual import nan_aware_max_norm, robust_residual, share_residual
 from .validity import DIRECTION, margin_values, margins, steady_outputs
 
 #: most a step's root may lie from its predictor (scaled max norm: speeds by V, the yaw rate by V/L,
@@ -49,7 +58,8 @@ STEP_TOLERANCE = 1e-2
 LOOSE_ITERATIONS = 6
 
 
-def unknown_scale(input_names, speed, span, inputs, fmax) -> list:
+def unknown_scale(input_names: Sequence[str], speed: Value, span: Value, inputs: Iterable[Any],
+                  fmax: Callable[[Value, Value], Value]) -> list[Value]:
     """The scale of each trim unknown (u, v, r, input_1, input_2): speeds by the speed V (at least
     1 m/s), the yaw rate by V/L (L the span of the axles), a steer angle by 1 rad, a speed input
     by V or by its own size where larger (``inputs``, the unknowns' inputs: a track that spins at
@@ -59,7 +69,7 @@ def unknown_scale(input_names, speed, span, inputs, fmax) -> list:
                                          for name, value in zip(input_names, inputs)]]
 
 
-def axle_span(model: VehicleModel, p):
+def axle_span(model: VehicleModel, p: Vector) -> Vector:
     """L, the distance from the first to the last axle, from the parameter vector."""
     names = model.parameter_names
     return p[names.index("position_1")] - p[names.index(f"position_{model.axle_count}")]
@@ -93,20 +103,21 @@ def homotopy_function(model: VehicleModel, options: TrimOptions, keys: tuple[str
     ``residual`` is the scaled residual at the last root; callers verify it
     (:func:`handling.trim.acceptance.verify`) like every other root.
     """
-    def build():
+    def build() -> ca.Function:
         layout = model.trim_layout
         newton, loose, step_residual, least_margin, outputs = _parts(model, options, keys, iterations)
         w_start, w_end = ca.SX.sym("w_start", layout.base), ca.SX.sym("w_end", layout.base)
         c0, c = ca.SX.sym("c0", 2), ca.SX.sym("c", 2)
         p = ca.SX.sym("p", len(model.parameter_names))
 
-        def start(w):
+        def start(w: ca.SX) -> ca.SX:
             return layout.start(model, w, p)
 
         speed = ca.fmax(ca.sqrt(w_start[0] ** 2 + w_start[1] ** 2), 1.0)
         span = axle_span(model, p)
-        reached = 1
-        z_prev, z = start(w_start), None
+        reached: ca.SX | int = 1
+        z_prev: ca.SX = start(w_start)
+        z: ca.SX | None = None
         t = [1.0 - (1.0 - k / steps) ** grading for k in range(steps + 1)]
         for k in range(1, steps + 1):
             ck = c0 + t[k] * (c - c0)
@@ -123,6 +134,8 @@ def homotopy_function(model: VehicleModel, options: TrimOptions, keys: tuple[str
                                               [layout.input(guess, 0), layout.input(guess, 1)], ca.fmax))
             step = ca.norm_inf((layout.steady(guess) - layout.steady(z_prev)) / scale)
             reached *= ca.norm_inf((layout.steady(z) - layout.steady(guess)) / scale) <= ca.fmax(TRUST, STEP_SHARE * step)
+        if z is None:  # pragma: no cover - steps >= 1
+            raise ValueError("a homotopy takes at least one step")
         q = ca.vertcat(c, p)
         scaled = step_residual(z, q)
         w = layout.steady(z)
@@ -134,27 +147,33 @@ def homotopy_function(model: VehicleModel, options: TrimOptions, keys: tuple[str
     return model_function(model, homotopy_key(options, keys, steps, iterations, grading), build, compiled=compiled)
 
 
-def _parts(model: VehicleModel, options: TrimOptions, keys: tuple[str, str], iterations: int) -> tuple:
+def _parts(model: VehicleModel, options: TrimOptions, keys: tuple[str, str], iterations: int) -> _Parts:
     """The Functions every homotopy of ``keys`` calls (memoised on the model, shared by every K and
     grading): the last step's and an intermediate step's ``fast_newton``, the scaled residual,
     the least validity margin (forward travel aside: the direction is verified at the end) and
     the outputs, each a call node of the homotopy's graph rather than K inlined copies."""
-    def build():
-        residual = robust_residual(model, keys)
+    def build() -> _Parts:
+        shares = share_residual(model, keys)  # the tracks' shares as calls, as the batched point has them
+        residual = robust_residual(model, keys) if shares is None else shares.residual
+        jacobian = {} if shares is None else {"jacobian_function": shares.jacobian}
         newton = ca.rootfinder("trim_step", "fast_newton", residual,
                                {"max_iter": int(iterations), "abstol": 1e-13, "abstolStep": 1e-15,
-                                "error_on_fail": False})
+                                "error_on_fail": False, **jacobian})
         loose = ca.rootfinder("trim_step_loose", "fast_newton", residual,
                               {"max_iter": LOOSE_ITERATIONS, "abstol": 1e-9, "abstolStep": 1e-12,
-                               "error_on_fail": False})
+                               "error_on_fail": False, **jacobian})
         z, q = ca.SX.sym("z", residual.size1_in(0)), ca.SX.sym("q", residual.size1_in(1))
         p = ca.SX.sym("p", len(model.parameter_names))
+        if shares is None:
+            y, loads = steady_outputs(model, z, p), None
+        else:
+            y, loads = shares.outputs(z, p, shares.forces(z, p)), shares.linear_loads(z, p)
         never = {"never_inline": True}
         step_residual = ca.Function("trim_step_residual", [z, q], [nan_aware_max_norm(residual(z, q))], never)
-        inside = [h for margin, h in zip(margins(model, options), margin_values(model, options, z, p))
+        inside = [h for margin, h in zip(margins(model, options), margin_values(model, options, z, p, y, loads))
                   if margin.reason != DIRECTION]
         least_margin = ca.Function("trim_step_margin", [z, p], [ca.mmin(ca.vertcat(*inside))], never)
-        outputs = ca.Function("trim_step_outputs", [z, p], [steady_outputs(model, z, p)], never)
+        outputs = ca.Function("trim_step_outputs", [z, p], [y], never)
         return newton, loose, step_residual, least_margin, outputs
 
     return model.function(("trim_homotopy_parts", keys, int(iterations), options.max_steer_angle,

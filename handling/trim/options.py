@@ -19,8 +19,8 @@ class TrimOptions:
     Attributes
     ----------
     tolerance : float
-        A trim is a success when the scaled equilibrium residual — |m u̇|/(m g), |m v̇|/(m g)
-        and |I_z ṙ|/(m g L) — and the specification residuals are all below it.
+        A trim is a success when the scaled equilibrium residual — ``|m u̇|/(m g)``, ``|m v̇|/(m g)``
+        and ``|I_z ṙ|/(m g L)`` — and the specification residuals are all below it.
     max_iter : int
         Newton iterations of the robust solve from the first guess.
     batch_iterations : int
@@ -34,7 +34,7 @@ class TrimOptions:
         with a locked drive); no road wheel steers that far, so such roots are not accepted as
         the answer to "which steering input holds this turn".
     max_wheel_slip : float
-        Validity limit of an Ackermann trim: the largest longitudinal slip |s_x| of any wheel
+        Validity limit of an Ackermann trim: the largest longitudinal slip ``|s_x|`` of any wheel
         (default 0.5). The locked drive also has equilibria in which a front wheel spins at
         nearly twice the ground speed (a power slide, e.g. 25 m at 13 m/s with δ = 52° and
         s_x = 0.99 on the inner front wheel); the normal turns of the thesis's ASWV stay below
@@ -53,7 +53,7 @@ class TrimOptions:
     max_wheel_slip: float = 0.5
     connected_only: bool = True
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (isinstance(self.tolerance, (int, float)) and self.tolerance > 0):
             raise SpecificationError("TrimOptions.tolerance must be a number > 0")
         for name in ("max_iter", "batch_iterations"):

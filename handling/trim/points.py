@@ -10,8 +10,11 @@ continuation. The engine's passes write into it; :meth:`RunPoints.batch` gives t
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .. import interrupts
+from ..model import VehicleModel
+from ..typing import FloatArray
 from .acceptance import REASONS
 from .result import TrimBatch, TrimResult
 from .spec import Specification
@@ -31,7 +34,8 @@ class RunPoints:
         updated in place by the passes.
     """
 
-    def __init__(self, model, vehicle_name: str, spec: Specification, codes, direction, messages):
+    def __init__(self, model: VehicleModel, vehicle_name: str, spec: Specification, codes: NDArray[np.object_],
+                 direction: FloatArray, messages: list[str | None]) -> None:
         n = len(spec)
         self.model, self.vehicle_name, self.spec = model, vehicle_name, spec
         self.unknowns = model.trim_layout.base  # a steady state's own unknowns
@@ -70,7 +74,8 @@ class RunPoints:
         self.allocate()
         return self._arrays["y"]
 
-    def keep(self, index: np.ndarray, good: np.ndarray, w, residual, y, label: str) -> None:
+    def keep(self, index: NDArray[np.intp], good: NDArray[np.bool_], w: FloatArray, residual: FloatArray, y: FloatArray,
+             label: str) -> None:
         """Keep the verified roots ``good`` of a pass over the points ``index``, solved by ``label``."""
         chosen = index[good]
         if index.size == len(self) and label == "batch" and not self._arrays:  # the first pass over every point
@@ -82,7 +87,7 @@ class RunPoints:
         self.w[:, chosen], self.residual[chosen], self.y[:, chosen] = w[:, good], residual[good], y[:, good]
         self.codes[chosen], self.solved_by[chosen] = "ok", label
 
-    def set_point(self, k: int, w, residual, y) -> None:
+    def set_point(self, k: int, w: FloatArray, residual: float, y: FloatArray) -> None:
         self.w[:, k], self.residual[k], self.y[:, k] = w, residual, y
 
     def clear(self, k: int, code: str | None = None, message: str | None = None) -> None:
@@ -96,7 +101,7 @@ class RunPoints:
         """The :class:`TrimBatch` of the run as it stands."""
         w = self.w
         text = np.array(self.messages, dtype=object)
-        ok = (self.codes == "ok") & np.equal(text, None)
+        ok = (self.codes == "ok") & np.equal(text, None)  # type: ignore[call-overload]  # numpy's stubs: no None operand (an object array compares elementwise)
         text[ok & ~(w[0] < 0)] = REASONS["ok"]
         text[ok & (w[0] < 0)] = REASONS["ok"] + " (driving backwards, as the negative speed input asks)"
         model = self.model
@@ -117,9 +122,10 @@ class RunPoints:
         for k in unfinished:
             self.clear(k, "interrupted", REASONS["interrupted"])
         if uncertified is not None:  # roots found but not yet certified are not kept
-            for k in np.flatnonzero((self.codes == "ok") & np.equal(self.connected, None) & uncertified):
-                self.clear(k, "interrupted", REASONS["interrupted"])
-        stop.partial = self.batch()
+            uncertain = np.equal(self.connected, None)  # type: ignore[call-overload]  # as in batch()
+            for k in np.flatnonzero((self.codes == "ok") & uncertain & uncertified):
+                self.clear(int(k), "interrupted", REASONS["interrupted"])
+        setattr(stop, "partial", self.batch())  # for whoever catches it (getattr(stop, "partial", None))
         return stop
 
 

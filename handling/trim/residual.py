@@ -15,11 +15,15 @@ Functions are built on it, once per model and keys (memoised on the model,
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import casadi as ca
 import numpy as np
 
 from ..model import VehicleModel, model_function
 from ..model.options import SX_OPTIONS
+from ..typing import Value
 from .options import CONTINUATION_MAX_ITER
 
 def trim_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
@@ -39,14 +43,14 @@ def trim_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
     return model.function(("trim_residual", keys), lambda: _build_residual(model, keys))
 
 
-def _equations(model: VehicleModel, keys: tuple[str, str], w, c, p, xdot) -> list:
+def _equations(model: VehicleModel, keys: tuple[str, str], w: ca.SX, c: ca.SX, p: ca.SX, xdot: ca.SX) -> list[Value]:
     """The scaled equilibrium and specification equations at w for the state derivative ``xdot``."""
     kind, layout = model.steering, model.trim_layout
     par = {name: p[i] for i, name in enumerate(model.parameter_names)}
     weight = par["mass"] * par["gravity"]
     span = par["position_1"] - par[f"position_{model.axle_count}"]
-    equations = [par["mass"] * xdot[0] / weight, par["mass"] * xdot[1] / weight,
-                 par["yaw_inertia"] * xdot[2] / (weight * span)]
+    equations: list[Value] = [par["mass"] * xdot[0] / weight, par["mass"] * xdot[1] / weight,
+                              par["yaw_inertia"] * xdot[2] / (weight * span)]
     speed = ca.sqrt(w[0] ** 2 + w[1] ** 2)
     for k, key in enumerate(keys):
         target = c[k]
@@ -93,7 +97,7 @@ def split_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
     A root of this system is a root of :func:`trim_residual` (the same equations; tested), and
     its graph is a fraction of the size: the batched trim compiles in seconds.
     """
-    def build():
+    def build() -> ca.Function:
         layout = model.trim_layout
         z = ca.SX.sym("z", layout.size)
         c = ca.SX.sym("c", 2)
@@ -109,7 +113,7 @@ def split_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
     return model.function(("trim_split_residual", keys), build)
 
 
-def nan_aware_max_norm(values):
+def nan_aware_max_norm(values: ca.SX) -> ca.SX:
     """max |values|, and NaN if any value is NaN (CasADi's ``norm_inf`` and ``fmax`` drop NaNs: a
     residual that could not be evaluated must never read as zero)."""
     finite = ca.fabs(ca.sum1(values)) < ca.inf  # false for NaN (and for an overflow)
@@ -126,24 +130,124 @@ def point_function(model: VehicleModel, keys: tuple[str, str], max_iter: int, co
     residual (max norm) at the root and every model output ``y`` there. Callers must check the result
     (:func:`handling.trim.acceptance.verify`): an iterate that did not converge comes out as it is.
     """
-    def build():
+    def build() -> ca.Function:
         layout = model.trim_layout  # open differentials: their speed differences are unknowns too
-        residual = robust_residual(model, keys)
+        shares = share_residual(model, keys)  # the tracks' shares as calls (None: the graph as it is)
+        residual = robust_residual(model, keys) if shares is None else shares.residual
         w0 = ca.SX.sym("w0", layout.base)
         c = ca.SX.sym("c", 2)
         p = ca.SX.sym("p", len(model.parameter_names))
-        newton = ca.rootfinder("trim_fast", "fast_newton", residual,
-                               {"max_iter": int(max_iter), "abstol": 1e-13, "abstolStep": 1e-15,
-                                "error_on_fail": False})
+        settings: dict[str, bool | float | ca.Function] = {"max_iter": int(max_iter), "abstol": 1e-13,
+                                                           "abstolStep": 1e-15, "error_on_fail": False}
+        if shares is not None:
+            settings["jacobian_function"] = shares.jacobian
+        newton = ca.rootfinder("trim_fast", "fast_newton", residual, settings)
         q = ca.vertcat(c, p)
         z = newton(layout.start(model, w0, p), q)
-        scaled = nan_aware_max_norm(residual(z, q))
         w = layout.steady(z)
-        y = layout.outputs(model, z, p)
+        if shares is None:
+            scaled = nan_aware_max_norm(residual(z, q))
+            y = layout.outputs(model, z, p)
+        else:  # one call of each share at the root, for the residual and the outputs
+            forces = shares.forces(z, p)
+            scaled = nan_aware_max_norm(shares.given(z, q, forces))
+            y = shares.outputs(z, p, forces)
         return ca.Function(f"trim_point_{'_'.join(keys)}_{max_iter}", [w0, c, p], [w, scaled, y],
                            ["w0", "c", "p"], ["w", "residual", "y"], SX_OPTIONS)
 
     return model_function(model, ("trim_point", keys, int(max_iter)), build, compiled=compiled)
+
+
+@dataclass(frozen=True)
+class ShareResidual:
+    """The trim residual g of :func:`trim_residual` on the model's
+    :class:`~handling.model.drivelines.ShareForm` (:func:`share_residual`).
+
+    Attributes
+    ----------
+    residual : casadi.Function
+        ``(w, q) -> g``, each share's forces a call of its Function.
+    jacobian : casadi.Function
+        ``(w, q) -> (∂g/∂w, g)``: the exact Jacobian, by the chain rule through each share's own
+        (one call per share of a Function that gives its forces and their derivatives): what
+        ``fast_newton`` takes as its ``jacobian_function``.
+    given : casadi.Function
+        ``(w, q, S) -> g`` for the shares' forces S (3 × m).
+    forces : casadi.Function
+        ``(w, p) -> S``: every share's forces, one call each.
+    outputs : casadi.Function
+        ``(w, p, S) -> y``: every model output of the steady state w with the shares' forces S (at
+        the steady accelerations: :attr:`ShareForm.outputs <handling.model.drivelines.ShareForm>`).
+    linear_loads : casadi.Function
+        ``(w, p) -> load``: the normal loads before the clamp at zero there.
+    """
+
+    residual: ca.Function
+    jacobian: ca.Function
+    given: ca.Function
+    forces: ca.Function
+    outputs: ca.Function
+    linear_loads: ca.Function
+
+
+def share_residual(model: VehicleModel, keys: tuple[str, str]) -> ShareResidual | None:
+    """The trim residual with the tracks' shares as calls (:class:`ShareResidual`), or None where
+    the model keeps none apart (no law along the tracks; open differentials, whose trim solves on
+    :func:`split_residual`).
+
+    Notes
+    -----
+    The residual is :func:`trim_residual`'s: the same equations, each share's forces S_i = F(k_i)
+    of its quadrature's values k_i(w). Its Jacobian is ∂g/∂w + Σ_i ∂g/∂S_i ∂F/∂k_i ∂k_i/∂w: the
+    graph's own derivatives with S held (∂g/∂w, ∂g/∂S and ∂k/∂w, the quadratures not in it) and
+    each share's ∂F/∂k with respect to the entries of k that depend on w, from one Function that
+    gives F and ∂F/∂k in one pass — exact, as the derivative of the whole graph is, and the same to
+    rounding. Where the graph writes every share's quadrature and its five derivatives out, the
+    code generated from this holds the quadrature twice (F, and F with ∂F/∂k): the soft-ground
+    trim point compiles in a fifth of the time, and runs faster (the 10RWTV on sandy loam: 0.2 MB of
+    C instead of 0.8 MB, 48 µs a point instead of 56).
+    """
+    form, layout = model.share_form, model.trim_layout
+    if form is None or layout.has_split:
+        return None
+
+    def build() -> ShareResidual:
+        count = form.count
+        w = ca.SX.sym("w", layout.base)
+        q = ca.SX.sym("q", 2 + len(model.parameter_names))
+        c, p = q[:2], q[2:]
+        x, inputs = layout.x(w), layout.inputs(w)
+        given_forces = ca.SX.sym("S", 3, count)
+        g = ca.vertcat(*_equations(model, keys, w, c, p, form.steady(x, inputs, p, given_forces)))
+        given = ca.Function("trim_residual_given_shares", [w, q, given_forces], [g], ["w", "q", "S"], ["residual"],
+                            SX_OPTIONS)
+        held = ca.Function("trim_residual_shares_held", [w, q, given_forces],
+                           [g, ca.jacobian(g, w), ca.jacobian(g, ca.vec(given_forces))], SX_OPTIONS)
+        k = form.inputs(x, inputs, p)  # a column per share
+        size = k.size1()
+        k_w = ca.jacobian(ca.vec(k), w)
+        columns = sorted({row % size for row in k_w.sparsity().row()})  # the entries of k that move with w
+        local = form.share_jacobian(columns)
+        values, derivatives = zip(*[local(k[:, i]) for i in range(count)])
+        value, g_w, g_s = held(w, q, ca.horzcat(*values))
+        rows = [size * i + column for i in range(count) for column in columns]
+        jacobian = g_w + ca.mtimes(g_s, ca.mtimes(ca.diagcat(*derivatives), k_w[rows, :]))
+        point = [ca.SX.sym("w", layout.base), ca.SX.sym("p", len(model.parameter_names))]  # (w, p)
+        state = (layout.x(point[0]), layout.inputs(point[0]), point[1])  # (x, u, p) there
+        return ShareResidual(
+            residual=ca.Function("trim_residual_shares", [w, q], [given(w, q, form.forces(k))], ["w", "q"],
+                                 ["residual"], SX_OPTIONS),
+            jacobian=ca.Function("trim_residual_shares_jacobian", [w, q], [jacobian, value], ["w", "q"],
+                                 ["jac", "residual"], SX_OPTIONS),
+            given=given,
+            forces=ca.Function("trim_share_forces", point, [form.forces(form.inputs(*state))], ["w", "p"], ["S"],
+                               SX_OPTIONS),
+            outputs=ca.Function("trim_outputs_shares", [*point, given_forces], [form.outputs(*state, given_forces)],
+                                ["w", "p", "S"], ["y"], SX_OPTIONS),
+            linear_loads=ca.Function("trim_linear_loads_steady", point, [form.linear_loads(*state)], ["w", "p"],
+                                     ["load"], SX_OPTIONS))
+
+    return model.function(("trim_share_residual", keys), build)
 
 
 def robust_residual(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
@@ -162,7 +266,7 @@ def robust_solvers(model: VehicleModel, keys: tuple[str, str], max_iter: int) ->
     """Newton with line search on :func:`robust_residual`: ``(solver, step)``, where ``step`` has
     at most :data:`CONTINUATION_MAX_ITER` iterations (continuation steps start close to the root: a
     few iterations converge, or the step was too long and is halved)."""
-    def build(iterations):
+    def build(iterations: int) -> Callable[[], ca.Function]:
         settings = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": int(iterations), "line_search": True,
                     "error_on_fail": False, "show_eval_warnings": False, "regularity_check": True}
         return lambda: ca.rootfinder("trim", "newton", robust_residual(model, keys), settings)

@@ -8,18 +8,22 @@ success, reason code, message and numbers.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import TrimError
 from ..model.hull import STATE_NAMES
 from ..model.layout import TrimLayout
 from .spec import Specification
 
+_T = TypeVar("_T")
 
-def _clean(value):
+
+def _clean(value: _T) -> _T | None:
     """A number for JSON: non-finite values become None."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -32,7 +36,7 @@ POWERTRAIN_KEYS = ("engine_power", "engine_power_margin", "steering_drive_power"
 ROLL_KEYS = ("roll_angle", "roll_gradient", "load_transfer_ratio", "rollover_threshold", "static_stability_factor")
 
 
-def lifted_contacts(outputs: dict, contact_names) -> list | None:
+def lifted_contacts(outputs: Mapping[str, float], contact_names: Iterable[str]) -> list[str] | None:
     """The contacts of a roll model's state that carry no load (lifted off), or None for a vehicle
     with the rigid load transfer (where a valid state has none)."""
     if "load_transfer_ratio" not in outputs:
@@ -103,23 +107,32 @@ class TrimResult:
     state_names: list[str] = field(default_factory=lambda: list(STATE_NAMES), repr=False)
 
     # ------------------------------------------------------------ convenient views
-    def _out(self, name: str) -> float:
-        if not self.success or self.outputs is None:
+    def solution(self) -> tuple[dict[str, float], dict[str, float], dict[str, float]]:
+        """The steady state's ``(state, inputs, outputs)``.
+
+        Raises
+        ------
+        TrimError
+            If the trim has no steady state (its message).
+        """
+        if not self.success or self.state is None or self.inputs is None or self.outputs is None:
             raise TrimError(f"no steady state: {self.message}")
-        return self.outputs[name]
+        return self.state, self.inputs, self.outputs
+
+    def _out(self, name: str) -> float:
+        return self.solution()[2][name]
 
     @property
     def x(self) -> np.ndarray:
         """The model state (``state_names``: u, v, r, X, Y, ψ and the states of the model's
         parts) with X = Y = ψ = 0, for starting a simulation."""
-        self._out("speed")
-        return np.array([self.state.get(name, 0.0) for name in self.state_names])
+        state = self.solution()[0]
+        return np.array([state.get(name, 0.0) for name in self.state_names])
 
     @property
     def u(self) -> np.ndarray:
         """Input vector, ordered as the model's ``input_names``."""
-        self._out("speed")
-        return np.array(list(self.inputs.values()))
+        return np.array(list(self.solution()[1].values()))
 
     @property
     def w(self) -> np.ndarray:
@@ -132,8 +145,7 @@ class TrimResult:
 
     @property
     def yaw_rate(self) -> float:
-        self._out("speed")
-        return self.state["r"]
+        return self.solution()[0]["r"]
 
     @property
     def radius(self) -> float:
@@ -154,23 +166,22 @@ class TrimResult:
     @property
     def backwards(self) -> bool:
         """The steady state drives backwards (u < 0; asked for by a negative speed input)."""
-        self._out("speed")
-        return self.state["u"] < 0
+        return self.solution()[0]["u"] < 0
 
     @property
     def contacts(self) -> list[dict[str, Any]]:
         """Per-contact values: axle, side, normal force, forces, slips, slip angle."""
-        self._out("speed")
+        outputs = self.solution()[2]
         rows = []
         for name in self.contact_names:
             rows.append({
                 "axle": int(name[:-1]), "side": name[-1],
-                "normal_force": self.outputs[f"Fz_{name}"],
-                "longitudinal_force": self.outputs[f"Fx_{name}"],
-                "lateral_force": self.outputs[f"Fy_{name}"],
-                "slip": self.outputs[f"sx_{name}"],
-                "lateral_slip": self.outputs[f"sy_{name}"],
-                "slip_angle": self.outputs[f"alpha_{name}"],
+                "normal_force": outputs[f"Fz_{name}"],
+                "longitudinal_force": outputs[f"Fx_{name}"],
+                "lateral_force": outputs[f"Fy_{name}"],
+                "slip": outputs[f"sx_{name}"],
+                "lateral_slip": outputs[f"sy_{name}"],
+                "slip_angle": outputs[f"alpha_{name}"],
             })
         return rows
 
@@ -188,12 +199,12 @@ class TrimResult:
                                 "residual": _clean(self.residual), "iterations": self.iterations,
                                 "solved_by": self.solved_by, "connected": self.connected}
         if self.success:
-            out = self.outputs
+            state, inputs, out = self.solution()
             data.update({
                 "speed": out["speed"], "radius": _clean(out["radius"]),
-                "steering_input": _clean(out["steering_input"]), "yaw_rate": self.state["r"],
+                "steering_input": _clean(out["steering_input"]), "yaw_rate": state["r"],
                 "sideslip": out["sideslip"], "lateral_acceleration": out["lateral_acceleration"],
-                "state": dict(self.state), "inputs": dict(self.inputs),
+                "state": dict(state), "inputs": dict(inputs),
                 "torque_left": out["torque_left"], "torque_right": out["torque_right"],
                 "power_left": out["power_left"], "power_right": out["power_right"],
                 "turning_moment": out["turning_moment"],
@@ -358,9 +369,9 @@ class TrimBatch:
         self.reasons[k], self.messages[k] = result.reason, result.message
         self.connected[k] = result.connected
         if result.success:
-            self.w[:, k] = [result.state["u"], result.state["v"], result.state["r"],
-                            *[result.inputs[name] for name in self.input_names]]
-            self.y[:, k] = [result.outputs[name] for name in self.output_names]
+            state, inputs, outputs = result.solution()
+            self.w[:, k] = [state["u"], state["v"], state["r"], *[inputs[name] for name in self.input_names]]
+            self.y[:, k] = [outputs[name] for name in self.output_names]
             self.residual[k] = result.residual
             self.closest.pop(k, None)
         else:
@@ -380,7 +391,7 @@ class TrimBatch:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready arrays (non-finite numbers as None)."""
-        def listed(array):
+        def listed(array: ArrayLike) -> list[list[float | None]]:
             return [[_clean(float(v)) for v in row] for row in np.atleast_2d(array)]
 
         return {"vehicle": self.vehicle, "keys": list(self.keys), "points": listed(self.points),

@@ -14,16 +14,19 @@ the turn could be followed and which contacts saturate there, or which wheel lif
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import interrupts
 from ..model import LinearCriteria, VehicleModel
+from ..typing import FloatArray
 from ..vehicle import Vehicle
 from ..units import to_shown
 from .acceptance import REASONS, friction_utilisation, reason_text, sinkage_limit, speed_asked, utilisation_text, verify
-from .branch_ends import end_ahead
+from .branch_ends import EndAhead, end_ahead
 from .guess import initial_guess
 from .options import TrimOptions
 from .residual import robust_residual, robust_solvers, robust_start
@@ -35,11 +38,11 @@ PATH_KEYS = ("curvature", "speed")
 APPROACH = 0.8
 #: Paths that are branches of :mod:`~handling.trim.branch_equations`: the canonical keys -> (the
 #: branch's mode, the place in the keys of its free quantity, of its fixed one)
-PATH_BRANCHES = {("curvature", "speed"): ("curvature", 0, 1),
-                 ("mean_speed_input", "steering_input"): ("steering_input", 1, 0)}
+PATH_BRANCHES: dict[tuple[str, ...], tuple[str, int, int]] = {
+    ("curvature", "speed"): ("curvature", 0, 1), ("mean_speed_input", "steering_input"): ("steering_input", 1, 0)}
 
 
-def _straight_terms(keys, origin, implied: str | None) -> str:
+def _straight_terms(keys: Sequence[str], origin: Iterable[float], implied: str | None) -> str:
     """The straight driving a path starts from, in the quantities the user gave: ``at 7 m/s``, ``at a
     mean speed input of 7 m/s``; ``implied`` says where the speed of a turn given by two turning
     quantities comes from."""
@@ -146,7 +149,8 @@ class RobustSolver:
         self.vehicle, self.model, self.p, self.options, self.linear = vehicle, model, p, options, linear
 
     # ------------------------------------------------------------------ one solve
-    def _attempt(self, keys, values, guess, short: bool = False):
+    def _attempt(self, keys: tuple[str, str], values: FloatArray, guess: ArrayLike,
+                 short: bool = False) -> tuple[FloatArray | None, float, int]:
         """Newton from ``guess``: (w, residual, iterations), w None unless it converged."""
         solver, step = robust_solvers(self.model, keys, self.options.max_iter)
         solver = step if short else solver
@@ -164,12 +168,13 @@ class RobustSolver:
             return None, residual, iterations
         return w, residual, iterations
 
-    def _outputs(self, w) -> np.ndarray:
+    def _outputs(self, w: FloatArray) -> FloatArray:
         layout = self.model.trim_layout
         return np.array(self.model.outputs(layout.model_state(self.model, w, self.p), layout.inputs(w),
                                            self.p)).ravel()
 
-    def _check(self, keys, values, w, residual, direction) -> tuple[str, np.ndarray | None]:
+    def _check(self, keys: tuple[str, str], values: FloatArray, w: FloatArray | None, residual: float,
+               direction: float) -> tuple[str, FloatArray | None]:
         """The acceptance code of a converged root and its outputs."""
         if w is None:
             return "not_converged", None
@@ -179,7 +184,7 @@ class RobustSolver:
                       np.array([direction]))[0]
         return code, y
 
-    def _beyond_kinematic_limit(self, w) -> str | None:
+    def _beyond_kinematic_limit(self, w: FloatArray) -> str | None:
         """The reason of the first kinematic part margin (``Margin.kinematic``: the roll model's
         ``rollover``) that fails at the straight-driving guess ``w``, or None. Its value there is that
         of every straight state at the speed; beyond such a limit the trim may not converge at all
@@ -190,7 +195,7 @@ class RobustSolver:
             return None
         layout = self.model.trim_layout
         steady = np.array(layout.outputs(self.model, layout.start(self.model, w, self.p), self.p)).ravel()
-        return next((m.reason for m in kinematic if steady[self.model.output_index(m.output)] < 0), None)
+        return next((m.reason for m in kinematic if steady[self.model.output_index(m.named_output)] < 0), None)
 
     # ------------------------------------------------------------------ points beyond a known end
     def group(self, spec: Specification, direction: float) -> tuple | None:
@@ -217,18 +222,21 @@ class RobustSolver:
             return None
         mode, free, held = PATH_BRANCHES[tuple(keys)]
         origin = straight_origin(self.vehicle, keys, target)
+        assert origin is not None  # the group's path starts from straight driving (group)
         scale = float(target[free] - origin[free])
         if end.free_end is not None and abs(scale) < abs(end.free_end - origin[free]):
             return None  # before the end: its path may well arrive
         w, residual, iterations = self._attempt(keys, target, guess)
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
+            assert w is not None  # verified (_check)
             return Outcome("ok", _success_message(w), w, residual, y, iterations, 1)
         if end.free_end is None:  # the straight-driving start fails: the same for every point of the group
             return Outcome(end.code, end.message, iterations=iterations, steps=1, ended=end)
         lam_end = float((end.free_end - origin[free]) / scale)
         here = origin + lam_end * (target - origin)
         ended = None if end.ended is None else (end.ended[0], end.ended[1], end.ended[2], here)
+        assert end.y is not None  # an end along the branch has its state (free_end given)
         return Outcome(end.code, self._failure_message(spec, end.y, lam_end, ended, end.contact),
                        iterations=iterations, steps=1, closest=(end.w, end.y, dict(zip(keys, here.tolist()))),
                        ended=end)
@@ -253,6 +261,7 @@ class RobustSolver:
         w, residual, iterations = self._attempt(keys, target, guess)
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
+            assert w is not None  # verified (_check)
             return Outcome("ok", _success_message(w), w, residual, y, iterations, 1)
         if not continuation:
             return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=iterations, steps=1)
@@ -265,14 +274,17 @@ class RobustSolver:
         outcome = self._continue(path_keys, origin, path_target, direction, iterations, spec)
         if outcome.code != "ok" or path_keys == keys:
             return outcome
+        assert outcome.w is not None  # the path arrived ("ok")
         w, residual, more = self._attempt(keys, target, outcome.w)
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
+            assert w is not None  # verified (_check)
             return Outcome("ok", _success_message(w), w, residual, y, outcome.iterations + more, outcome.steps + 1)
         return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=outcome.iterations + more,
                        steps=outcome.steps + 1)
 
-    def _continue(self, keys, origin, target, direction, iterations, spec) -> Outcome:
+    def _continue(self, keys: tuple[str, str], origin: FloatArray, target: FloatArray, direction: float,
+                  iterations: int, spec: Specification) -> Outcome:
         """Follow λ from 0 (``origin``) to 1 (``target``) in ``keys``."""
         start = Specification(keys, origin[:, None], keys, origin[:, None])
         start_guess = initial_guess(self.vehicle, self.linear, start, implied_direction(self.vehicle, start)[0])[:, 0]
@@ -290,6 +302,7 @@ class RobustSolver:
             return outcome
 
         if code == "too_deep":
+            assert y_origin is not None  # a converged state that sinks too deep
             wider = "a wider or longer track" if self.vehicle.contact == "track" else "a wider or larger wheel"
             return at_start(Outcome("too_deep", f"no steady state: even driving straight {self._too_deep(y_origin)} "
                                     f"({REASONS['too_deep']}); {wider}, a lighter vehicle or firmer ground",
@@ -309,9 +322,12 @@ class RobustSolver:
             return at_start(Outcome("no_steady_state", "no steady state found: there is none even for straight "
                                     f"driving {_straight_terms(keys, origin, implied)} ({why})",
                                     iterations=iterations, steps=steps))
+        assert w_prev is not None  # the path's start converged ("ok" or "at_rest")
         lam, step, w_last, lam_last = 0.0, 0.25, w_prev, 0.0
-        w_before, lam_before = None, None
-        rejected = None  # (code, w, y, values) of the last converged step that failed verification
+        w_before: FloatArray | None = None
+        lam_before = 0.0  # read with w_before only
+        # (code, w, y, values) of the last converged step that failed verification
+        rejected: tuple[str, FloatArray, FloatArray, FloatArray] | None = None
         end_tried = None  # the λ from which the end of the path ahead was last solved
         while lam < 1.0:
             trial = min(1.0, lam + step)
@@ -326,12 +342,14 @@ class RobustSolver:
                 iterations += its
             code, y = self._check(keys, values, w, residual, direction)
             if code == "ok":
+                assert w is not None and y is not None  # verified (_check)
                 w_before, lam_before = w_last, lam_last
                 w_last, lam_last, lam = w, trial, trial
                 y_last, residual_last = y, residual
                 step = min(step * 1.5, 0.5)
                 continue
             if code != "not_converged":
+                assert w is not None and y is not None  # converged (_check)
                 rejected = (code, w, y, values)
             if lam_last != end_tried:  # the path may end before the step's end: solve where, directly
                 end_tried = lam_last
@@ -371,7 +389,8 @@ class RobustSolver:
         asked) rather than with ``no_steady_state`` (the input cannot hold it)."""
         return code in ("lift_off", "too_deep") or code in self.model.part_reasons
 
-    def _end_ahead(self, keys, origin, target, w_last, lam_last: float, trial: float, beyond=None):
+    def _end_ahead(self, keys: tuple[str, str], origin: FloatArray, target: FloatArray, w_last: FloatArray,
+                   lam_last: float, trial: float, beyond: FloatArray | None = None) -> tuple[float, EndAhead] | None:
         """Where the path ends between λ = ``lam_last`` (its root ``w_last``) and ``trial``, solved
         directly (:func:`~handling.trim.branch_ends.end_ahead`), as ``(λ, EndAhead)``; None where
         the path is not a branch of :mod:`~handling.trim.branch_equations` (:data:`PATH_BRANCHES`:
@@ -384,7 +403,7 @@ class RobustSolver:
         mode, free, held = path
         scale = float(target[free] - origin[free])
 
-        def along(lam):  # the path's λ as the branch's free quantity
+        def along(lam: float) -> float:  # the path's λ as the branch's free quantity
             return origin[free] + lam * scale
 
         end = end_ahead(self.model, self.p, self.options, mode, float(target[held]), (along(lam_last), w_last),
@@ -392,7 +411,9 @@ class RobustSolver:
         return None if end is None else (float((end.lam - origin[free]) / scale), end)
 
     # ------------------------------------------------------------------ messages
-    def _failure_message(self, spec: Specification, y: np.ndarray, lam: float, rejected, contact=None) -> str:
+    def _failure_message(self, spec: Specification, y: FloatArray, lam: float,
+                         rejected: tuple[str, FloatArray, FloatArray, FloatArray] | None,
+                         contact: str | None = None) -> str:
         """Why the continuation stopped, in the user's terms (``contact``: the one whose margin ends
         the path, where known)."""
         out = dict(zip(self.model.output_names, y.tolist()))
@@ -425,7 +446,7 @@ class RobustSolver:
                 "input cannot hold it")
 
 
-    def _too_deep(self, y) -> str:
+    def _too_deep(self, y: ArrayLike) -> str:
         """What sinks how deep, against which limit: "the tracks sink 0.52 m, deeper than ..."."""
         out = dict(zip(self.model.output_names, np.asarray(y, dtype=float).tolist()))
         deepest = max(out[f"sinkage_{c}"] for c in self.model.contact_names)
@@ -437,16 +458,17 @@ class RobustSolver:
         return f"the wheels sink {deepest:.3g} m, {than} their radius {limit:.3g} m"
 
 
-def _success_message(w) -> str:
+def _success_message(w: FloatArray) -> str:
     text = REASONS["ok"]
     return text + (" (driving backwards, as the negative speed input asks)" if w[0] < 0 else "")
 
 
-def _direct_failure(code: str, residual: float, w, model) -> str:
+def _direct_failure(code: str, residual: float, w: FloatArray | None, model: VehicleModel) -> str:
     layout = model.trim_layout
     if code == "not_converged":
         return f"no steady state found from the guess (continuation off; solver residual {residual:.3g})"
     if code == "steer_limit":
+        assert w is not None  # a converged state beyond the validity limit
         return (f"no valid steady state: the only one found needs a steer angle of {to_shown('steer_angle', w[layout.index('steer_angle')]):.0f} deg, "
                 "beyond the validity limit")
     if code == "wheel_spin":

@@ -15,12 +15,15 @@ door alike. Whether a valid point has a steady state is the solver's question
 from __future__ import annotations
 
 from dataclasses import dataclass
+from collections.abc import Sequence
 from typing import Any, Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SpecificationError
 from ..numbers import count, real_array
+from ..typing import FloatArray
 from ..vehicle import Vehicle
 
 #: Quantities that may be fixed in a trim, with their SI units. ``radius`` is signed (+ left),
@@ -109,7 +112,7 @@ class Specification:
         """
         allowed = allowed_quantities(vehicle)
         given = {k: v for k, v in points.items() if v is not None}
-        canonical = {}
+        canonical: dict[str, str] = {}
         for key in given:
             name = canonical_name(vehicle, key)
             if name not in allowed and name != "curvature":
@@ -123,7 +126,8 @@ class Specification:
             raise SpecificationError(
                 f"a trim needs exactly two quantities fixed, got {len(canonical)} ({listed}); "
                 f"choose two of: {', '.join(sorted(allowed))} (e.g. radius and speed)")
-        user_keys = tuple(canonical)
+        first, second = canonical  # exactly two
+        user_keys = (first, second)
         columns = []
         for key in user_keys:
             columns.append(real_array(given[key], key))  # booleans, strings, huge integers refused by name
@@ -137,7 +141,7 @@ class Specification:
         for row, key in enumerate(user_keys):
             values[row] = _canonical_column(key, canonical[key], user[row])
         order = sorted(range(2), key=lambda k: canonical[user_keys[k]])
-        keys = tuple(canonical[user_keys[k]] for k in order)
+        keys = (canonical[user_keys[order[0]]], canonical[user_keys[order[1]]])
         values = values[order]
         if keys == ("curvature", "yaw_rate"):
             bad = (values[0] == 0.0) & (values[1] != 0.0)
@@ -163,7 +167,19 @@ class Specification:
         """The canonical values of one quantity (None if it is not specified)."""
         return self.values[self.keys.index(key)] if key in self.keys else None
 
-    def subset(self, index) -> "Specification":
+    def fixed(self, key: str) -> np.ndarray:
+        """The canonical values of a quantity the points fix (:meth:`column` of one that is there).
+
+        Raises
+        ------
+        KeyError
+            If ``key`` is not one of :attr:`keys`.
+        """
+        if key not in self.keys:
+            raise KeyError(f"{key!r} is not fixed by the points (they fix {self.keys[0]} and {self.keys[1]})")
+        return self.values[self.keys.index(key)]
+
+    def subset(self, index: NDArray[np.bool_] | NDArray[np.integer[Any]] | Sequence[int]) -> "Specification":
         """The points at ``index`` (an index array or a boolean mask)."""
         return Specification(self.user_keys, self.user_values[:, index], self.keys, self.values[:, index])
 
@@ -181,7 +197,7 @@ def check_count(points: int, max_points: int | None = None) -> None:
     """Refuse more than ``max_points`` points (default :data:`MAX_POINTS`) in one batch, saying
     how much memory they would take and how to raise the limit. Callers that build a grid check
     its size with this before building it."""
-    limit = MAX_POINTS if max_points is None else count(max_points, "max_points")
+    limit = MAX_POINTS if max_points is None else count(max_points, "max_points", none=False)
     if points > limit:
         default = " (the default maximum, MAX_POINTS)" if limit == MAX_POINTS else ""
         raise SpecificationError(
@@ -191,7 +207,7 @@ def check_count(points: int, max_points: int | None = None) -> None:
             "BatchTrimmer, batch_trim) if the memory is there")
 
 
-def check_guess(guess, points: int, unknowns: int = 5) -> np.ndarray:
+def check_guess(guess: Any, points: int, unknowns: int = 5) -> FloatArray:
     """First guesses (u, v, r, input_1, input_2) given by a caller as a (5, ``points``) array:
     five numbers (for every point), or a (5, N) array; anything else is refused naming what was
     given (it was a raw ``ValueError`` of NumPy's reshape). NaN is kept: a warm start from a
@@ -276,23 +292,23 @@ def implied_direction(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray
     keys = set(spec.keys)
     names = vehicle.input_names
     if "mean_speed_input" in keys:
-        direction, by_input = np.sign(spec.column("mean_speed_input")), np.ones(n, dtype=bool)
+        direction, by_input = np.sign(spec.fixed("mean_speed_input")), np.ones(n, dtype=bool)
     elif set(names) <= keys:
-        direction = np.sign(vehicle.steering_kind.mean_speed_input(spec.column(names[0]), spec.column(names[1])))
+        direction = np.sign(vehicle.steering_kind.mean_speed_input(spec.fixed(names[0]), spec.fixed(names[1])))
         by_input = np.ones(n, dtype=bool)
     elif keys & set(names):
         side = next(k for k in spec.keys if k in names)
-        value = spec.column(side)
+        value = spec.fixed(side)
         if "steering_input" in keys:  # V_L = V(1 - sigma/2), V_R = V(1 + sigma/2)
-            sigma = spec.column("steering_input")
+            sigma = spec.fixed("steering_input")
             value = value / ((1 - 0.5 * sigma) if side == names[0] else (1 + 0.5 * sigma))
         direction, by_input = np.sign(value), np.ones(n, dtype=bool)
     elif keys == {"yaw_rate", "lateral_acceleration"}:
-        direction = np.sign(spec.column("yaw_rate") * spec.column("lateral_acceleration"))
+        direction = np.sign(spec.fixed("yaw_rate") * spec.fixed("lateral_acceleration"))
     elif keys == {"curvature", "lateral_acceleration"}:
-        direction = np.sign(spec.column("curvature") * spec.column("lateral_acceleration"))
+        direction = np.sign(spec.fixed("curvature") * spec.fixed("lateral_acceleration"))
     elif keys == {"curvature", "yaw_rate"}:
-        direction = np.sign(spec.column("curvature") * spec.column("yaw_rate"))
+        direction = np.sign(spec.fixed("curvature") * spec.fixed("yaw_rate"))
     return direction, by_input
 
 

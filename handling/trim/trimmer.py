@@ -9,12 +9,18 @@ they give the same answers.
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+import threading
+from collections import OrderedDict
+from typing import Any, Iterable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import SpecificationError
 from ..model import ModelOptions
+from ..model.registry import on_clear
+from ..vehicle import load_vehicle
+from ..vehicle.files import VehicleLike
 from ..numbers import real_array
 from .engine import TrimEngine
 from .result import TrimBatch, TrimResult
@@ -55,18 +61,56 @@ def grid_specification(engine: TrimEngine, axes: dict[str, Iterable[float]]) -> 
     return engine.specification({outer_name: np.repeat(outer, inner.size), inner_name: np.tile(inner, outer.size)})
 
 
-def trimmer(vehicle, model_options: ModelOptions | None = None, compiled: bool | None = None) -> Trimmer:
+def trimmer(vehicle: VehicleLike, model_options: ModelOptions | None = None, compiled: bool | None = None) -> Trimmer:
     """A :class:`Trimmer` for a vehicle (cheap: the graph and its Functions come from the registry)."""
     return Trimmer(vehicle, model_options, compiled=compiled)
 
 
-def trim(vehicle, *, guess: Sequence[float] | None = None, model_options: ModelOptions | None = None,
-         compiled: bool | None = None, **spec) -> TrimResult:
+#: Engines :func:`trim` and :func:`sweep` keep between calls (a loop over points builds its
+#: vehicle's engine once), the least recently used dropped beyond :data:`KEPT_ENGINES`.
+_ENGINES: "OrderedDict[tuple, Trimmer]" = OrderedDict()
+KEPT_ENGINES = 16
+_ENGINES_LOCK = threading.Lock()
+
+
+def _kept_trimmer(vehicle: VehicleLike, model_options: ModelOptions | None, compiled: bool | None) -> Trimmer:
+    """The engine of ``(vehicle, model_options, compiled)``, built on first use and kept (an
+    engine is read-only once built and serves several threads at once); emptied with
+    :func:`handling.clear_caches`."""
+    loaded = load_vehicle(vehicle)
+    try:
+        key = (loaded, model_options, compiled)
+        hash(key)
+    except TypeError:  # an unhashable variant: built each time, as trimmer() does
+        return trimmer(loaded, model_options, compiled)
+    with _ENGINES_LOCK:
+        engine = _ENGINES.get(key)
+        if engine is not None:
+            _ENGINES.move_to_end(key)
+            return engine
+    engine = trimmer(loaded, model_options, compiled)
+    with _ENGINES_LOCK:
+        _ENGINES[key] = engine
+        while len(_ENGINES) > KEPT_ENGINES:
+            _ENGINES.popitem(last=False)
+    return engine
+
+
+def _forget_engines() -> None:
+    with _ENGINES_LOCK:
+        _ENGINES.clear()
+
+
+on_clear(_forget_engines)
+
+
+def trim(vehicle: VehicleLike, *, guess: Sequence[float] | None = None, model_options: ModelOptions | None = None,
+         compiled: bool | None = None, **spec: Any) -> TrimResult:
     """Solve the steady state of a vehicle for two fixed quantities.
 
     Parameters
     ----------
-    vehicle : Vehicle, str or path
+    vehicle : Vehicle, str or path-like
         A vehicle, a shipped name (``"8rwtv"``) or a TOML path.
     guess : sequence of 5 floats, optional
         Initial (u, v, r, input_1, input_2); default: kinematic/linear estimate.
@@ -105,10 +149,10 @@ def trim(vehicle, *, guess: Sequence[float] | None = None, model_options: ModelO
     >>> result = trim("8rwtv", radius=100.0, speed=7.0)
     >>> result.success, round(result.steering_input, 4)  # doctest: +SKIP
     """
-    return trimmer(vehicle, model_options, compiled).solve(guess=guess, **spec)
+    return _kept_trimmer(vehicle, model_options, compiled).solve(guess=guess, **spec)
 
 
-def sweep(vehicle, *, model_options: ModelOptions | None = None, progress: bool | None = None,
+def sweep(vehicle: VehicleLike, *, model_options: ModelOptions | None = None, progress: bool | None = None,
           **axes: Iterable[float]) -> list[TrimResult]:
     """Trims over the cross product of two quantities (see :meth:`Trimmer.sweep`)."""
-    return trimmer(vehicle, model_options).sweep(progress=progress, **axes)
+    return _kept_trimmer(vehicle, model_options, None).sweep(progress=progress, **axes)

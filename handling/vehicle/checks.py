@@ -10,6 +10,7 @@ from typing import Any, Callable
 from ..errors import VehicleError
 from ..inputs import as_float
 
+#: A per-axle parameter: one value for every axle, or one per axle from the front.
 PerAxle = float | tuple[float, ...]
 
 

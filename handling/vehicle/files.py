@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Callable, Iterable
 from importlib import resources
+from importlib.resources.abc import Traversable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 from ..errors import TerrainError, VehicleError
 from ..inputs import parse_toml, read_toml
@@ -22,7 +24,7 @@ from .laws import LAW_PARAMETERS
 from .parameters import MAX_AXLES, Axles, Environment, Ground, Hull, Vehicle
 from .powertrain import Powertrain
 from .suspension import Suspension
-from .terrain import TERRAIN_PARAMETERS, load_terrain
+from .terrain import TERRAIN_PARAMETERS, Terrain, load_terrain
 
 _TOP_KEYS = {"name", "steering", "contact", "driveline", "description", "hull", "axles", "ground", "environment",
              "powertrain", "suspension"}
@@ -40,7 +42,7 @@ _OPTIONAL = {"hull": {"overall_length", "overall_width", "ground_clearance"},
                        "longitudinal_relaxation_length"},
              "ground": set(LAW_PARAMETERS) | {"terrain"},
              "environment": {"cross_slope"}}
-def file_keys() -> frozenset:
+def file_keys() -> frozenset[str]:
     """Every numeric-or-not key of a vehicle file's sections (``[hull]``, ``[axles]``, ``[ground]``,
     ``[environment]``, ``[suspension]``, ``[powertrain]``), without the section."""
     keys = set().union(*_SECTION_KEYS.values(), LAW_PARAMETERS)
@@ -49,9 +51,12 @@ def file_keys() -> frozenset:
 
 #: the order in which the shipped vehicles are listed (the thesis's)
 _SHIPPED_ORDER = ("aswv", "sswv", "6rwtv", "8rwtv", "10rwtv")
+#: What every function taking a vehicle accepts (:func:`load_vehicle`): a :class:`Vehicle`, a
+#: shipped vehicle's name or the path of a vehicle file.
+VehicleLike: TypeAlias = Vehicle | str | Path
 
 
-def _shipped_folder():
+def _shipped_folder() -> Traversable:
     return resources.files("handling.vehicle") / "shipped"
 
 
@@ -149,7 +154,8 @@ def vehicle_from_dict(data: dict[str, Any], source: str = "<memory>") -> Vehicle
         raise error.with_source(source) from None
 
 
-def _optional_table(table, section: str, cls, required) -> dict | None:
+def _optional_table(table: Any, section: str, cls: type[Powertrain | Suspension],
+                    required: Iterable[str]) -> dict[str, Any] | None:
     """An optional table (``[powertrain]``, ``[suspension]``) checked for unknown and missing keys
     against the dataclass ``cls`` (``required`` its keys a table must give), or None if absent."""
     if table is None:
@@ -166,7 +172,7 @@ def _optional_table(table, section: str, cls, required) -> dict | None:
     return table
 
 
-def _powertrain(table) -> Powertrain | None:
+def _powertrain(table: Any) -> Powertrain | None:
     """The ``[powertrain]`` table (optional) as a :class:`Powertrain`."""
     table = _optional_table(table, "powertrain", Powertrain, ("max_power", "transmission_efficiency",
                                                               "max_peripheral_speed", "driveline_inertia",
@@ -184,7 +190,7 @@ PART_SWITCHES = {"powertrain": "the vehicle without its powertrain and steering 
                  "lag": "the vehicle without its contacts' relaxation lengths: forces that follow the slips at once"}
 
 
-def part_switches(data: dict, error) -> dict:
+def part_switches(data: dict[str, Any], error: Callable[[str, str], Exception]) -> dict[str, bool]:
     """``{"powertrain": bool, "roll": bool, "lag": bool}`` of a specification's :data:`PART_SWITCHES` (true where
     absent); ``error(key, reason)`` makes the exception for a value that is not true or false."""
     switches = {}
@@ -196,7 +202,7 @@ def part_switches(data: dict, error) -> dict:
     return switches
 
 
-def _suspension(table) -> Suspension | None:
+def _suspension(table: Any) -> Suspension | None:
     """The ``[suspension]`` table (optional) as a :class:`Suspension`."""
     required = sorted({f.name for f in dataclasses.fields(Suspension)} - set(Suspension.OPTIONAL))
     table = _optional_table(table, "suspension", Suspension, required)
@@ -219,7 +225,7 @@ def _terrain_parameters(ground: dict[str, Any], source: str) -> dict[str, Any]:
     return {**values, "terrain": terrain.name}
 
 
-def with_terrain(vehicle, terrain, base: Path | None = None) -> Vehicle:
+def with_terrain(vehicle: str | Path | Vehicle, terrain: str | Path | Terrain, base: Path | None = None) -> Vehicle:
     """The vehicle on a soft terrain: its ground law replaced by ``bekker_janosi`` with the
     terrain's soil (a :class:`~handling.vehicle.terrain.Terrain`, a shipped name or a path).
 
@@ -246,7 +252,7 @@ def with_terrain(vehicle, terrain, base: Path | None = None) -> Vehicle:
         raise error.with_source(vehicle.source) from None
 
 
-def load_vehicle(name_or_path: str | Path | Vehicle) -> Vehicle:
+def load_vehicle(name_or_path: VehicleLike) -> Vehicle:
     """Load a vehicle: a shipped name (``"8rwtv"``, case-insensitive) or a path to a TOML file.
 
     A :class:`Vehicle` passes through unchanged, so every API function accepts all three.
@@ -303,7 +309,7 @@ def _ascii(text: str) -> str:
                    else f"\\U{ord(char):08X}" for char in text)
 
 
-def _toml_value(value, key: str) -> str:
+def _toml_value(value: Any, key: str) -> str:
     if isinstance(value, str):
         return _toml_string(value, key)
     if isinstance(value, list):
@@ -311,7 +317,7 @@ def _toml_value(value, key: str) -> str:
     return repr(float(value)) if isinstance(value, float) else repr(value)
 
 
-def vehicle_toml(vehicle, comment: str | None = None) -> str:
+def vehicle_toml(vehicle: str | Path | Vehicle, comment: str | None = None) -> str:
     """The vehicle as the text of a vehicle file (its resolved keys, :meth:`Vehicle.to_dict`; a
     shipped terrain by name), readable by :func:`load_vehicle`; ``comment`` as a first line."""
     data = load_vehicle(vehicle).to_dict()

@@ -66,6 +66,7 @@ LAW_SCHEMAS: dict[str, LawSchema] = {
 #: and the length of a track's ground contact or the diameter of a wheel (m).
 CONTACT_GEOMETRY = {"track": ("contact_width", "contact_length"), "tyre": ("contact_width", "wheel_diameter")}
 
+#: The names of the force laws a vehicle file's ``[ground] law`` may name.
 FORCE_LAWS = tuple(LAW_SCHEMAS)
 
 #: every law parameter a [ground] table may hold (each law takes its own subset)

@@ -24,6 +24,7 @@ from .steering import STEERING_KINDS, SteeringKind
 from .suspension import Suspension
 from .terrain import check_soil, shipped_terrains
 
+#: The contact kinds a vehicle file's top-level ``contact`` key names: tracks or tyres.
 CONTACT_KINDS = ("track", "tyre")
 #: drivelines of an Ackermann-steered (wheeled) vehicle; see :class:`Vehicle`
 DRIVELINES = ("locked", "open")
@@ -40,7 +41,7 @@ MAX_AXLES = 100
 CONTACT_RELAXATION = "contact"
 
 
-def _set(obj, name: str, value) -> None:
+def _set(obj: object, name: str, value: object) -> None:
     object.__setattr__(obj, name, value)
 
 
@@ -81,7 +82,7 @@ class Hull:
     overall_width: float | None = None
     ground_clearance: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _set(self, "mass", bounded(self.mass, "hull.mass"))
         _set(self, "yaw_inertia", positive(self.yaw_inertia, "hull.yaw_inertia"))
         _set(self, "cg_height", non_negative(self.cg_height, "hull.cg_height"))
@@ -96,7 +97,7 @@ class Hull:
                                "hull.overall_width")
 
 
-def _relaxation_length(value, key: str):
+def _relaxation_length(value: Any, key: str) -> PerAxle | str:
     """A relaxation-length key's value: one length or one per axle (0: none), or ``"contact"``."""
     if isinstance(value, str):
         if value.strip().lower() != CONTACT_RELAXATION:
@@ -104,7 +105,7 @@ def _relaxation_length(value, key: str):
                                f"shares from its contact geometry), got {value!r}", key)
         return CONTACT_RELAXATION
 
-    def length(item, item_key):  # 0: that axle's forces follow its slips at once
+    def length(item: Any, item_key: str) -> float:  # 0: that axle's forces follow its slips at once
         item = number(item, item_key)
         return item if item == 0.0 else within(item, item_key, 1e-3, 20.0, "a contact builds its force over "
                                                "millimetres to metres of rolling (heavy tyres 0.5-1 m; 0 for none)", "m")
@@ -171,7 +172,7 @@ class Axles:
     relaxation_length: PerAxle | str | None = None
     longitudinal_relaxation_length: PerAxle | str | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.positions, (list, tuple)):
             raise VehicleError("must be a list of axle positions, front first", "axles.positions")
         if len(self.positions) > MAX_AXLES:
@@ -237,7 +238,7 @@ class Axles:
     @property
     def lags(self) -> bool:
         """Whether any contact builds its force over a relaxation length (the relaxation part is on)."""
-        return any(lengths == CONTACT_RELAXATION or (lengths is not None and any(per_axle(lengths, len(self.positions))))
+        return any(isinstance(lengths, str) or (lengths is not None and any(per_axle(lengths, len(self.positions))))
                    for lengths in (self.relaxation_length, self.longitudinal_relaxation_length))
 
     @property
@@ -308,7 +309,7 @@ class Ground:
     shear_deformation_modulus: float | None = None
     terrain: str | None = field(default=None, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.law, str) or self.law not in LAW_SCHEMAS:
             raise VehicleError(f"unknown force law {self.law!r}; choose one of {', '.join(FORCE_LAWS)}",
                                "ground.law")
@@ -364,10 +365,10 @@ class Environment:
     ----------
     grade : float
         Longitudinal grade θ of the road in the direction of the vehicle's x axis, rad
-        (+ uphill), |θ| < π/4.
+        (+ uphill), ``|θ| < π/4``.
     cross_slope : float
         The road's slope across the vehicle, θ_c, rad (+: the left side higher, so that gravity
-        pulls the vehicle to its right), |θ_c| < π/4. A file without the key stands on ground level
+        pulls the vehicle to its right), ``|θ_c| < π/4``. A file without the key stands on ground level
         across (0). Grade and cross slope are those under the vehicle at the heading ψ = 0 (every
         trim); the ground is a plane, so at another heading of a transient they turn with the
         vehicle (docs/design.md §4).
@@ -382,7 +383,7 @@ class Environment:
     gravity: float
     cross_slope: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for key in ("grade", "cross_slope"):
             slope = number(getattr(self, key), f"environment.{key}")
             if abs(slope) >= math.pi / 4:
@@ -453,7 +454,7 @@ class Vehicle:
     description: str = field(default="", compare=False)
     source: str = field(default="<memory>", compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise VehicleError("must be a non-empty string", "name")
         if not isinstance(self.description, str):
@@ -469,15 +470,15 @@ class Vehicle:
             if not isinstance(getattr(self, name), cls):
                 raise VehicleError(f"must be a {cls.__name__}", name)
         n = self.axles.count
-        expanded = {}
+        expanded: dict[str, Any] = {}
         for name in LAW_SCHEMAS[self.ground.law].per_axle:
             value = getattr(self.ground, name)
             if isinstance(value, tuple) and len(value) != n:
                 raise VehicleError(f"has {len(value)} values for {n} axles", f"ground.{name}")
             expanded[name] = per_axle(value, n)
         # per-axle values are stored one per axle, so that equal vehicles compare equal
-        lengths = {name: self._relaxation_lengths(name, n) for name in ("relaxation_length",
-                                                                       "longitudinal_relaxation_length")}
+        lengths: dict[str, Any] = {name: self._relaxation_lengths(name, n) for name in ("relaxation_length",
+                                                                                        "longitudinal_relaxation_length")}
         _set(self, "axles", dataclasses.replace(
             self.axles, suspension_stiffness=per_axle(self.axles.suspension_stiffness, n), **lengths))
         _set(self, "ground", dataclasses.replace(self.ground, **expanded))
@@ -555,7 +556,7 @@ class Vehicle:
             raise VehicleError(f"must be at least the axle span ({self.axles.span:g} m): the road wheels stand on "
                                f"the track's ground contact, got {length:g} m", "axles.contact_length")
 
-    def _relaxation_lengths(self, name: str, n: int):
+    def _relaxation_lengths(self, name: str, n: int) -> tuple[float, ...] | str | None:
         """``axles.<name>`` checked against this vehicle: one value per axle, or ``"contact"`` on a
         track with its length on the ground."""
         value, key = getattr(self.axles, name), f"axles.{name}"
@@ -623,8 +624,10 @@ class Vehicle:
         drive = None if self.powertrain is None else ("powertrain", self.powertrain.steering_drive)
         lock = None if self.axles.max_steer_angle is None else "steering_lock"
         roll = None if self.suspension is None else "roll"
-        def relaxing(lengths):  # which axles relax, or "contact"
-            return lengths if lengths is None or lengths == CONTACT_RELAXATION else tuple(v > 0 for v in lengths)
+        def relaxing(lengths: PerAxle | str | None) -> tuple[bool, ...] | str | None:  # which axles relax, or "contact"
+            if lengths is None or isinstance(lengths, str):
+                return lengths
+            return tuple(v > 0 for v in per_axle(lengths, self.axle_count))
         lag = (("relaxation", relaxing(self.axles.relaxation_length),
                 relaxing(self.axles.longitudinal_relaxation_length)) if self.axles.lags else None)
         return (self.axle_count, self.steering, self.contact, self.axles.steered, self.ground.law, self.driveline,

@@ -19,7 +19,7 @@ from .checks import positive, within
 STEERING_DRIVES = ("regenerative", "braked")
 
 
-def _set(obj, name: str, value) -> None:
+def _set(obj: object, name: str, value: object) -> None:
     object.__setattr__(obj, name, value)
 
 
@@ -69,7 +69,7 @@ class Powertrain:
     max_steering_power: float | None = None
     steering_response_time: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _set(self, "max_power", positive(self.max_power, "powertrain.max_power"))
         _set(self, "transmission_efficiency",
              within(self.transmission_efficiency, "powertrain.transmission_efficiency", 1e-3, 1.0,

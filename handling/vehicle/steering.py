@@ -25,12 +25,15 @@ code that differs by kind asks the kind.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import SpecificationError
+from ..typing import Expression, FloatArray, Quantity, Value
 from ..units import ANGLE
 
 #: The skid-steering input at which the inner side stands still (V_L = 0 in a left turn: σ = 2);
@@ -42,7 +45,8 @@ SIGMA_LIMIT = 2.0
 SIGMA_DIAGRAM = 1.25 * SIGMA_LIMIT
 
 
-def ackermann_wheel_angles(steer_angle, wheelbase, track_width, ackermann):
+def ackermann_wheel_angles(steer_angle: Value, wheelbase: Value, track_width: Value,
+                           ackermann: Value) -> tuple[Value, Value]:
     r"""Left and right road-wheel angles of a steered axle.
 
     Parameters
@@ -135,19 +139,19 @@ class SteeringKind:
         """Names of the vehicle's two inputs (for skid steering they depend on the contact)."""
         raise NotImplementedError
 
-    def steering_input(self, first, second):
+    def steering_input(self, first: Expression, second: Expression) -> Expression:
         """The steering input from the vehicle's two inputs (numbers, arrays or symbols)."""
         raise NotImplementedError
 
-    def mean_speed_input(self, first, second):
+    def mean_speed_input(self, first: Expression, second: Expression) -> Expression:
         """The mean speed input from the vehicle's two inputs, m/s."""
         raise NotImplementedError
 
-    def inputs(self, steering, mean):
+    def inputs(self, steering: Expression, mean: Expression) -> tuple[Expression, Expression]:
         """The vehicle's two inputs from a steering input and a mean speed input."""
         raise NotImplementedError
 
-    def steering_residual(self, first, second, target):
+    def steering_residual(self, first: Value, second: Value, target: Value) -> Value:
         """A residual that is zero when the inputs hold the steering input ``target``.
 
         Notes
@@ -163,12 +167,14 @@ class SteeringKind:
         name is returned unchanged."""
         return input_name
 
-    def beyond_limit(self, first, second, max_steer_angle: float):
+    def beyond_limit(self, first: float | FloatArray, second: float | FloatArray,
+                     max_steer_angle: float) -> np.bool_ | NDArray[np.bool_]:
         """Whether the inputs steer beyond the validity limit (an Ackermann steer angle larger
         than ``max_steer_angle``; skid steering has no such limit). Works on arrays."""
         raise NotImplementedError
 
-    def margins(self, first, second, slips: dict, max_steer_angle: float, max_wheel_slip: float) -> list:
+    def margins(self, first: Value, second: Value, slips: Mapping[str, Value], max_steer_angle: float,
+                max_wheel_slip: float) -> list[tuple[str, str | None, Value]]:
         """``[(reason, contact, margin), ...]``: the validity margins the steering kind sets on a
         steady state with inputs ``first``, ``second`` and longitudinal slips ``slips``
         (``{contact: s_x}``), each ≥ 0 inside validity (symbols or numbers).
@@ -185,7 +191,9 @@ class SteeringKind:
         and a locked Ackermann drive): their slips then add yaw damping (docs/design.md §6)."""
         raise NotImplementedError
 
-    def contact_inputs(self, first, second, positions, steered, track_width, ackermann=None, split=None):
+    def contact_inputs(self, first: Value, second: Value, positions: Sequence[Value], steered: tuple[int, ...],
+                       track_width: Value, ackermann: Value | None = None,
+                       split: ca.SX | None = None) -> tuple[list[Value], list[Value], Value | None]:
         """Every contact's wheel angle and peripheral speed from the vehicle's two inputs (front
         first, left first), and the drive's one wheel-speed input where it has one (else None).
 
@@ -204,7 +212,8 @@ class SteeringKind:
         """
         raise NotImplementedError
 
-    def linear_steering(self, C, S, Q, P, Rk, determinant, mass, longitudinal, track_width) -> dict:
+    def linear_steering(self, C: Value, S: Value, Q: Value, P: Value, Rk: Value, determinant: Value, mass: Value,
+                        longitudinal: Value, track_width: Value) -> dict[str, Value]:
         """The linear model's steering terms of this kind (docs/design.md §6): the equivalent
         wheelbase L_eq (steering input per curvature at low speed) and the thesis's published K
         and L_eq where the kind has them (NaN otherwise); arithmetic only, so it works on floats,
@@ -229,11 +238,11 @@ class SteeringKind:
         raise NotImplementedError
 
     # -------------------------------------------------------------- people
-    def to_display(self, value: float) -> float:
+    def to_display(self, value: Quantity) -> Quantity:
         """SI -> the unit a person sees (degrees of δ, or σ itself)."""
         return value * self.display_factor
 
-    def from_display(self, value: float) -> float:
+    def from_display(self, value: Quantity) -> Quantity:
         """The unit a person types -> SI."""
         return value / self.display_factor
 
@@ -269,38 +278,43 @@ class SteeringKind:
 
 
 class _Ackermann(SteeringKind):
-    def input_names(self, contact):
+    def input_names(self, contact: str) -> tuple[str, str]:
         return ("steer_angle", "wheel_speed")
 
-    def steering_input(self, first, second):
+    def steering_input(self, first: Expression, second: Expression) -> Expression:
         return first
 
-    def mean_speed_input(self, first, second):
+    def mean_speed_input(self, first: Expression, second: Expression) -> Expression:
         return second
 
-    def inputs(self, steering, mean):
+    def inputs(self, steering: Expression, mean: Expression) -> tuple[Expression, Expression]:
         return steering, mean
 
-    def steering_residual(self, first, second, target):
+    def steering_residual(self, first: Value, second: Value, target: Value) -> Value:
         return first - target
 
-    def handling_name(self, input_name):
+    def handling_name(self, input_name: str) -> str:
         return {"steer_angle": "steering_input", "wheel_speed": "mean_speed_input"}.get(input_name, input_name)
 
-    def beyond_limit(self, first, second, max_steer_angle):
-        return abs(first) > max_steer_angle
+    def beyond_limit(self, first: float | FloatArray, second: float | FloatArray,
+                     max_steer_angle: float) -> np.bool_ | NDArray[np.bool_]:
+        return np.abs(first) > max_steer_angle
 
-    def margins(self, first, second, slips, max_steer_angle, max_wheel_slip):
-        steer = self.steering_input(first, second)
-        out = [("steer_limit", None, max_steer_angle - steer), ("steer_limit", None, max_steer_angle + steer)]
+    def margins(self, first: Value, second: Value, slips: Mapping[str, Value], max_steer_angle: float,
+                max_wheel_slip: float) -> list[tuple[str, str | None, Value]]:
+        steer = first  # the steering input (steering_input) is the steer angle
+        out: list[tuple[str, str | None, Value]] = [("steer_limit", None, max_steer_angle - steer),
+                                                     ("steer_limit", None, max_steer_angle + steer)]
         for contact, slip in slips.items():
             out += [("wheel_spin", contact, max_wheel_slip - slip), ("wheel_spin", contact, max_wheel_slip + slip)]
         return out
 
-    def imposes_side_speeds(self, driveline):
+    def imposes_side_speeds(self, driveline: str | None) -> bool:
         return driveline != "open"
 
-    def contact_inputs(self, first, second, positions, steered, track_width, ackermann=None, split=None):
+    def contact_inputs(self, first: Value, second: Value, positions: Sequence[Value], steered: tuple[int, ...],
+                       track_width: Value, ackermann: Value | None = None,
+                       split: ca.SX | None = None) -> tuple[list[Value], list[Value], Value | None]:
         # δ of the first steered axle; the others about one turn centre on the unsteered axles'
         # mean position, tan δ_i = (l_i / l_1) tan δ; each split into left and right by the
         # Ackermann share (docs/decisions.md D5); every wheel at V_w, or V_w ∓ d_i when open
@@ -308,11 +322,14 @@ class _Ackermann(SteeringKind):
         n = len(positions)
         reference = sum(positions[i] for i in range(n) if i + 1 not in steered) / (n - len(steered))
         base = positions[steered[0] - 1] - reference
-        angles, peripheral = [], []
+        angles: list[Value] = []
+        peripheral: list[Value] = []
         for i in range(n):
             if i + 1 in steered:
                 wheelbase = positions[i] - reference
                 axle_angle = ca.atan2(wheelbase / base * ca.sin(steer), ca.cos(steer))
+                if ackermann is None:
+                    raise TypeError("a steered axle needs the Ackermann share")
                 left, right = ackermann_wheel_angles(axle_angle, wheelbase, track_width, ackermann)
             else:
                 left = right = 0.0
@@ -320,73 +337,82 @@ class _Ackermann(SteeringKind):
             peripheral += [wheel_speed - split[i], wheel_speed + split[i]] if split is not None else [wheel_speed] * 2
         return angles, peripheral, wheel_speed
 
-    def linear_steering(self, C, S, Q, P, Rk, determinant, mass, longitudinal, track_width):
+    def linear_steering(self, C: Value, S: Value, Q: Value, P: Value, Rk: Value, determinant: Value, mass: Value,
+                        longitudinal: Value, track_width: Value) -> dict[str, Value]:
         published = C * Q - S * S
         steer_moment = C * Rk - S * P
         return {"stability_factor_published": -mass * S / published,
                 "equivalent_wheelbase": determinant / steer_moment,
                 "equivalent_wheelbase_published": published / steer_moment}
 
-    def steering_limit(self, max_steer_angle):
+    def steering_limit(self, max_steer_angle: float) -> float:
         return max_steer_angle
 
-    def diagram_bound(self):
+    def diagram_bound(self) -> float:
         return math.inf
 
-    def format(self, value, digits=4):
+    def format(self, value: float, digits: int = 4) -> str:
         return f"{self.to_display(value):.{digits}g}°"
 
 
 class _Skid(SteeringKind):
-    def input_names(self, contact):
+    def input_names(self, contact: str) -> tuple[str, str]:
         speed = "track_speed" if contact == "track" else "wheel_speed"
         return (f"{speed}_left", f"{speed}_right")
 
-    def steering_input(self, first, second):
+    def steering_input(self, first: Expression, second: Expression) -> Expression:
         return (second - first) / (0.5 * (first + second))
 
-    def mean_speed_input(self, first, second):
+    def mean_speed_input(self, first: Expression, second: Expression) -> Expression:
         return 0.5 * (first + second)
 
-    def inputs(self, steering, mean):
+    def inputs(self, steering: Expression, mean: Expression) -> tuple[Expression, Expression]:
         # sigma = (V_R - V_L)/((V_R + V_L)/2)  =>  V_L = V(1 - sigma/2), V_R = V(1 + sigma/2)
         return mean * (1 - 0.5 * steering), mean * (1 + 0.5 * steering)
 
-    def steering_residual(self, first, second, target):
+    def steering_residual(self, first: Value, second: Value, target: Value) -> Value:
         return (second - first) - target * 0.5 * (first + second)
 
-    def handling_name(self, input_name):
+    def handling_name(self, input_name: str) -> str:
         return "steering_input" if input_name == "sigma" else input_name
 
-    def beyond_limit(self, first, second, max_steer_angle):
+    def beyond_limit(self, first: float | FloatArray, second: float | FloatArray,
+                     max_steer_angle: float) -> np.bool_ | NDArray[np.bool_]:
         return np.zeros(np.shape(first), dtype=bool)
 
-    def imposes_side_speeds(self, driveline):
+    def imposes_side_speeds(self, driveline: str | None) -> bool:
         return True
 
-    def contact_inputs(self, first, second, positions, steered, track_width, ackermann=None, split=None):
+    def contact_inputs(self, first: Value, second: Value, positions: Sequence[Value], steered: tuple[int, ...],
+                       track_width: Value, ackermann: Value | None = None,
+                       split: ca.SX | None = None) -> tuple[list[Value], list[Value], Value | None]:
         # no wheel is steered: each side's contacts run at that side's peripheral speed
         n = len(positions)
         return [0.0] * (2 * n), [first, second] * n, None
 
-    def linear_steering(self, C, S, Q, P, Rk, determinant, mass, longitudinal, track_width):
+    def linear_steering(self, C: Value, S: Value, Q: Value, P: Value, Rk: Value, determinant: Value, mass: Value,
+                        longitudinal: Value, track_width: Value) -> dict[str, Value]:
         return {"stability_factor_published": math.nan,
                 "equivalent_wheelbase": determinant / (C * longitudinal * track_width / 2),
                 "equivalent_wheelbase_published": math.nan}
 
-    def steering_limit(self, max_steer_angle):
+    def steering_limit(self, max_steer_angle: float) -> float:
         return SIGMA_LIMIT
 
-    def diagram_bound(self):
+    def diagram_bound(self) -> float:
         return SIGMA_DIAGRAM
 
-    def format(self, value, digits=4):
+    def format(self, value: float, digits: int = 4) -> str:
         return f"σ {value:.{digits}g}"
 
 
+#: Ackermann steering: the inputs are the steer angle δ (rad; degrees at the CLI), the steering
+#: input, and the wheel speed V_w.
 ACKERMANN: SteeringKind = _Ackermann("ackermann", "δ", "steer angle", ANGLE.si, ANGLE.shown, ANGLE.factor,
                                      "steer-angle", "step-angle", point_turn=False, limits_wheel_slip=True,
                                      steers_wheels=True, column="steer_angle_rad", gain_unit="rad")
+#: Skid steering: the inputs are the two sides' peripheral speeds V_L and V_R; the steering input
+#: is σ = (V_R − V_L)/((V_R + V_L)/2).
 SKID: SteeringKind = _Skid("skid", "σ", "skid-steering input", "-", "-", 1.0, "sigma", "step-sigma",
                            point_turn=True, limits_wheel_slip=False, steers_wheels=False, column="sigma",
                            gain_unit="unit sigma")

@@ -10,16 +10,17 @@ Without the table the vehicle keeps the rigid load transfer of the thesis (3.28)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Callable
 
 from ..errors import VehicleError
 from .checks import PerAxle, non_negative, per_axle, positive, within
 
 
-def _set(obj, name: str, value) -> None:
+def _set(obj: object, name: str, value: object) -> None:
     object.__setattr__(obj, name, value)
 
 
-def _per_axle(value, key: str, check) -> PerAxle:
+def _per_axle(value: Any, key: str, check: Callable[[Any, str], float]) -> PerAxle:
     """One checked value, or a tuple of them (one per axle)."""
     if isinstance(value, (list, tuple)):
         if not value:
@@ -83,7 +84,7 @@ class Suspension:
     #: the keys a file may leave out (0: none)
     OPTIONAL = ("roll_steer", "roll_camber", "camber_stiffness")
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _set(self, "roll_inertia", positive(self.roll_inertia, "suspension.roll_inertia"))
         _set(self, "unsprung_mass", _per_axle(self.unsprung_mass, "suspension.unsprung_mass", non_negative))
         _set(self, "roll_centre_height",
@@ -119,34 +120,43 @@ class Suspension:
             values[key] = per_axle(value, count)
         return Suspension(roll_inertia=self.roll_inertia, **values)
 
+    def _expanded(self, key: str) -> tuple[float, ...]:
+        """The per-axle key ``key``, one value per axle (the suspension expanded, :meth:`for_axles`)."""
+        value = getattr(self, key)
+        if not isinstance(value, tuple):
+            raise TypeError(f"suspension.{key} is not expanded per axle (Suspension.for_axles)")
+        return value
+
     def check_vehicle(self, mass: float, cg_height: float, wheel_centre: float, steers_wheels: bool,
                       tyres: bool) -> None:
         """The suspension (expanded per axle, :meth:`for_axles`) fits the vehicle: the unsprung
         masses well under the vehicle's mass, the sprung mass's centre of gravity above every roll
         centre, roll steer only where the wheels steer, roll camber and camber thrust only on tyres."""
-        unsprung = sum(self.unsprung_mass)
+        unsprung = sum(self._expanded("unsprung_mass"))
         if unsprung >= 0.5 * mass:
             raise VehicleError(f"sum to {unsprung:g} kg of the vehicle's {mass:g} kg: the unsprung masses are the "
                                "wheels and links, well under half of the mass (10-15 % on heavy vehicles)",
                                "suspension.unsprung_mass")
         sprung_height = (mass * cg_height - unsprung * wheel_centre) / (mass - unsprung)
-        if max(self.roll_centre_height) >= sprung_height:
+        roll_centre_height = self._expanded("roll_centre_height")
+        if max(roll_centre_height) >= sprung_height:
             raise VehicleError(f"puts the sprung mass's centre of gravity (the unsprung masses at the wheel centres, "
                                f"{wheel_centre:g} m up) at {sprung_height:.3g} m, not above the highest roll centre "
-                               f"({max(self.roll_centre_height):g} m, suspension.roll_centre_height): the body would "
+                               f"({max(roll_centre_height):g} m, suspension.roll_centre_height): the body would "
                                "roll into the turn; raise the CG or lower the roll centres", "hull.cg_height")
-        if not tyres and any(value != 0.0 for value in self.roll_camber + self.camber_stiffness):
-            key = "roll_camber" if any(self.roll_camber) else "camber_stiffness"
+        roll_camber = self._expanded("roll_camber")
+        if not tyres and any(value != 0.0 for value in roll_camber + self._expanded("camber_stiffness")):
+            key = "roll_camber" if any(roll_camber) else "camber_stiffness"
             raise VehicleError("is a key of wheeled vehicles (tyres lean with the body and give camber thrust; a "
                                "track's road wheels do not): remove it", f"suspension.{key}")
-        if not steers_wheels and any(value != 0.0 for value in self.roll_steer):
+        if not steers_wheels and any(value != 0.0 for value in self._expanded("roll_steer")):
             raise VehicleError("is a key of wheeled vehicles whose wheels steer (Ackermann steering): a skid "
                                "steerer's wheels and road wheels do not turn with the body's roll; remove it",
                                "suspension.roll_steer")
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The keys of the ``[suspension]`` table (per-axle values as lists)."""
-        data = {"roll_inertia": self.roll_inertia}
+        data: dict[str, Any] = {"roll_inertia": self.roll_inertia}
         for key in self.PER_AXLE:
             value = getattr(self, key)
             data[key] = list(value) if isinstance(value, tuple) else value

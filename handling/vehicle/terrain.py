@@ -14,6 +14,7 @@ import functools
 import math
 from dataclasses import dataclass, field
 from importlib import resources
+from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,8 @@ from ..errors import TerrainError, VehicleError
 from ..inputs import parse_toml, read_toml
 from .checks import non_negative, number, shipped_names, within
 
+#: The parameters of a terrain (Bekker's pressure–sinkage, Mohr–Coulomb strength and Janosi–Hanamoto
+#: shear values).
 TERRAIN_PARAMETERS = ("sinkage_exponent", "cohesive_modulus", "frictional_modulus", "cohesion",
                       "friction_angle", "shear_deformation_modulus")
 #: the SI unit of each parameter (n is the sinkage exponent)
@@ -37,7 +40,7 @@ _KEYS = ("name", "description") + TERRAIN_PARAMETERS
 _SHIPPED_ORDER = ("dry_sand", "sandy_loam", "clayey_soil", "heavy_clay", "lean_clay", "lete_sand", "snow")
 
 
-def _set(obj, name: str, value) -> None:
+def _set(obj: object, name: str, value: object) -> None:
     object.__setattr__(obj, name, value)
 
 
@@ -98,7 +101,7 @@ class Terrain:
     description: str = field(default="", compare=False)
     source: str = field(default="<memory>", compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         try:
             self._validate()
         except TerrainError:
@@ -106,7 +109,7 @@ class Terrain:
         except VehicleError as error:  # from the shared number checks
             raise TerrainError(error.reason, error.key, None if self.source == "<memory>" else self.source) from None
 
-    def _validate(self):
+    def _validate(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise TerrainError(f"must be a non-empty string, got {self.name!r}", "terrain.name")
         if not isinstance(self.description, str):
@@ -167,7 +170,7 @@ def check_soil(soil: Any, prefix: str, error: type[VehicleError]) -> None:
                 "below a micrometre the contact's small-slip stiffness l/(2K) overflows", "m"))
 
 
-def _shipped_folder():
+def _shipped_folder() -> Traversable:
     return resources.files("handling.vehicle") / "terrains"
 
 
