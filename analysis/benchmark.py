@@ -13,9 +13,12 @@
 
 each with :mod:`analysis.numpy_model` (NumPy right-hand side, ``scipy.optimize.fsolve``,
 ``scipy.integrate.solve_ivp``), the package on CasADi's virtual machine, and the package with
-its Functions compiled to C. Every case first checks that the three give the same answers. It
-prints a Markdown table (median of repeated runs) with the ratios, the compile time, the import
-plus first trim of a cached vehicle (a fresh process), and the peak resident memory.
+its Functions compiled to C; the single trim and the 10RWTV sweep also with
+:mod:`analysis.control_peer` (the same NumPy model as a python-control ``NonlinearIOSystem``,
+trimmed by ``control.find_operating_point``; "not installed" without python-control). Every
+case first checks that its implementations give the same answers. It prints a Markdown table
+(median of repeated runs) with the ratios, the compile time, the import plus first trim of a
+cached vehicle (a fresh process), and the peak resident memory.
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ from handling.stability import StabilityAnalyser
 from handling.sweep import STABILITY_OUTPUTS, read_results
 from handling.trim import Trimmer
 
-from . import numpy_report
+from . import control_peer, numpy_report
 from .numpy_model import NumpyVehicle
 
 VEHICLE = "10rwtv"
@@ -59,6 +62,11 @@ STABILITY_VEHICLE = "8rwtv"
 #: The command-line grid of the "one engine" target (49 591 points; a coarser one with --quick).
 CLI_GRID = ("20:1000:2", "1:8:0.07")
 CLI_GRID_QUICK = ("20:1000:20", "1:8:0.7")
+
+
+#: The printed table's columns (the speed-ups are the peers' times over the package's).
+COLUMNS = ("case", "SciPy peer", "python-control peer", "package, CasADi VM", "package, compiled C", "VM speed-up",
+           "compiled speed-up", "compiled speed-up against python-control")
 
 
 class Disagreement(RuntimeError):
@@ -95,18 +103,31 @@ def single_trim(repeat: int) -> dict:
     agree(ok and np.allclose(solution[1:], reference.u, rtol=1e-8), "SciPy and package trims differ")
     compiled_result = fast.solve(radius=100.0, speed=7.0, guess=guess).check()
     agree(np.allclose(compiled_result.u, reference.u, rtol=1e-10, atol=1e-12), "compiled and VM trims differ")
+    control_time = None  # python-control not installed
+    if control_peer.available():
+        other = control_peer.ControlPeer(peer)
+        found, ok, _ = other.trim(100.0, 7.0, [start.state["v"], *start.u])
+        # to ControlPeer.tolerance: 1e-10 (find_operating_point with the fsolve peer's xtol)
+        agree(ok and np.allclose(found[1:], reference.u, rtol=other.tolerance, atol=0.0)
+              and math.isclose(found[0], reference.state["v"], rel_tol=other.tolerance),
+              "python-control and package trims differ")
+        agree(np.allclose(found, solution, rtol=other.tolerance, atol=1e-14),
+              "python-control and SciPy trims differ")
+        control_time = _median_time(lambda: other.trim(100.0, 7.0, [start.state["v"], *start.u]), repeat)
     return {
         "scipy": _median_time(lambda: peer.trim(100.0, 7.0, [start.state["v"], *start.u]), repeat),
+        "control": control_time,
         "vm": _median_time(lambda: vm.solve(radius=100.0, speed=7.0, guess=guess), repeat),
         "compiled": _median_time(lambda: fast.solve(radius=100.0, speed=7.0, guess=guess), repeat),
         "points": 1,
     }
 
 
-def scipy_grid(vehicle, peer: NumpyVehicle, radii, speeds, value) -> np.ndarray:
+def scipy_grid(vehicle, peer: NumpyVehicle | control_peer.ControlPeer, radii, speeds, value) -> np.ndarray:
     """The peer's radius x speed grid, as a SciPy user writes it: fsolve along each radius,
     warm-started from the previous speed (scaled to this one); ``value(radius, speed, solution)``
-    of every converged point, nan elsewhere."""
+    of every converged point, nan elsewhere. With a :class:`~analysis.control_peer.ControlPeer`,
+    the same grid and warm starts with python-control's ``find_operating_point``."""
     out = np.full(len(radii) * len(speeds), np.nan)
     engine = Trimmer(vehicle, compiled=False)
     for i, radius in enumerate(radii):
@@ -134,23 +155,37 @@ def sweep(quick: bool, repeat: int) -> dict:
     vm = BatchTrimmer(vehicle, ("radius", "speed"), compiled=False)
     fast = BatchTrimmer(vehicle, ("radius", "speed"), compiled=True)
 
+    def sigma(radius, speed, solution):
+        return (solution[2] - solution[1]) / (0.5 * (solution[1] + solution[2]))
+
     def scipy_sweep():
-        return scipy_grid(vehicle, peer, radii, speeds,
-                          lambda radius, speed, solution: (solution[2] - solution[1]) / (0.5 * (solution[1] + solution[2])))
+        return scipy_grid(vehicle, peer, radii, speeds, sigma)
 
     start = time.perf_counter()
     sigma_scipy = scipy_sweep()
     scipy_time = time.perf_counter() - start
+    control_time, sigma_control = None, None  # python-control not installed
+    if control_peer.available():
+        other = control_peer.ControlPeer(peer)
+        start = time.perf_counter()
+        sigma_control = scipy_grid(vehicle, other, radii, speeds, sigma)
+        control_time = time.perf_counter() - start  # one run, as the fsolve peer's
     result_vm = vm.solve(radius=radii, speed=speeds)
     result_fast = fast.solve(radius=radii, speed=speeds)
     both = np.isfinite(sigma_scipy) & result_vm.success
     agree(both.sum() >= 0.95 * n * n, "too few points solved by both")
     agree(np.allclose(sigma_scipy[both], result_vm.steering_input[both], rtol=1e-7, atol=1e-10),
           "SciPy and package sweeps differ")
+    if sigma_control is not None:
+        both = np.isfinite(sigma_control) & result_vm.success
+        agree(both.sum() >= 0.95 * n * n, "too few points solved by python-control and the package")
+        agree(np.allclose(sigma_control[both], result_vm.steering_input[both], rtol=other.tolerance, atol=1e-12),
+              "python-control and package sweeps differ")
     agree(np.allclose(result_fast.steering_input, result_vm.steering_input, rtol=1e-10, equal_nan=True),
           "compiled and VM sweeps differ")
     return {
         "scipy": scipy_time,  # one run: it is the slow one
+        "control": control_time,
         "vm": _median_time(lambda: vm.solve(radius=radii, speed=speeds), max(1, repeat // 20)),
         "compiled": _median_time(lambda: fast.solve(radius=radii, speed=speeds), max(1, repeat // 10)),
         "points": n * n, "solved": int(result_fast.success.sum()), "passes": result_fast.passes,
@@ -344,6 +379,31 @@ def cli_grid(quick: bool, repeat: int) -> dict:
     return data
 
 
+def failed_points(quick: bool, repeat: int) -> dict:
+    """A grid that crosses the limit: the ASWV with open differentials on radius 10-1000 m (log) x
+    speed 1-20 m/s (50 x 50; quick 10 x 10, on the virtual machine), a third of its points beyond
+    the friction limit, the steer lock or the engine's power. The whole grid against its solved
+    points alone (the same engine, warm): what a point without a steady state costs, beside a solved
+    one (the target: at most 10x)."""
+    from handling.trim import TrimEngine
+
+    vehicle = dataclasses.replace(load_vehicle("aswv"), driveline="open")
+    engine = TrimEngine(vehicle, compiled=False if quick or compiler() is None else True)
+    n = 10 if quick else 50
+    radii, speeds = np.geomspace(10.0, 1000.0, n), np.linspace(1.0, 20.0, n)
+    spec = engine.specification({"radius": np.repeat(radii, n), "speed": np.tile(speeds, n)})
+    batch = engine.run(spec)
+    solved = spec.subset(np.flatnonzero(batch.success))
+    agree(engine.run(solved).success.all(), "the solved points alone do not all solve again")
+    runs = max(1, repeat // 100)
+    whole = min(_median_time(lambda: engine.run(spec), 1) for _ in range(runs))
+    alone = min(_median_time(lambda: engine.run(solved), 1) for _ in range(runs))
+    failed = len(spec) - len(solved)
+    beyond = int(np.sum(~batch.success & (batch.reasons != "friction_limit")))
+    return {"points": len(spec), "failed": failed, "beyond": beyond, "whole": whole, "solved": alone,
+            "per_failed": (whole - alone) / max(failed, 1), "per_solved": alone / max(len(solved), 1)}
+
+
 SWEEP_SPEC = """vehicle = "8rwtv"
 outputs = {outputs}
 [vary]
@@ -445,6 +505,13 @@ def _duration(seconds: float) -> str:
     return f"{seconds * 1e3:.3g} ms" if seconds >= 1e-3 else f"{seconds * 1e6:.3g} µs"
 
 
+def _control_cell(data: dict, points: int | None) -> str:
+    """The python-control peer's time: "–" where a case has none, "not installed" without python-control."""
+    if "control" not in data:
+        return "–"
+    return "not installed" if data["control"] is None else _fmt_time(data["control"], points)
+
+
 def _ratio(slow, fast) -> str:
     return f"{slow / fast:.3g}×" if slow and fast else "–"
 
@@ -465,37 +532,46 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
         memory.append(f"{label}: peak RSS {(_peak_mb()):.0f} MB (+{_peak_mb() - before:.0f} MB)")
         points = data.get("points")
         label_points = f"{label} ({points} points)" if points and points > 1 else label
-        rows.append([label_points, _fmt_time(data["scipy"], points), _fmt_time(data["vm"], points),
-                     _fmt_time(data["compiled"], points), _ratio(data["scipy"], data["vm"]),
-                     _ratio(data["scipy"], data["compiled"])])
+        rows.append([label_points, _fmt_time(data["scipy"], points), _control_cell(data, points),
+                     _fmt_time(data["vm"], points), _fmt_time(data["compiled"], points),
+                     _ratio(data["scipy"], data["vm"]), _ratio(data["scipy"], data["compiled"]),
+                     _ratio(data.get("control"), data["compiled"])])
     grid = cli_grid(quick, repeat)
     label = f"`handling trim` grid, 10RWTV ({grid['points']} points; batch_trim / the command / with --csv)"
-    rows.append([label, "–", "–", f"{_fmt_time(grid['batch'], grid['points'])} / {_fmt_time(grid['cli'], grid['points'])}"
+    rows.append([label, "–", "–", "–",
+                 f"{_fmt_time(grid['batch'], grid['points'])} / {_fmt_time(grid['cli'], grid['points'])}"
                  f" / {_fmt_time(grid['cli_csv'], grid['points'])}", "–",
-                 f"command {grid['cli'] / grid['batch']:.2f}× batch_trim, {grid['cli_csv'] / grid['batch']:.2f}× with CSV"])
+                 f"command {grid['cli'] / grid['batch']:.2f}× batch_trim, {grid['cli_csv'] / grid['batch']:.2f}× with CSV",
+                 "–"])
     swept = cli_sweep(quick, repeat)
     rows.append([f"`handling sweep`, 8RWTV ({swept['points']} points): trim outputs / with classification, S, K, "
-                 "static margin", "–", "–",
+                 "static margin", "–", "–", "–",
                  f"{swept['points'] / swept['trims']:,.0f} / {swept['points'] / swept['stability']:,.0f} points/s",
-                 "–", f"stability outputs cost {swept['stability'] / swept['trims']:.2f}×"])
+                 "–", f"stability outputs cost {swept['stability'] / swept['trims']:.2f}×", "–"])
+    crossing = failed_points(quick, repeat)
+    rows.append([f"grid crossing the limit, open-differential ASWV ({crossing['points']} points, {crossing['failed']} "
+                 f"without a steady state, {crossing['beyond']} of them beyond the branch's end)", "–", "–", "–",
+                 f"{_fmt_time(crossing['whole'], crossing['points'])}; a failed point {_duration(crossing['per_failed'])}, "
+                 f"a solved one {_duration(crossing['per_solved'])}", "–",
+                 f"a failed point costs {crossing['per_failed'] / crossing['per_solved']:.3g}× a solved one", "–"])
     rows.append(["`handling trim` start-up: import, load and one cached trim, timed inside a fresh process", "–", "–",
-                 f"{grid['startup']:.2f} s", "–", "–"])
+                 "–", f"{grid['startup']:.2f} s", "–", "–", "–"])
     report_data = measured[cases[-1][0]]
     rows.append([("five" if not quick else "two") + "-vehicle stability report with its figures and Markdown "
-                 "(`handling report`)", "–",
-                 _fmt_time(report_data["full_vm"], None), "–", "–", "–"])
+                 "(`handling report`)", "–", "–",
+                 _fmt_time(report_data["full_vm"], None), "–", "–", "–", "–"])
     compile_seconds = compile_time()
-    rows.append(["compile the batched trim of the 10RWTV (empty cache)", "–", "–",
-                 f"{compile_seconds:.2f} s" if compile_seconds is not None else "no compiler", "–", "–"])
+    rows.append(["compile the batched trim of the 10RWTV (empty cache)", "–", "–", "–",
+                 f"{compile_seconds:.2f} s" if compile_seconds is not None else "no compiler", "–", "–", "–"])
     if not quick:  # about half a minute
         open_drive = open_differential_compile()
-        rows.append(["compile the batched trim of the open-differential ASWV (empty cache)", "–", "–",
-                     f"{open_drive[0]:.1f} s" if open_drive is not None else "no compiler", "–", "–"])
+        rows.append(["compile the batched trim of the open-differential ASWV (empty cache)", "–", "–", "–",
+                     f"{open_drive[0]:.1f} s" if open_drive is not None else "no compiler", "–", "–", "–"])
         if open_drive is not None:
-            rows.append(["batched trim of the open-differential ASWV, radius x speed (900 points)", "–", "–",
-                         _fmt_time(open_drive[1] * 900, 900), "–", "–"])
+            rows.append(["batched trim of the open-differential ASWV, radius x speed (900 points)", "–", "–", "–",
+                         _fmt_time(open_drive[1] * 900, 900), "–", "–", "–"])
     rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock)", "–", "–",
-                 f"{import_and_first_trim():.2f} s", "–", "–"])
+                 "–", f"{import_and_first_trim():.2f} s", "–", "–", "–"])
     stab = measured["sweep with stability outputs, 8RWTV radius x speed"]
     memory.insert(0, f"sweep with stability outputs: the compiled trims alone take {_duration(stab['trims_only'])}, "
                      f"with the criteria {_duration(stab['compiled'])} ({stab['compiled'] / stab['trims_only']:.2f}×)")
@@ -520,8 +596,8 @@ def main(argv=None) -> int:
     import casadi
     print(f"Machine: {cpu}, {os.cpu_count()} cores; CPython {platform.python_version()}, casadi "
           f"{casadi.__version__}, numpy {np.__version__}\n")
-    print("| case | SciPy peer | package, CasADi VM | package, compiled C | VM speed-up | compiled speed-up |")
-    print("|---|---|---|---|---|---|")
+    print("| " + " | ".join(COLUMNS) + " |")
+    print("|" + "---|" * len(COLUMNS))
     for row in rows:
         print("| " + " | ".join(row) + " |")
     print()

@@ -197,7 +197,8 @@ class PeerAnalysis:
 
         good, end = self._march(speeds, solve, refine)
         rows = [{"speed_input": speed, "yaw_rate_gain": state[2] / steering_input,
-                 "curvature_gain": state[2] / math.sqrt(state[0] ** 2 + state[1] ** 2 + EPS ** 2) / steering_input, "state": state}
+                 "curvature_gain": state[2] / max(math.hypot(state[0], state[1]), EPS) / steering_input,
+                 "state": state}  # the package's κ = r/max(V, 0.01 m/s) (handling.model.hull)
                 for speed, state, _ in good]
         return {"points": rows, "end": end}
 

@@ -36,6 +36,29 @@ def test_scipy_trim_agrees_with_the_package():
     assert solution[2] == pytest.approx(result.inputs["track_speed_right"], rel=1e-10)
 
 
+@pytest.mark.parametrize("name", ["10rwtv", "aswv"])
+def test_python_control_trim_agrees_with_the_package_and_fsolve(name):
+    """The benchmark's second peer: the NumPy model as a control.NonlinearIOSystem, trimmed by
+    control.find_operating_point (derivatives zero, outputs V and r fixed), from fsolve's guess."""
+    from analysis.control_peer import ControlPeer
+
+    vehicle = thesis(name)
+    peer = NumpyVehicle(vehicle)
+    result = trim(vehicle, radius=100.0, speed=7.0).check()
+    guess = [0.0, 0.05, 7.0] if name == "aswv" else [0.0, 7.0 * 0.97, 7.0 * 1.03]
+    other = ControlPeer(peer)
+    solution, ok, _ = other.trim(100.0, 7.0, guess)
+    assert ok
+    # scipy.optimize.root's hybrd with the fsolve peer's xtol = 1e-12: the roots agree to rounding
+    # (measured 2e-15 relative); 1e-10 as for fsolve (1e-7 on python-control 0.10.1: root's default xtol)
+    import control
+
+    assert other.tolerance == (1e-10 if hasattr(control, "find_operating_point") else 1e-7)
+    assert solution[1:] == pytest.approx(list(result.inputs.values()), rel=other.tolerance)
+    assert solution[0] == pytest.approx(result.state["v"], rel=other.tolerance)
+    assert solution == pytest.approx(peer.trim(100.0, 7.0, guess)[0], rel=other.tolerance, abs=1e-14)
+
+
 def test_peer_report_agrees_with_the_package_study_on_a_small_grid():
     """The benchmark's report peer (finite differences and fsolve) against the package's exact
     derivatives: steady states, S, static margins, classes, gradients, modes, sensitivities."""
