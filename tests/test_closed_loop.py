@@ -384,3 +384,21 @@ def test_the_optimal_driver_predicts_without_the_contacts_lags_and_is_judged_wit
     assert prediction(Simulator(thesis("8rwtv"))).vehicle == thesis("8rwtv")
     run = optimal_run(sim, courses.straight(60.0), 8.0)
     assert run.metrics["optimiser"] in SOLVED and "lateral_slip_1L" in run.states and len(run.t) > 100
+
+
+def test_the_speed_search_shows_its_runs_on_a_terminal(capsys, monkeypatch):
+    """highest_passing's bar on stderr counts the runs (the CLI's --find-max-speed asks for it)."""
+    import sys
+
+    from handling.simulate.closed_loop import highest_passing
+
+    class Run:
+        def __init__(self, passed):
+            self.metrics = {"passed": passed}
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    found = highest_passing(lambda v, best: Run(v <= 7.3), 2.0, 20.0, 0.5, progress=None)
+    assert 7.0 <= found["max_speed"] <= 7.3 and len(found["tried"]) >= 5
+    assert "run" in capsys.readouterr().err  # the bar's unit
+    highest_passing(lambda v, best: Run(v <= 7.3), 2.0, 20.0, 0.5, progress=False)
+    assert capsys.readouterr().err == ""

@@ -419,7 +419,7 @@ def _closed_loop(args: argparse.Namespace, vehicle: Vehicle,
                                  "--duration and --rate")
     if args.find_max_speed:
         search = find_max_speed_optimal if optimal else find_max_speed
-        found = search(vehicle, course, driver=driver)
+        found = search(vehicle, course, driver=driver, progress=False if args.quiet else None)
         result, extra = found["run"], {"max_speed": found["max_speed"], "speeds_tried": found["tried"]}
     else:
         if speed is None:

@@ -371,19 +371,20 @@ def _limited_time(t: FloatArray, outputs: Mapping[str, FloatArray]) -> float | N
 def find_max_speed(vehicle: VehicleLike | VehicleModel | Simulator, course_of: Course | Callable[[Vehicle], Course], *,
                    driver: PreviewDriver | str | os.PathLike[str] = "preview", low: float = 2.0, high: float = 40.0,
                    tolerance: float = 0.1, scan: tuple[float, ...] | None = None,
-                   model_options: ModelOptions | None = None) -> dict[str, Any]:
+                   model_options: ModelOptions | None = None, progress: bool | None = False) -> dict[str, Any]:
     """The highest entry speed at which ``course_of(vehicle)`` is passed, by bisection on the speed.
 
     ``course_of`` is a Course (or a function of the vehicle returning one). Returns ``max_speed``
     (m/s; None if not even ``low`` passes), the speeds tried with their outcomes, and the run at
-    ``max_speed``.
+    ``max_speed``. ``progress``: a bar on stderr over the runs (None: when stderr is a terminal).
     """
     sim = as_simulator(vehicle, model_options)
     course = course_of if isinstance(course_of, Course) else course_of(sim.vehicle)
     high = _highest_straight_speed(sim, low, high, tolerance)
     if scan:
         scan = tuple(v for v in scan if v <= high) or (low,)
-    return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance, scan=scan)
+    return highest_passing(lambda v, best: follow(sim, course, v, driver=driver), low, high, tolerance, scan=scan,
+                           progress=progress)
 
 
 def _highest_straight_speed(sim: Simulator, low: float, high: float, tolerance: float) -> float:
@@ -402,21 +403,37 @@ def _highest_straight_speed(sim: Simulator, low: float, high: float, tolerance: 
 
 
 def highest_passing(trial: Callable[[float, SimulationResult | None], SimulationResult], low: float, high: float,
-                    tolerance: float, try_high: bool = True, scan: tuple[float, ...] | None = None) -> dict[str, Any]:
+                    tolerance: float, try_high: bool = True, scan: tuple[float, ...] | None = None,
+                    progress: bool | None = False) -> dict[str, Any]:
     """The highest entry speed that passes: ``trial(speed, best)`` runs the course (``best``: the
     fastest passing run so far, a warm start) and returns a run whose ``metrics["passed"]``
     decides. Without ``scan``, bisection from ``low`` (None when it does not pass) to ``high``
     (returned when it passes, ``try_high``). With ``scan`` (increasing speeds), every scan speed is
     run first — passing need not be monotone in speed — and the bisection refines between the
     highest passing one and the next. ``at_bound`` says the highest speed tried passed; every speed
-    tried is listed with its outcome."""
-    tried = []
+    tried is listed with its outcome. ``progress``: a bar on stderr over the runs (about as many as
+    the scan and the bisection's halvings; None: when stderr is a terminal)."""
+    from ..trim.engine import progress_bar
+
+    tried: list[dict[str, Any]] = []
+    halvings = math.ceil(math.log2(max((high - low) / tolerance, 1.0)))
+    bar = progress_bar(len(scan or ()) + 2 + halvings, progress, "runs")
 
     def passes(v: float, best: SimulationResult | None = None) -> SimulationResult:
         run = trial(v, best)
         tried.append({"speed": float(v), "passed": bool(run.metrics["passed"])})
+        bar.update(1)
         return run
 
+    try:
+        return _highest_passing(passes, tried, low, high, tolerance, try_high, scan)
+    finally:
+        bar.close()
+
+
+def _highest_passing(passes: Callable[..., SimulationResult], tried: list, low: float, high: float, tolerance: float,
+                     try_high: bool, scan: tuple[float, ...] | None) -> dict[str, Any]:
+    """:func:`highest_passing` with ``passes(speed, best)`` the trial that records each speed."""
     if scan:
         runs = []
         best = None

@@ -351,11 +351,11 @@ def _verify(sim: Simulator, course: Course, speed: float, times: FloatArray, ste
 def find_max_speed_optimal(vehicle: VehicleLike | VehicleModel | Simulator, course: Course, *,
                            driver: PreviewDriver | str | os.PathLike[str] = "preview", low: float = 2.0,
                            high: float = 30.0, tolerance: float = 0.25,
-                           scan: tuple[float, ...] | None = None) -> dict[str, Any]:
+                           scan: tuple[float, ...] | None = None, progress: bool | None = False) -> dict[str, Any]:
     """The highest entry speed at which the optimal driver passes ``course`` (bisection, as
     :func:`~handling.simulate.closed_loop.find_max_speed`; each trial starts from the fastest
     passing run so far, then, if that fails, from the preview driver's run). An optimiser that
-    fails at a speed counts as not passing there."""
+    fails at a speed counts as not passing there. ``progress``: a bar on stderr over the runs."""
     sim = as_simulator(vehicle)
 
     def trial(v: float, best: SimulationResult | None) -> SimulationResult:
@@ -364,4 +364,4 @@ def find_max_speed_optimal(vehicle: VehicleLike | VehicleModel | Simulator, cour
             run = optimal_run(sim, course, v, driver=driver, continuation=False)
         return run
 
-    return highest_passing(trial, low, high, tolerance, try_high=True, scan=scan)
+    return highest_passing(trial, low, high, tolerance, try_high=True, scan=scan, progress=progress)
