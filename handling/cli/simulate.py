@@ -307,13 +307,18 @@ def run(args: argparse.Namespace) -> int:
     vehicles = vehicles_from_args(args)
     if args.plot:
         check_figure_path(args.plot)
-    if args.maneuver not in CLOSED_LOOP:
-        for vehicle in vehicles:  # every vehicle's options checked before any runs
-            _maneuver_arguments(args, vehicle)
+    open_loop = args.maneuver not in CLOSED_LOOP
+    if open_loop:
+        for name in ("course", "path_file", "find_max_speed", "mirror"):
+            if getattr(args, name):
+                raise SpecificationError(f"--{name.replace('_file', '').replace('_', '-')} is for the closed-loop "
+                                         "maneuvers (lane-change, path, circle)")
+    # every vehicle's options checked before any runs
+    arguments = [_maneuver_arguments(args, vehicle) if open_loop else {} for vehicle in vehicles]
     runs = []  # (result, JSON record, exit status) per vehicle
-    for vehicle in progress(args, vehicles, "vehicles"):
+    for vehicle, kwargs in progress(args, list(zip(vehicles, arguments)), "vehicles"):
         plot = per_vehicle_path(args.plot, vehicle.name) if args.plot and len(vehicles) > 1 else args.plot
-        runs.append((_closed_loop if args.maneuver in CLOSED_LOOP else _open_loop)(args, vehicle, plot))
+        runs.append(_open_loop(args, vehicle, plot, kwargs) if open_loop else _closed_loop(args, vehicle, plot))
     if args.csv:
         results = [result for result, _, _ in runs]
         if len(results) == 1:
@@ -336,15 +341,11 @@ def per_vehicle_path(path: str, vehicle: str) -> str:
     return str(target.with_name(f"{target.stem}_{vehicle}{target.suffix}"))
 
 
-def _open_loop(args: argparse.Namespace, vehicle: Vehicle,
-               plot: str | None) -> tuple[SimulationResult, dict[str, Any], int]:
-    """One vehicle through an open-loop maneuver: its result, JSON record and exit status (the
-    summary printed unless ``--json``)."""
-    for name in ("course", "path_file", "find_max_speed", "mirror"):
-        if getattr(args, name):
-            raise SpecificationError(f"--{name.replace('_file', '').replace('_', '-')} is for the closed-loop "
-                                     "maneuvers (lane-change, path, circle)")
-    kwargs = _maneuver_arguments(args, vehicle)
+def _open_loop(args: argparse.Namespace, vehicle: Vehicle, plot: str | None,
+               kwargs: dict[str, Any]) -> tuple[SimulationResult, dict[str, Any], int]:
+    """One vehicle through an open-loop maneuver with the maneuver's ``kwargs``
+    (:func:`_maneuver_arguments`): its result, JSON record and exit status (the summary printed
+    unless ``--json``)."""
     options = _options(args)
     sim = simulator(vehicle)
     if args.maneuver == "ramp" and args.speed is not None:

@@ -252,11 +252,12 @@ NO_POWERTRAIN = ("no powertrain (none in the vehicle file, or --no-powertrain): 
                  "drive are not checked (only the ground and the model's validity limit a steady state)")
 
 
-def _trim(args: argparse.Namespace, vehicle: Vehicle) -> tuple[TrimEngine, TrimBatch, list[BranchCheck] | None]:
-    """Every point of the grid on ``vehicle`` (with ``--equilibria`` the branch checks): the
-    engine, the batch and the checks (None without)."""
+def _trim(args: argparse.Namespace, vehicle: Vehicle,
+          axes: list[tuple[str, list[float]]]) -> tuple[TrimEngine, TrimBatch, list[BranchCheck] | None]:
+    """Every point of the grid ``axes`` (:func:`_axes`) on ``vehicle`` (with ``--equilibria`` the
+    branch checks): the engine, the batch and the checks (None without)."""
     kind = vehicle.steering_kind
-    (outer_name, outer), (inner_name, inner) = _axes(args, vehicle)
+    (outer_name, outer), (inner_name, inner) = axes
     size = len(outer) * len(inner)
     if size > args.max_points:
         raise SpecificationError(f"the grid has {len(outer):,} x {len(inner):,} = {size:,} points, more than the limit "
@@ -315,12 +316,11 @@ def _print_trims(args: argparse.Namespace, engine: TrimEngine, batch: TrimBatch,
 
 def run(args: argparse.Namespace) -> int:
     vehicles = vehicles_from_args(args)
-    for vehicle in vehicles:  # every vehicle's options checked before any is trimmed
-        _axes(args, vehicle)
+    grids = [_axes(args, vehicle) for vehicle in vehicles]  # every vehicle's options checked before any is trimmed
     args.trimmed = []  # (batch, steering kind, output units) of every vehicle finished, for an interrupt
     trimmed = []
-    for vehicle in vehicles:
-        engine, batch, checks = _trim(args, vehicle)
+    for vehicle, axes in zip(vehicles, grids):
+        engine, batch, checks = _trim(args, vehicle, axes)
         trimmed.append((engine, batch, checks))
         args.trimmed.append((batch, vehicle.steering_kind, engine.model.output_units))
     written = []
