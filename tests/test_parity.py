@@ -231,3 +231,43 @@ def test_points_beyond_a_speeds_branch_end_share_its_path_and_keep_their_answer(
         assert (point.reason, point.message) == (alone.reason, alone.message)
         for key, value in alone.closest.outputs.items():
             assert point.closest.outputs[key] == pytest.approx(value, rel=1e-9, abs=1e-9), key
+
+
+def _same_result(a, b):
+    """Two TrimResults equal field by field (NaN equal to NaN; the closest state likewise)."""
+    def same(x, y):
+        if isinstance(x, float) and isinstance(y, float):
+            return x == y or (math.isnan(x) and math.isnan(y))
+        if isinstance(x, dict) and isinstance(y, dict):
+            return x.keys() == y.keys() and all(same(x[k], y[k]) for k in x)
+        if dataclasses.is_dataclass(x) and dataclasses.is_dataclass(y):
+            return all(same(getattr(x, f.name), getattr(y, f.name)) for f in dataclasses.fields(x))
+        return x == y
+    return same(a, b)
+
+
+@pytest.mark.parametrize("name", ["aswv", "8rwtv"])
+def test_the_one_point_path_gives_the_batch_of_one_exactly(name):
+    """Trimmer.solve answers from its one-point path (handling.trim.single) when the first pass
+    decides the point, else from the full run: either way the result is the run's for that point
+    alone, field for field — from the linear guess and from a warm start, on the shipped vehicles
+    (powertrain, roll, lags) over the parity grids, which hold points of both kinds."""
+    trimmer = Trimmer(name)
+    decided = left = 0
+    for _, axes, _ in grids(name):
+        (k1, v1), (k2, v2) = axes.items()
+        warm = None
+        for a in v1:
+            for b in v2:
+                spec = trimmer.specification({k1: a, k2: b})
+                for guess in ([None] if warm is None else [None, warm]):
+                    quick = trimmer.one_point.solve(spec, guess)
+                    whole = trimmer.run(spec, guess).point(0)
+                    if quick is None:
+                        left += 1
+                        assert _same_result(trimmer.solve(guess=guess, **{k1: a, k2: b}), whole), (a, b)
+                    else:
+                        decided += 1
+                        assert _same_result(quick, whole), (a, b, guess is None)
+                        warm = [quick.state["u"], quick.state["v"], quick.state["r"], *quick.u]
+    assert decided > 40 and left > 20, (decided, left)

@@ -273,6 +273,8 @@ class VehicleModel:
         #: outputs that hold them) and ``{code: Reason}`` of their reason codes (:mod:`handling.model.parts`)
         self.part_margins, self.part_reasons = declared_margins([part for part, _ in self.parts], self.contact_names,
                                                                 self._output_index)
+        #: rows of ``y`` holding those margins (in ``part_margins`` order)
+        self.part_margin_rows = np.array([self._output_index[m.named_output] for m in self.part_margins], dtype=int)
         #: the codes of the model's own margins that a part replaces (:meth:`ModelPart.replaced_margins
         #: <handling.model.parts.ModelPart.replaced_margins>`: ``lift_off`` with a roll model)
         self.replaced_margins = frozenset(code for part, _ in self.parts for code in part.replaced_margins())

@@ -141,20 +141,26 @@ def verify(model: VehicleModel, options: TrimOptions, spec: Specification, w: np
         if kind.limits_wheel_slip:
             slips = y[model.slip_rows]
             spin = np.max(np.abs(slips), axis=0) > options.max_wheel_slip
-    deep = np.zeros(n, dtype=bool)
-    rows = model.sinkage_rows
-    if rows.size:
-        limit = sinkage_limit(model)
-        with np.errstate(invalid="ignore"):
-            deep = np.max(y[rows], axis=0) > limit
-    for margin in reversed(model.part_margins):  # the parts' own limits, checked after the model's
-        with np.errstate(invalid="ignore"):
-            codes[y[model.output_index(margin.named_output)] < 0] = margin.reason
-    for code, failed in (("too_deep", deep), ("wheel_spin", spin), ("steer_limit", steer),
-                         ("wrong_direction", wrong), ("at_rest", rest), ("lift_off", lift_off > 0.5),
-                         ("not_converged", ~converged)):
-        codes[failed] = code  # the last assignment (the first check of the list in the docstring) wins
+        deep = np.zeros(n, dtype=bool)
+        rows = model.sinkage_rows
+        if rows.size:
+            deep = np.max(y[rows], axis=0) > sinkage_limit(model)
+        beyond = y[model.part_margin_rows] < 0
+        if beyond.any():  # the parts' own limits, checked after the model's
+            for margin, failed in zip(reversed(model.part_margins), beyond[::-1]):
+                codes[failed] = margin.reason
+    checks = np.array([deep, spin, steer, wrong, rest, lift_off > 0.5, ~converged])
+    if checks.any():
+        for code, failed in zip(("too_deep", "wheel_spin", "steer_limit", "wrong_direction", "at_rest", "lift_off",
+                                 "not_converged"), checks):
+            codes[failed] = code  # the last assignment (the first check of the list in the docstring) wins
     return codes
+
+
+def success_message(w: FloatArray) -> str:
+    """The message of a verified steady state ``w`` (it says so when the state drives backwards,
+    as a negative speed input asks)."""
+    return REASONS["ok"] + (" (driving backwards, as the negative speed input asks)" if w[0] < 0 else "")
 
 
 def sinkage_limit(model: VehicleModel) -> float:
@@ -191,47 +197,49 @@ def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndar
     n = len(spec)
     codes = np.full(n, "ok", dtype=object)
     messages: list[str | None] = [None] * n
+    open_ = np.ones(n, dtype=bool)  # not yet refused (the first reason found stands)
+
+    def refuse(mask: np.ndarray, code: str, message: Callable[[int], str]) -> None:
+        if mask.any():
+            for k in np.flatnonzero(mask & open_):
+                codes[k], messages[k], open_[k] = code, message(int(k)), False
+
     direction, by_input = implied_direction(vehicle, spec)
     keys = set(spec.keys)
     col = spec.fixed  # of the quantities given (asked for only where they are)
     # the steering input is undefined without motion
     if "steering_input" in keys and ("mean_speed_input" in keys or keys & set(vehicle.input_names)):
-        for k in np.flatnonzero(by_input & (direction == 0)):
-            codes[k] = "at_rest"
-            messages[k] = ("no steady turn: at a mean speed input of 0 the vehicle stands still, whatever the steering "
-                           "input (it needs motion); a turn on the spot is trimmed with the two side speeds")
+        refuse(by_input & (direction == 0), "at_rest", lambda k: (
+            "no steady turn: at a mean speed input of 0 the vehicle stands still, whatever the steering "
+            "input (it needs motion); a turn on the spot is trimmed with the two side speeds"))
     if set(vehicle.input_names) <= keys:
         first, second = col(vehicle.input_names[0]), col(vehicle.input_names[1])
-        for k in np.flatnonzero((first == 0) & (second == 0)):
-            codes[k] = "at_rest"
-            messages[k] = f"no steady turn: both side speeds are 0 and the vehicle stands still ({REASONS['at_rest']})"
+        refuse((first == 0) & (second == 0), "at_rest", lambda k: (
+            f"no steady turn: both side speeds are 0 and the vehicle stands still ({REASONS['at_rest']})"))
     # a speed at the rounding level of rest: the state found would be indistinguishable from rest
     speed = speed_asked(spec)
     if speed is None and "mean_speed_input" in keys:  # a speed input at that level: as slow
         speed = np.abs(col("mean_speed_input"))
     if speed is not None:
-        for k in np.flatnonzero((speed < SLOWEST_SPEED) & (codes == "ok")):
-            codes[k] = "at_rest"
-            asked_for = ("the speed asked for" if "speed" in keys else "the mean speed input" if "mean_speed_input" in keys
-                         else "the speed these quantities imply")
-            messages[k] = (f"no steady turn: {asked_for}, {speed[k]:.3g} m/s, is at the rounding level of a vehicle "
-                           f"at rest (below {SLOWEST_SPEED:g} m/s) ({REASONS['at_rest']}); ask for a faster turn")
-    backwards = (direction < 0) & ~by_input
-    for k in np.flatnonzero(backwards & (codes == "ok")):
-        codes[k] = "reverse"
-        messages[k] = (f"no steady state driving forward: {_backwards_reason(spec, int(k))}; only driving backwards "
-                       "could hold it, and no negative speed input asks for that")
+        asked_for = ("the speed asked for" if "speed" in keys else "the mean speed input" if "mean_speed_input" in keys
+                     else "the speed these quantities imply")
+        slow = speed
+        refuse(slow < SLOWEST_SPEED, "at_rest", lambda k: (
+            f"no steady turn: {asked_for}, {slow[k]:.3g} m/s, is at the rounding level of a vehicle "
+            f"at rest (below {SLOWEST_SPEED:g} m/s) ({REASONS['at_rest']}); ask for a faster turn"))
+    refuse((direction < 0) & ~by_input, "reverse", lambda k: (
+        f"no steady state driving forward: {_backwards_reason(spec, k)}; only driving backwards "
+        "could hold it, and no negative speed input asks for that"))
     with np.errstate(all="ignore"):
         demand = _lateral_acceleration_asked(spec)
     limit, coefficient = friction_limit(vehicle)
     if demand is not None:
         asked, how, change = demand
-        for k in np.flatnonzero((asked > limit) & (codes == "ok")):
-            codes[k] = "friction_limit"
-            messages[k] = (f"no steady state: the turn asks for a lateral acceleration of {asked[k]:.2f} m/s^2 "
-                           f"({how(int(k))}), but the ground gives at most {limit:.2f} m/s^2 (the {vehicle.ground.law} "
-                           f"law's largest force per unit load {coefficient:g} * g {vehicle.environment.gravity:g}); "
-                           f"choose {change}")
+        refuse(asked > limit, "friction_limit", lambda k: (
+            f"no steady state: the turn asks for a lateral acceleration of {asked[k]:.2f} m/s^2 "
+            f"({how(k)}), but the ground gives at most {limit:.2f} m/s^2 (the {vehicle.ground.law} "
+            f"law's largest force per unit load {coefficient:g} * g {vehicle.environment.gravity:g}); "
+            f"choose {change}"))
     return codes, direction, messages
 
 

@@ -86,12 +86,11 @@ def scaled_distance(model: VehicleModel, p: FloatArray, a: FloatArray, b: FloatA
     (:func:`~handling.trim.homotopy.unknown_scale`)."""
     speed = np.maximum(np.hypot(b[0], b[1]), 1.0)
     layout = model.trim_layout
-    scale = unknown_scale(model.input_names, speed, axle_span(model, p), layout.inputs(b), np.fmax)
-    with np.errstate(invalid="ignore"):
-        distance = np.abs(a[0] - b[0]) / scale[0]
-        for row in range(1, layout.base):
-            np.fmax(distance, np.abs(a[row] - b[row]) / scale[row], out=distance)
-    return np.where(np.isfinite(layout.steady(a)).all(axis=0), distance, np.inf)
+    scale = np.array(unknown_scale(model.input_names, speed, axle_span(model, p), layout.inputs(b), np.fmax))
+    steady = layout.steady(a)
+    with np.errstate(invalid="ignore"):  # NaN rows are ignored here and the point made infinitely far below
+        distance = np.fmax.reduce(np.abs(steady - layout.steady(b)) / scale, axis=0)
+    return np.where(np.isfinite(steady).all(axis=0), distance, np.inf)
 
 
 def one_step(model: VehicleModel, p: FloatArray, roots: FloatArray, guesses: FloatArray) -> NDArray[np.bool_]:

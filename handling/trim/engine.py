@@ -55,6 +55,7 @@ from .residual import point_function
 from .points import RunPoints
 from .result import TrimBatch, TrimResult
 from .robust import RobustSolver
+from .single import OnePoint
 from .spec import MAX_POINTS, TURNING, Specification, check_guess, implied_direction, straight_origin
 
 #: With ``compiled=None`` (the default), a run of at least this many points compiles the batched
@@ -134,6 +135,7 @@ class TrimEngine:
         self.max_points = count(max_points, "max_points") or MAX_POINTS
         self.linear = LinearCriteria.static(self.vehicle)
         self.robust = RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear)
+        self.one_point = OnePoint(self)
 
     # ------------------------------------------------------------------ specifications
     def specification(self, points: Mapping[str, Any]) -> Specification:
@@ -305,12 +307,7 @@ class TrimEngine:
             return np.zeros(0, dtype=bool)
         if follow is None:
             w_k, r_k, y_k = self._run(spec.keys, start, spec.values[:, index], progress)
-            if "speed" in spec.keys:
-                near = np.ones(index.size, dtype=bool)
-            else:
-                with np.errstate(invalid="ignore"):
-                    start_speed = np.hypot(start[0], start[1])
-                    near = np.abs(np.hypot(w_k[0], w_k[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed, 1.0)
+            near = self.within_trust(spec.keys, start, w_k)
         else:  # the homotopy from straight driving: its own trust region
             w_k, r_k, y_k, near = self._follow(spec.keys, branch.FOLLOW_STEPS, start, follow[1], follow[0],
                                                spec.values[:, index], run_size=len(points))
@@ -318,6 +315,16 @@ class TrimEngine:
         good = (outcome == "ok") & near
         points.keep(index, good, w_k, r_k, y_k, label)
         return good
+
+    @staticmethod
+    def within_trust(keys: tuple[str, str], start: FloatArray, w: FloatArray) -> NDArray[np.bool_]:
+        """(N,) bool: the roots ``w`` of a batched pass lie within its trust region
+        (:data:`SPEED_TRUST`) of their starting points ``start``; always where ``keys`` fix the speed."""
+        if "speed" in keys:
+            return np.ones(w.shape[1], dtype=bool)
+        with np.errstate(invalid="ignore"):
+            start_speed = np.hypot(start[0], start[1])
+            return np.abs(np.hypot(w[0], w[1]) - start_speed) <= SPEED_TRUST * np.maximum(start_speed, 1.0)
 
     def _certify_or_follow(self, points: RunPoints, solved: NDArray[np.intp], failed: NDArray[np.intp],
                            assessed: NDArray[np.bool_], guesses: FloatArray) -> NDArray[np.intp]:
@@ -449,7 +456,9 @@ class TrimEngine:
         ``continuation=False`` gives up after the Newton solve from the guess (for callers that
         follow a path themselves and only need to know whether a warm start converges).
         """
-        return self.run(self.specification(point), guess, continuation=continuation).point(0)
+        spec = self.specification(point)
+        result = self.one_point.solve(spec, guess)  # the first pass alone, when it decides the point
+        return result if result is not None else self.run(spec, guess, continuation=continuation).point(0)
 
 
 class ProgressBar(Protocol):

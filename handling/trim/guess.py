@@ -100,7 +100,8 @@ def _guess(vehicle: Vehicle, linear: LinearCriteria, spec: Specification, direct
     mean = forward * speed * (1.0 + linear.drive_slip)
     if "mean_speed_input" in spec.keys:
         mean = col("mean_speed_input")
-    first, second = (np.array(np.broadcast_to(value, (n,)), dtype=float) for value in kind.inputs(steering, mean))
+    first, second = (np.full(n, value, dtype=float) if np.ndim(value) == 0 else np.array(value, dtype=float)
+                     for value in kind.inputs(steering, mean))
     if len(given) == 2:
         first, second = col(names[0]).copy(), col(names[1]).copy()
         spin = direction == 0  # a turn on the spot: yaw rate about half the kinematic value
@@ -114,7 +115,7 @@ def _guess(vehicle: Vehicle, linear: LinearCriteria, spec: Specification, direct
         else:
             second = col(names[1])
             first = second - difference
-    return np.vstack([u, v, r, first, second])
+    return np.array([u, v, r, first, second], dtype=float)
 
 
 def _turning_curvature(spec: Specification, speed: FloatArray) -> FloatArray | None:

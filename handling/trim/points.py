@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from .. import interrupts
 from ..model import VehicleModel
 from ..typing import FloatArray
-from .acceptance import REASONS
+from .acceptance import REASONS, success_message
 from .result import TrimBatch, TrimResult
 from .spec import Specification
 
@@ -102,8 +102,9 @@ class RunPoints:
         w = self.w
         text = np.array(self.messages, dtype=object)
         ok = (self.codes == "ok") & np.equal(text, None)  # type: ignore[call-overload]  # numpy's stubs: no None operand (an object array compares elementwise)
-        text[ok & ~(w[0] < 0)] = REASONS["ok"]
-        text[ok & (w[0] < 0)] = REASONS["ok"] + " (driving backwards, as the negative speed input asks)"
+        forward, backwards = success_message(np.ones(1)), success_message(-np.ones(1))
+        text[ok & ~(w[0] < 0)] = forward
+        text[ok & (w[0] < 0)] = backwards
         model = self.model
         return TrimBatch(vehicle=self.vehicle_name, spec=self.spec, w=w, residual=self.residual, y=self.y,
                          reasons=self.codes, messages=text.tolist(), iterations=self.iterations, steps=self.steps,

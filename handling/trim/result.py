@@ -7,10 +7,11 @@ success, reason code, message and numbers.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,6 +19,7 @@ from numpy.typing import ArrayLike
 from ..errors import TrimError
 from ..model.hull import STATE_NAMES
 from ..model.layout import TrimLayout
+from ..typing import FloatArray
 from .spec import Specification
 
 _T = TypeVar("_T")
@@ -228,6 +230,35 @@ class TrimResult:
         return data
 
 
+class Names(Protocol):
+    """What names a steady state's numbers: a model (:class:`~handling.model.VehicleModel`) or a
+    batch (:class:`TrimBatch`)."""
+
+    input_names: Sequence[str]
+    output_names: Sequence[str]
+    contact_names: Sequence[str]
+    state_names: Sequence[str]
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(input_names: tuple[str, ...], state_names: tuple[str, ...]) -> TrimLayout:
+    return TrimLayout(input_names, (), state_names)
+
+
+def steady_result(vehicle: str, point: dict[str, float], message: str, w: FloatArray, residual: float,
+                  y: FloatArray, names: Names, *, solved_by: str, connected: bool | None, iterations: int = 0,
+                  continuation_steps: int = 0) -> TrimResult:
+    """The :class:`TrimResult` of a verified steady state: the trim unknowns ``w`` (u, v, r and the
+    two inputs), its scaled ``residual`` and every model output ``y`` (in the order of
+    ``names.output_names``), for the ``point`` asked for (``{quantity: value}`` as given)."""
+    outputs = dict(zip(names.output_names, y.tolist()))
+    state, inputs = _layout(tuple(names.input_names), tuple(names.state_names)).named(w, outputs)
+    return TrimResult(True, message, vehicle, point, state=state, inputs=inputs, outputs=outputs, residual=residual,
+                      iterations=iterations, continuation_steps=continuation_steps, solved_by=solved_by,
+                      connected=connected, contact_names=list(names.contact_names),
+                      state_names=list(names.state_names))
+
+
 @dataclass
 class TrimBatch:
     """Trims of many points, as arrays (column or row k is point k).
@@ -350,18 +381,16 @@ class TrimBatch:
 
     def point(self, k: int) -> TrimResult:
         """Point ``k`` as a :class:`TrimResult`."""
-        success = bool(self.reasons[k] == "ok")
-        result = TrimResult(success, self.messages[k], self.vehicle, self.spec.point(k), reason=str(self.reasons[k]),
-                            iterations=int(self.iterations[k]), continuation_steps=int(self.steps[k]),
-                            solved_by=str(self.solved_by[k]), closest=self.closest.get(k),
-                            connected=None if self.connected[k] is None else bool(self.connected[k]),
-                            contact_names=list(self.contact_names), state_names=list(self.state_names))
-        if success:
-            w = self.w[:, k]
-            result.outputs = dict(zip(self.output_names, self.y[:, k].tolist()))
-            result.state, result.inputs = TrimLayout(self.input_names, (), self.state_names).named(w, result.outputs)
-            result.residual = float(self.residual[k])
-        return result
+        connected = None if self.connected[k] is None else bool(self.connected[k])
+        if self.reasons[k] == "ok":
+            return steady_result(self.vehicle, self.spec.point(k), self.messages[k], self.w[:, k],
+                                 float(self.residual[k]), self.y[:, k], self, solved_by=str(self.solved_by[k]),
+                                 connected=connected, iterations=int(self.iterations[k]),
+                                 continuation_steps=int(self.steps[k]))
+        return TrimResult(False, self.messages[k], self.vehicle, self.spec.point(k), reason=str(self.reasons[k]),
+                          iterations=int(self.iterations[k]), continuation_steps=int(self.steps[k]),
+                          solved_by=str(self.solved_by[k]), closest=self.closest.get(k), connected=connected,
+                          contact_names=list(self.contact_names), state_names=list(self.state_names))
 
     def set_point(self, k: int, result: TrimResult) -> None:
         """Make point ``k`` the trim ``result`` (of the same point): its state, inputs, outputs,

@@ -25,7 +25,7 @@ from ..model import LinearCriteria, VehicleModel
 from ..typing import FloatArray
 from ..vehicle import Vehicle
 from ..units import to_shown
-from .acceptance import REASONS, friction_utilisation, reason_text, sinkage_limit, speed_asked, utilisation_text, verify
+from .acceptance import REASONS, friction_utilisation, reason_text, sinkage_limit, speed_asked, success_message, utilisation_text, verify
 from .branch_ends import EndAhead, end_ahead
 from .guess import initial_guess
 from .options import TrimOptions
@@ -230,7 +230,7 @@ class RobustSolver:
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
             assert w is not None  # verified (_check)
-            return Outcome("ok", _success_message(w), w, residual, y, iterations, 1)
+            return Outcome("ok", success_message(w), w, residual, y, iterations, 1)
         if end.free_end is None:  # the straight-driving start fails: the same for every point of the group
             return Outcome(end.code, end.message, iterations=iterations, steps=1, ended=end)
         lam_end = float((end.free_end - origin[free]) / scale)
@@ -262,7 +262,7 @@ class RobustSolver:
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
             assert w is not None  # verified (_check)
-            return Outcome("ok", _success_message(w), w, residual, y, iterations, 1)
+            return Outcome("ok", success_message(w), w, residual, y, iterations, 1)
         if not continuation:
             return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=iterations, steps=1)
         origin = straight_origin(self.vehicle, keys, target)
@@ -279,7 +279,7 @@ class RobustSolver:
         code, y = self._check(keys, target, w, residual, direction)
         if code == "ok":
             assert w is not None  # verified (_check)
-            return Outcome("ok", _success_message(w), w, residual, y, outcome.iterations + more, outcome.steps + 1)
+            return Outcome("ok", success_message(w), w, residual, y, outcome.iterations + more, outcome.steps + 1)
         return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=outcome.iterations + more,
                        steps=outcome.steps + 1)
 
@@ -381,7 +381,7 @@ class RobustSolver:
                 return Outcome(rejected[0] if rejected and self._ends_the_way(rejected[0]) else "no_steady_state",
                                message,
                                iterations=iterations, steps=steps, closest=closest)
-        return Outcome("ok", _success_message(w_last), w_last, residual_last, y_last, iterations, steps)
+        return Outcome("ok", success_message(w_last), w_last, residual_last, y_last, iterations, steps)
 
     def _ends_the_way(self, code: str) -> bool:
         """Whether a way that stops at the margin ``code`` fails with that code (a wheel lifts off,
@@ -456,11 +456,6 @@ class RobustSolver:
             return (f"the tracks sink {deepest:.3g} m, {than} the hull's ground clearance {limit:.3g} m "
                     "(hull.ground_clearance)")
         return f"the wheels sink {deepest:.3g} m, {than} their radius {limit:.3g} m"
-
-
-def _success_message(w: FloatArray) -> str:
-    text = REASONS["ok"]
-    return text + (" (driving backwards, as the negative speed input asks)" if w[0] < 0 else "")
 
 
 def _direct_failure(code: str, residual: float, w: FloatArray | None, model: VehicleModel) -> str:

@@ -132,7 +132,8 @@ class Specification:
         for key in user_keys:
             columns.append(real_array(given[key], key))  # booleans, strings, huge integers refused by name
         try:
-            user = np.vstack(np.broadcast_arrays(*columns)).astype(float)
+            user = (np.array(columns, dtype=float) if columns[0].size == columns[1].size
+                    else np.vstack(np.broadcast_arrays(*columns)).astype(float))
         except ValueError:
             raise SpecificationError(f"{user_keys[0]} and {user_keys[1]} have {columns[0].size} and "
                                      f"{columns[1].size} values; give one each, or equally many") from None
@@ -239,6 +240,15 @@ def check_guess(guess: Any, points: int, unknowns: int = 5) -> FloatArray:
 
 def _canonical_column(key: str, name: str, column: np.ndarray) -> np.ndarray:
     """One column checked and in canonical units (a radius as a curvature)."""
+    if np.isfinite(column).all():  # the usual case at once: finite, and for a speed positive
+        if name != "curvature" or key == "curvature":
+            if name != "speed" or (column > 0.0).all():
+                return column
+        elif (column != 0.0).all():
+            with np.errstate(over="ignore"):  # a radius so small that 1/R overflows: refused below
+                curvature = 1.0 / column
+            if np.isfinite(curvature).all():
+                return curvature
     nan = np.isnan(column)
     if nan.any():
         raise SpecificationError(f"{key} is NaN (point {int(np.flatnonzero(nan)[0]) + 1}); give a number")

@@ -454,6 +454,19 @@ class Vehicle:
     description: str = field(default="", compare=False)
     source: str = field(default="<memory>", compare=False)
 
+    def __hash__(self) -> int:
+        """The hash of the compared fields, computed once: a vehicle is frozen, and every cache keyed
+        on it (the engines :func:`handling.trim.trim` keeps, the friction limit) asks at every call."""
+        cached = self.__dict__.get("_hash")
+        if cached is None:
+            cached = hash(tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.compare))
+            object.__setattr__(self, "_hash", cached)
+        return cached
+
+    def __getstate__(self) -> dict[str, object]:
+        """The fields without the cached hash (a string's hash differs between processes)."""
+        return {key: value for key, value in self.__dict__.items() if key != "_hash"}
+
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise VehicleError("must be a non-empty string", "name")
