@@ -234,10 +234,14 @@ class Names(Protocol):
     """What names a steady state's numbers: a model (:class:`~handling.model.VehicleModel`) or a
     batch (:class:`TrimBatch`)."""
 
-    input_names: Sequence[str]
-    output_names: Sequence[str]
-    contact_names: Sequence[str]
-    state_names: Sequence[str]
+    @property
+    def input_names(self) -> Sequence[str]: ...
+    @property
+    def output_names(self) -> Sequence[str]: ...
+    @property
+    def contact_names(self) -> Sequence[str]: ...
+    @property
+    def state_names(self) -> Sequence[str]: ...
 
 
 @functools.lru_cache(maxsize=64)

@@ -18,22 +18,34 @@ trim gives what the batch of one gives, number for number (``tests/test_parity.p
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import casadi as ca
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .. import interrupts
+from ..model import LinearCriteria, VehicleModel
 from ..typing import FloatArray
+from ..vehicle import Vehicle
 from . import connected as branch
 from .acceptance import precheck, success_message, verify
 from .guess import initial_guess
+from .options import TrimOptions
 from .result import TrimResult, steady_result
 from .spec import Specification, check_guess, straight_origin
 
-if TYPE_CHECKING:  # pragma: no cover - the engine owns its one-point path
-    from .engine import TrimEngine
+class Engine(Protocol):
+    """What the one-point path uses of its :class:`~handling.trim.engine.TrimEngine`."""
+
+    vehicle: Vehicle
+    model: VehicleModel
+    p: FloatArray
+    options: TrimOptions
+    linear: LinearCriteria
+
+    def _point(self, keys: tuple[str, str], points: int = 1) -> ca.Function: ...
+    def within_trust(self, keys: tuple[str, str], start: FloatArray, w: FloatArray) -> NDArray[np.bool_]: ...
 
 
 class _Kernel:
@@ -58,7 +70,7 @@ class _Kernel:
 class OnePoint:
     """The one-point path of one engine (see the module docstring); serves several threads."""
 
-    def __init__(self, engine: "TrimEngine") -> None:
+    def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self._local = threading.local()  # per thread: {keys: _Kernel}
 
