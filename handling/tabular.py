@@ -138,7 +138,10 @@ def _arrow_column(values: ArrayLike) -> Any:
 
     array = np.asarray(values)
     if array.dtype == object:
-        return pa.array([None if v is None else str(v) for v in array], type=pa.string())
+        try:  # strings and None (missing) at once
+            return pa.array(array, type=pa.string())
+        except (pa.ArrowTypeError, pa.ArrowInvalid):  # other objects: their text
+            return pa.array([None if v is None else str(v) for v in array], type=pa.string())
     if array.dtype == bool:
         return pa.array(array, type=pa.bool_())
     if np.issubdtype(array.dtype, np.integer):
@@ -186,7 +189,7 @@ def stack_tables(key: str, tables: Sequence[tuple[str, Sequence[str], Sequence]]
     for _, table_names, _ in tables:
         names += [name for name in table_names if name not in names]
     sizes = [len(columns[0]) if len(columns) else 0 for _, _, columns in tables]
-    stacked = [np.array([value for (value, _, _), size in zip(tables, sizes) for _ in range(size)], dtype=object)]
+    stacked = [np.repeat(np.array([value for value, _, _ in tables], dtype=object), sizes)]
     for name in names[1:]:
         present = [np.asarray(columns[list(table_names).index(name)])
                    for _, table_names, columns in tables if name in table_names]

@@ -478,3 +478,16 @@ def test_the_documented_import_paths_keep_working(name):
     module, _, attribute = name.rpartition(".")
     assert callable(getattr(__import__(module, fromlist=[attribute]), attribute))
     assert sys.modules[module]
+
+
+def test_the_command_line_and_the_package_import_no_plotting_tables_or_scipy():
+    """SciPy, matplotlib and pyarrow are imported where they are used (a figure, a CSV or Parquet
+    file, a spline or a root bracket), not by ``import handling`` or the command line's parser:
+    each costs a command that needs none of them a tenth of a second or more (SciPy's interpolate
+    0.3-0.7 s)."""
+    import subprocess
+
+    code = ("import sys, handling, handling.cli; "
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'matplotlib', 'pyarrow', 'dask', 'tqdm'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

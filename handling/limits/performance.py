@@ -25,7 +25,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
 from ..errors import SpecificationError
 from ..model.evaluate import evaluate
@@ -169,6 +168,8 @@ def _at_speed(vehicle: Vehicle, model: VehicleModel, p: FloatArray, speed: float
         def surplus(slip: float) -> float:  # the drive's power beyond the engine's
             force, _, peripheral = forces(slip)
             return force * peripheral - power
+
+        from scipy.optimize import brentq  # here: SciPy's import is deferred to where it is used
 
         slip = brentq(surplus, SLIPS[best], SLIPS[following], xtol=1e-14)
         return adhesion, forces(slip)[0], resistance

@@ -36,7 +36,6 @@ from typing import Any
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import make_interp_spline
 
 from .. import interrupts
 from ..errors import SpecificationError
@@ -71,6 +70,8 @@ def _spline(name: str, s: ArrayLike, values: ArrayLike) -> ca.Function:
     Its coefficients come from SciPy (a banded solve, linear in the samples) and CasADi evaluates
     it: the same spline as ``casadi.interpolant(..., "bspline", ...)``, whose own fit took 13 s for
     the 144 000 samples of a 36 km path (and ignored Ctrl-C meanwhile)."""
+    from scipy.interpolate import make_interp_spline  # here: SciPy's import costs a command that needs no path 0.3-0.7 s
+
     fit = make_interp_spline(np.asarray(s, dtype=float), np.asarray(values, dtype=float), k=3)
     x = ca.MX.sym("s")
     return ca.Function(name, [x], [ca.bspline(x, ca.DM(fit.c), [fit.t.tolist()], [3], 1, {})])
