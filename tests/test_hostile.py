@@ -385,25 +385,55 @@ def test_a_batch_beyond_the_default_maximum_is_refused_saying_how_to_raise_it():
         batch_trim("8rwtv", radius=np.linspace(20, 100, 11), speed=[7.0], max_points=10)
 
 
-def test_a_batch_holds_its_results_and_bounded_temporaries_only():
-    """Peak memory (tracemalloc: NumPy's arrays are traced) of a 20 000-point batch: its result
-    arrays and at most half as much again — the evaluation runs in blocks of BLOCK points, so
-    no second full-size copy of the outputs is made (measured: 1.36 times the results at 10^6
-    points, 1.55 kB a point for the 8RWTV with its roll and its tracks' two lags)."""
+def test_a_batch_holds_its_results_and_bounded_temporaries_only(monkeypatch):
+    """Peak memory (tracemalloc: NumPy's arrays are traced) of a 20 000-point trims-only batch
+    (``outputs=[]``), solved 4096 points at a time: what it keeps is at most BATCH_BYTES a point
+    (measured 128 bytes; every model output would be 1.2 kB more), and its peak at most what
+    batch_memory says — the kept arrays and one chunk's passes with every output — so ten million
+    points run within 2 GB (measured at 2x10^5 points of the 10RWTV: 128 bytes kept, 583 at peak
+    with 65 536-point chunks)."""
     import tracemalloc
-    from handling.trim.spec import BYTES_PER_POINT
+    import handling.trim.engine as engine_module
+    from handling.trim.spec import BATCH_BYTES, batch_memory
     engine = BatchTrimmer("8rwtv", compiled=False)
     engine.solve(radius=[100.0], speed=[7.0])   # the graph and its Functions built before measuring
+    monkeypatch.setattr(engine_module, "RUN_CHUNK", 4096)
+    spec = engine.specification({"radius": np.repeat(np.geomspace(30, 1000, 200), 100),  # no point fails (a failed
+                                 "speed": np.tile(np.linspace(1, 8, 100), 200)})         # one keeps its nearest state)
     tracemalloc.start()
     try:
-        result = engine.solve(radius=np.geomspace(15, 1000, 200), speed=np.linspace(1, 10, 100))
-        peak = tracemalloc.get_traced_memory()[1]
+        result = engine.run(spec, outputs=[])
+        kept_now, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    kept = sum(value.nbytes for value in vars(result).values() if isinstance(value, np.ndarray))
-    assert len(result) == 20000 and result.success.mean() > 0.9
-    assert peak < 1.6 * kept + 2e6, (peak, kept)
-    assert peak / len(result) < 1.5 * BYTES_PER_POINT
+    n, outputs = len(result), len(engine.model.output_names)
+    assert n == 20000 and result.success.all() and result.y.shape == (0, n)
+    assert kept_now / n <= BATCH_BYTES, kept_now / n
+    monkeypatch.setattr("handling.trim.spec.RUN_CHUNK", 4096)
+    assert peak <= batch_memory(n, 0, outputs) + 2e6, (peak, batch_memory(n, 0, outputs))
+    assert 8 * outputs > 5 * BATCH_BYTES  # what keeping every output would add: over five times as much
+
+
+def test_a_run_beyond_the_memory_bound_is_refused_before_it_allocates(monkeypatch):
+    """A run whose kept results would exceed MAX_BATCH_MEMORY is refused at once, saying how much
+    and what to do (keep fewer outputs, a sweep, max_points); giving max_points lifts the bound,
+    and with fewer outputs kept the same points run."""
+    from handling.trim import TrimEngine
+    import handling.trim.spec as spec_module
+    engine = TrimEngine("8rwtv", compiled=False)
+    spec = engine.specification({"radius": np.full(40, 100.0), "speed": np.linspace(1, 8, 40)})
+    outputs = len(engine.model.output_names)
+    monkeypatch.setattr(spec_module, "MAX_BATCH_MEMORY", spec_module.batch_memory(40, outputs, outputs) - 1)
+    with pytest.raises(SpecificationError) as info:
+        engine.run(spec)
+    message = str(info.value)
+    assert "40 points keeping" in message and "outputs=[...]" in message and "sweep" in message and "max_points" in message
+    assert engine.run(spec, outputs=["steering_input"]).success.all()
+    assert TrimEngine("8rwtv", compiled=False, max_points=40).run(spec).success.all()
+    with pytest.raises(SpecificationError, match="unknown output 'steerin_input'"):
+        engine.run(spec, outputs=["steerin_input"])
+    with pytest.raises(SpecificationError, match="list of output names"):
+        engine.run(spec, outputs="steering_input")
 
 
 @pytest.mark.parametrize("section, key, value", [("ground", "friction", 1e-300), ("hull", "mass", 10**400),

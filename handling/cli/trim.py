@@ -17,7 +17,8 @@ import numpy as np
 from ..errors import SpecificationError
 from ..model.linearise import stable_states
 from ..report.text import json_safe
-from ..report.trims import SCREENFUL, contact_table, grid_summary, json_records, summary_table, write_trims_csv
+from ..report.trims import (SCREENFUL, contact_table, grid_summary, json_records, summary_table, table_outputs,
+                             write_trims_csv)
 from ..trim import TrimBatch, TrimEngine
 from ..trim.engine import compile_for, progress_bar
 from ..units import to_si
@@ -30,7 +31,6 @@ if TYPE_CHECKING:
     from ..limits import BranchCheck
     from ..model import VehicleModel
     from ..trim import Specification
-    from ..typing import FloatArray
     from ..vehicle import SteeringKind, Vehicle
 
 #: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
@@ -148,24 +148,6 @@ def _axes(args: argparse.Namespace, vehicle: Vehicle) -> list[tuple[str, list[fl
     return axes
 
 
-def _unfinished(engine: TrimEngine, spec: Specification) -> TrimBatch:
-    """The points of ``spec`` as a batch of rows that were never solved (reason ``interrupted``)."""
-    from ..trim import REASONS
-
-    model, n = engine.model, len(spec)
-
-    def empty(rows: int) -> FloatArray:
-        return np.full((rows, n), np.nan)
-
-    return TrimBatch(vehicle=engine.vehicle.name, spec=spec, w=empty(model.trim_layout.base),
-                     residual=np.full(n, np.nan), y=empty(len(model.output_names)),
-                     reasons=np.full(n, "interrupted", dtype=object), messages=[REASONS["interrupted"]] * n,
-                     iterations=np.zeros(n, dtype=int), steps=np.zeros(n, dtype=int),
-                     solved_by=np.full(n, "", dtype=object), connected=np.full(n, None, dtype=object),
-                     input_names=list(model.input_names), output_names=list(model.output_names),
-                     contact_names=list(model.contact_names), state_names=list(model.state_names))
-
-
 def _keep_on_interrupt(args: argparse.Namespace, batch: TrimBatch, kind: SteeringKind, model: VehicleModel,
                        what: str) -> None:
     """Write every row of ``batch`` (the unfinished ones with reason ``interrupted``) to ``--csv``
@@ -187,11 +169,15 @@ def _solve_in_blocks(args: argparse.Namespace, engine: TrimEngine, spec: Specifi
     ``--csv`` — the finished points with their results, the rest with reason ``interrupted`` —
     and the interrupt passed on, so that the command says so and exits 130."""
     done = []
+    # a grid that is only written as a table keeps the outputs the table shows (the others are there on
+    # demand); one printed in full, as JSON or searched further keeps every output
+    shown = args.json or args.table or args.equilibria or len(spec) <= SCREENFUL
+    keep = None if shown else table_outputs(model.output_names, args.contacts)
     bar = progress_bar(len(spec), None if not args.no_progress and len(spec) > BLOCK else False, "trims")
     try:
         for start in range(0, len(spec), BLOCK):
             block = spec.subset(np.arange(start, min(start + BLOCK, len(spec))))
-            done.append(engine.run(block, progress=False))
+            done.append(engine.run(block, progress=False, outputs=keep))
             bar.update(len(block))
     except KeyboardInterrupt as stop:
         partial = getattr(stop, "partial", None)
@@ -199,7 +185,7 @@ def _solve_in_blocks(args: argparse.Namespace, engine: TrimEngine, spec: Specifi
             done.append(partial)
         solved = sum(len(b) for b in done)
         if solved < len(spec):
-            done.append(_unfinished(engine, spec.subset(np.arange(solved, len(spec)))))
+            done.append(engine.unfinished(spec.subset(np.arange(solved, len(spec))), keep))
         _keep_on_interrupt(args, TrimBatch.concatenate(done), kind, model, "trimmed")
         raise
     finally:
@@ -223,7 +209,7 @@ def _branch_checks(args: argparse.Namespace, engine: TrimEngine, batch: TrimBatc
             checks.append(check)
     except KeyboardInterrupt:
         rest = np.arange(len(checks), len(batch))
-        unchecked = _unfinished(engine, batch.spec.subset(rest))
+        unchecked = engine.unfinished(batch.spec.subset(rest))
         for j, k in enumerate(rest.tolist()):
             batch.set_point(k, unchecked.point(j))
             batch.closest.pop(k, None)

@@ -82,8 +82,19 @@ def tidy(batch: TrimBatch, names: Sequence[str] | None = None) -> dict[str, np.n
     values = {name: batch.w[k] for k, name in enumerate(("u", "v", "r"))}
     values.update({name: batch.w[3 + k] for k, name in enumerate(batch.input_names)})
     wanted = None if names is None else set(names) | set(TIDIED)
-    values.update({name: batch.y[k] for k, name in enumerate(batch.output_names) if wanted is None or name in wanted})
+    values.update(batch.outputs_named([name for name in batch.model_output_names if wanted is None or name in wanted]))
     return tidy_values(values)
+
+
+def table_outputs(output_names: Sequence[str], contacts: bool = False) -> list[str]:
+    """The model outputs a table of trims shows (:func:`csv_table`, :func:`summary_table`,
+    :func:`grid_summary`) among ``output_names`` (a model's): what a run that only writes tables
+    keeps (``TrimEngine.run(outputs=...)``)."""
+    wanted = [*MAIN_OUTPUTS, *POWERTRAIN_OUTPUTS, *ROLL_OUTPUTS, *TIDIED, "yaw_rate", "mean_speed_input"]
+    if contacts:
+        wanted += [name for name in output_names if name.split("_")[0] in CONTACT_OUTPUTS]
+    present = set(output_names)
+    return [name for name in dict.fromkeys(wanted) if name in present]
 
 
 def steering_column(kind: SteeringKind) -> str:

@@ -108,7 +108,10 @@ def solve_chunk(task: ChunkTask) -> ChunkOutput:
     index = np.arange(chunk.start, chunk.stop)
     a, b = first[index // second.size], second[index % second.size]
     engine = TrimEngine(vehicle, threads=task.threads)
-    result = engine.run(engine.specification({task.point_keys[0]: a, task.point_keys[1]: b}), progress=False)
+    # the chunk keeps the outputs its columns take (the others are not computed)
+    kept = [name for name, _ in task.columns if name in task.model_outputs]
+    result = engine.run(engine.specification({task.point_keys[0]: a, task.point_keys[1]: b}), progress=False,
+                        outputs=kept)
     n = index.size
     success = result.success
     stability = stability_columns(engine, result, task.outputs)

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Protocol
 
 import casadi as ca
@@ -47,16 +47,18 @@ from ..typing import FloatArray
 from ..vehicle import load_vehicle
 from ..vehicle.files import VehicleLike
 from . import connected as branch
-from .acceptance import precheck, verify
+from .acceptance import REASONS, precheck, verify
 from .guess import initial_guess
 from .options import TrimOptions
 from .homotopy import homotopy_function, homotopy_key
 from .residual import point_function
+from .outputs import OutputSource
 from .points import RunPoints
 from .result import TrimBatch, TrimResult
 from .robust import RobustSolver
 from .single import OnePoint
-from .spec import MAX_POINTS, TURNING, Specification, check_guess, implied_direction, straight_origin
+from .spec import (MAX_POINTS, RUN_CHUNK, TURNING, Specification, check_guess, check_memory, implied_direction,
+                   straight_origin)
 
 #: With ``compiled=None`` (the default), a run of at least this many points compiles the batched
 #: pass to C (once per vehicle structure; then it is cached on disk); smaller runs use it compiled
@@ -133,6 +135,7 @@ class TrimEngine:
         self.compiled = flag(compiled, "compiled")  # "yes" or 1 would be truthy: refused by name
         self.threads = count(threads, "threads") or default_threads()
         self.max_points = count(max_points, "max_points") or MAX_POINTS
+        self._max_points_given = max_points is not None  # the caller sized the run: no memory bound
         self.linear = LinearCriteria.static(self.vehicle)
         self.robust = RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear)
         self.one_point = OnePoint(self)
@@ -150,8 +153,8 @@ class TrimEngine:
     def _point(self, keys: tuple[str, str], points: int = 1) -> ca.Function:
         return point_function(self.model, keys, self.options.batch_iterations, compile_for(points, self.compiled))
 
-    def _run(self, keys: tuple[str, str], guesses: FloatArray, values: FloatArray,
-             progress: bool | None = False) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def _batched(self, keys: tuple[str, str], guesses: FloatArray, values: FloatArray,
+                 progress: bool | None = False) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The fused point on every column: w (5, N), residual (N,), y (ny, N); a progress bar over a
         large grid when ``progress`` (a parameter, not an attribute: one engine serves several threads).
 
@@ -235,8 +238,9 @@ class TrimEngine:
 
     # ------------------------------------------------------------------ solving
     def run(self, spec: Specification, guess: ArrayLike | None = None, *, continuation: bool = True,
-            neighbours: bool = True, robust: bool = True, progress: bool | None = None) -> TrimBatch:
-        """Trim every point of ``spec``.
+            neighbours: bool = True, robust: bool = True, progress: bool | None = None,
+            outputs: Iterable[str] | None = None) -> TrimBatch:
+        """Trim every point of ``spec``, :data:`~handling.trim.spec.RUN_CHUNK` points at a time.
 
         Parameters
         ----------
@@ -256,16 +260,81 @@ class TrimEngine:
         progress : bool, optional
             A progress bar on stderr over the chunks of the batched pass (default: when stderr is
             a terminal and there is more than one chunk).
+        outputs : iterable of str, optional
+            The model outputs the batch keeps (default every one); the others are computed from the
+            steady states when they are read (:meth:`TrimBatch.output <handling.trim.result.TrimBatch.output>`).
+            ``[]`` keeps none: about 140 bytes a point.
 
         Returns
         -------
         TrimBatch
+
+        Raises
+        ------
+        SpecificationError
+            For an unknown output, or a run whose results would take more memory than
+            :data:`~handling.trim.spec.MAX_BATCH_MEMORY` (unless ``max_points`` was given), before
+            anything is allocated.
         """
+        keep = self._kept_outputs(outputs)
+        n, model_outputs = len(spec), len(self.model.output_names)
+        if not self._max_points_given:
+            check_memory(n, model_outputs if keep is None else len(keep), model_outputs)
+        if n <= RUN_CHUNK:
+            return self._run(spec, guess, continuation, neighbours, robust, progress, keep)
+        guesses = None if guess is None else check_guess(guess, n, self.model.trim_layout.base)
+        done: list[TrimBatch] = []
+        bar = progress_bar(n, progress, "trims")
+        try:
+            for start in range(0, n, RUN_CHUNK):
+                index = np.arange(start, min(start + RUN_CHUNK, n))
+                done.append(self._run(spec.subset(index), None if guesses is None else guesses[:, index],
+                                      continuation, neighbours, robust, False, keep))
+                bar.update(index.size)
+        except KeyboardInterrupt as stop:  # the chunks finished, the one interrupted as it stood, the rest unsolved
+            partial = getattr(stop, "partial", None)
+            if partial is not None:
+                done.append(partial)
+            solved = sum(len(b) for b in done)
+            if solved < n:
+                done.append(self.unfinished(spec.subset(np.arange(solved, n)), keep))
+            setattr(stop, "partial", TrimBatch.concatenate(done))
+            raise
+        finally:
+            bar.close()
+        return TrimBatch.concatenate(done)
+
+    def _kept_outputs(self, outputs: Iterable[str] | None) -> list[str] | None:
+        if outputs is None:
+            return None
+        if isinstance(outputs, (str, bytes)):
+            raise SpecificationError(f"outputs must be a list of output names, got the string {outputs!r:.60}")
+        kept = list(dict.fromkeys(outputs))
+        unknown = [name for name in kept if not isinstance(name, str) or name not in self.model.output_names]
+        if unknown:
+            raise SpecificationError(f"unknown output{'s' if len(unknown) > 1 else ''} "
+                                     f"{', '.join(map(repr, unknown[:5]))} of the {self.vehicle.name}; see "
+                                     "VehicleModel.output_names (handling.shared_model(vehicle).output_names)")
+        return kept
+
+    def unfinished(self, spec: Specification, keep: Sequence[str] | None = None) -> TrimBatch:
+        """The points of ``spec`` as a batch of rows that were never solved (reason ``interrupted``)."""
+        n = len(spec)
+        points = RunPoints(self.model, self.vehicle.name, spec, np.full(n, "interrupted", dtype=object), np.ones(n),
+                           [REASONS["interrupted"]] * n, keep, self._source())
+        return points.batch()
+
+    def _source(self) -> OutputSource:
+        return OutputSource(self.model, self.p, self.threads)
+
+    def _run(self, spec: Specification, guess: ArrayLike | None, continuation: bool, neighbours: bool, robust: bool,
+             progress: bool | None, keep: Sequence[str] | None) -> TrimBatch:
+        """:meth:`run` on one chunk of points."""
         n = len(spec)
         codes, direction, messages = precheck(self.vehicle, spec)
         guesses = (initial_guess(self.vehicle, self.linear, spec, direction) if guess is None
                    else check_guess(guess, n, self.model.trim_layout.base))
-        points = RunPoints(self.model, self.vehicle.name, spec, codes, direction, messages)
+        points = RunPoints(self.model, self.vehicle.name, spec, codes, direction, messages, keep, self._source())
         todo = np.flatnonzero(codes == "ok")
         codes[todo] = "not_converged"
         good = self._attempt(points, todo, guesses[:, todo], "batch", progress=progress)
@@ -306,7 +375,7 @@ class TrimEngine:
         if index.size == 0:
             return np.zeros(0, dtype=bool)
         if follow is None:
-            w_k, r_k, y_k = self._run(spec.keys, start, spec.values[:, index], progress)
+            w_k, r_k, y_k = self._batched(spec.keys, start, spec.values[:, index], progress)
             near = self.within_trust(spec.keys, start, w_k)
         else:  # the homotopy from straight driving: its own trust region
             w_k, r_k, y_k, near = self._follow(spec.keys, branch.FOLLOW_STEPS, start, follow[1], follow[0],

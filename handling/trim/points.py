@@ -9,6 +9,8 @@ continuation. The engine's passes write into it; :meth:`RunPoints.batch` gives t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -16,6 +18,7 @@ from .. import interrupts
 from ..model import VehicleModel
 from ..typing import FloatArray
 from .acceptance import REASONS, success_message
+from .outputs import OutputSource
 from .result import TrimBatch, TrimResult
 from .spec import Specification
 
@@ -35,9 +38,11 @@ class RunPoints:
     """
 
     def __init__(self, model: VehicleModel, vehicle_name: str, spec: Specification, codes: NDArray[np.object_],
-                 direction: FloatArray, messages: list[str | None]) -> None:
+                 direction: FloatArray, messages: list[str | None], keep: Sequence[str] | None = None,
+                 source: OutputSource | None = None) -> None:
         n = len(spec)
         self.model, self.vehicle_name, self.spec = model, vehicle_name, spec
+        self.kept_outputs, self.source = keep, source  # the outputs the batch keeps (None: every one), the others'
         self.unknowns = model.trim_layout.base  # a steady state's own unknowns
         self.codes, self.direction, self.messages = codes, direction, messages
         self.solved_by = np.full(n, "", dtype=object)
@@ -106,11 +111,15 @@ class RunPoints:
         text[ok & ~(w[0] < 0)] = forward
         text[ok & (w[0] < 0)] = backwards
         model = self.model
-        return TrimBatch(vehicle=self.vehicle_name, spec=self.spec, w=w, residual=self.residual, y=self.y,
+        y, names = self.y, list(model.output_names)
+        if self.kept_outputs is not None:  # only the outputs asked for (a copy: the run's full array is let go)
+            names = list(self.kept_outputs)
+            y = y[[model.output_index(name) for name in names]]
+        return TrimBatch(vehicle=self.vehicle_name, spec=self.spec, w=w, residual=self.residual, y=y,
                          reasons=self.codes, messages=text.tolist(), iterations=self.iterations, steps=self.steps,
                          solved_by=self.solved_by, connected=self.connected, input_names=list(model.input_names),
-                         output_names=list(model.output_names), contact_names=list(model.contact_names),
-                         closest=self.closest, state_names=list(model.state_names))
+                         output_names=names, contact_names=list(model.contact_names),
+                         closest=self.closest, state_names=list(model.state_names), source=self.source)
 
     def stopped(self, caught: BaseException, unfinished: list, uncertified: np.ndarray | None) -> KeyboardInterrupt:
         """The interrupt ``caught`` (however it arrived; anything else is raised again), carrying

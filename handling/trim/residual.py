@@ -275,3 +275,23 @@ def robust_solvers(model: VehicleModel, keys: tuple[str, str], max_iter: int) ->
     steps = min(int(max_iter), CONTINUATION_MAX_ITER)
     step = model.function(("trim_newton", keys, steps), build(steps))
     return solver, step
+
+
+def steady_outputs_function(model: VehicleModel) -> ca.Function:
+    """``(w, p) -> y``: every model output at the steady state w = (u, v, r, input_1, input_2).
+
+    The model graph's outputs at the hull state (u, v, r) with its parts' states at their steady
+    values (``VehicleModel.steady_state``); open differentials' speed differences are solved inside
+    the graph, as :func:`trim_residual` has them. The robust path's outputs, and a batch's outputs
+    computed on demand (:class:`~handling.trim.outputs.OutputSource`); equal to the fused point's
+    ``y`` to rounding (4e-13 of the value measured with open differentials, ``tests/test_driveline.py``).
+    """
+    def build() -> ca.Function:
+        layout = model.trim_layout
+        w = ca.SX.sym("w", layout.base)
+        p = ca.SX.sym("p", len(model.parameter_names))
+        x, u = layout.x(w), layout.inputs(w)
+        state = model.steady_state(x, u, p) if model.parts else x
+        return ca.Function("steady_outputs", [w, p], [model.outputs(state, u, p)], ["w", "p"], ["y"], SX_OPTIONS)
+
+    return model.function(("steady_outputs",), build)

@@ -20,6 +20,7 @@ from ..errors import TrimError
 from ..model.hull import STATE_NAMES
 from ..model.layout import TrimLayout
 from ..typing import FloatArray
+from .outputs import OutputSource
 from .spec import Specification
 
 _T = TypeVar("_T")
@@ -250,12 +251,11 @@ def _layout(input_names: tuple[str, ...], state_names: tuple[str, ...]) -> TrimL
 
 
 def steady_result(vehicle: str, point: dict[str, float], message: str, w: FloatArray, residual: float,
-                  y: FloatArray, names: Names, *, solved_by: str, connected: bool | None, iterations: int = 0,
-                  continuation_steps: int = 0) -> TrimResult:
+                  outputs: dict[str, float], names: Names, *, solved_by: str, connected: bool | None,
+                  iterations: int = 0, continuation_steps: int = 0) -> TrimResult:
     """The :class:`TrimResult` of a verified steady state: the trim unknowns ``w`` (u, v, r and the
-    two inputs), its scaled ``residual`` and every model output ``y`` (in the order of
-    ``names.output_names``), for the ``point`` asked for (``{quantity: value}`` as given)."""
-    outputs = dict(zip(names.output_names, y.tolist()))
+    two inputs), its scaled ``residual`` and every model output (``{name: value}``), for the
+    ``point`` asked for (``{quantity: value}`` as given)."""
     state, inputs = _layout(tuple(names.input_names), tuple(names.state_names)).named(w, outputs)
     return TrimResult(True, message, vehicle, point, state=state, inputs=inputs, outputs=outputs, residual=residual,
                       iterations=iterations, continuation_steps=continuation_steps, solved_by=solved_by,
@@ -277,7 +277,10 @@ class TrimBatch:
     residual : numpy.ndarray
         (N,) scaled residual (NaN where failed).
     y : numpy.ndarray
-        (n_outputs, N) every model output (NaN where failed), rows as ``output_names``.
+        (len(output_names), N) the model outputs the batch keeps (NaN where failed), rows as
+        ``output_names``: every one by default, or those a run was asked for
+        (:meth:`TrimEngine.run(outputs=...) <handling.trim.engine.TrimEngine.run>`); :meth:`output`
+        and :meth:`point` compute any other from the steady states (``source``).
     reasons : numpy.ndarray of str
         (N,) outcome codes (``"ok"`` on success).
     messages : list of str
@@ -293,6 +296,9 @@ class TrimBatch:
         Point index -> the nearest verified steady state on its continuation path (failed points).
     state_names : list of str
         The model's states (:attr:`TrimResult.x`).
+    source : OutputSource or None
+        Computes the model outputs the batch does not keep, when they are read (None: the batch
+        has only those it keeps).
     """
 
     vehicle: str
@@ -311,9 +317,20 @@ class TrimBatch:
     contact_names: list[str]
     closest: dict[int, TrimResult] = field(default_factory=dict, repr=False)
     state_names: list[str] = field(default_factory=lambda: list(STATE_NAMES))
+    source: OutputSource | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self._computed: dict[str, np.ndarray] = {}  # outputs computed on demand (source), by name
 
     def __len__(self) -> int:
         return self.w.shape[1]
+
+    @property
+    def model_output_names(self) -> list[str]:
+        """Every output the batch can give: those it keeps and, with a ``source``, the model's others."""
+        if self.source is None:
+            return list(self.output_names)
+        return self.source.names
 
     @classmethod
     def concatenate(cls, batches: "list[TrimBatch]") -> "TrimBatch":
@@ -334,7 +351,7 @@ class TrimBatch:
                    solved_by=np.concatenate([b.solved_by for b in batches]),
                    connected=np.concatenate([b.connected for b in batches]), input_names=first.input_names,
                    output_names=first.output_names, contact_names=first.contact_names, closest=closest,
-                   state_names=first.state_names)
+                   state_names=first.state_names, source=first.source)
 
     @property
     def success(self) -> np.ndarray:
@@ -367,11 +384,30 @@ class TrimBatch:
         return self.y.T
 
     def output(self, name: str) -> np.ndarray:
-        """One named output for every point."""
-        try:
-            return self.y[self.output_names.index(name)]
-        except ValueError:
-            raise KeyError(f"{name!r} is not an output of the model; see output_names") from None
+        """One named output for every point (NaN where failed): kept, or computed from the steady
+        states the first time it is read (``source``)."""
+        return self.outputs_named([name])[name]
+
+    def outputs_named(self, names: Iterable[str]) -> dict[str, np.ndarray]:
+        """Named outputs for every point, ``{name: (N,) array}``: those kept, the others computed
+        from the steady states together, once (``source``).
+
+        Raises
+        ------
+        KeyError
+            For a name that is no output of the model.
+        """
+        names = list(names)
+        known = set(self.model_output_names)
+        unknown = [name for name in names if name not in known]
+        if unknown:
+            raise KeyError(f"{unknown[0]!r} is not an output of the model; see model_output_names")
+        kept = {name: k for k, name in enumerate(self.output_names)}
+        missing = [name for name in dict.fromkeys(names) if name not in kept and name not in self._computed]
+        if missing:
+            assert self.source is not None  # a name neither kept nor known to a source is refused above
+            self._computed.update(zip(missing, self.source.compute(self.w, missing)))
+        return {name: self.y[kept[name]] if name in kept else self._computed[name] for name in names}
 
     @property
     def steering_input(self) -> np.ndarray:
@@ -387,8 +423,13 @@ class TrimBatch:
         """Point ``k`` as a :class:`TrimResult`."""
         connected = None if self.connected[k] is None else bool(self.connected[k])
         if self.reasons[k] == "ok":
+            outputs = dict(zip(self.output_names, self.y[:, k].tolist()))
+            if self.source is not None and len(outputs) < len(self.source.names):  # the others from the state
+                computed = self.source.compute(self.w[:, k:k + 1])[:, 0].tolist()
+                outputs = {**dict(zip(self.source.names, computed)), **outputs}
+                outputs = {name: outputs[name] for name in self.source.names}  # in the model's order
             return steady_result(self.vehicle, self.spec.point(k), self.messages[k], self.w[:, k],
-                                 float(self.residual[k]), self.y[:, k], self, solved_by=str(self.solved_by[k]),
+                                 float(self.residual[k]), outputs, self, solved_by=str(self.solved_by[k]),
                                  connected=connected, iterations=int(self.iterations[k]),
                                  continuation_steps=int(self.steps[k]))
         return TrimResult(False, self.messages[k], self.vehicle, self.spec.point(k), reason=str(self.reasons[k]),
@@ -401,6 +442,7 @@ class TrimBatch:
         reason and message (NaN for a failure; its closest state kept as :attr:`closest`)."""
         self.reasons[k], self.messages[k] = result.reason, result.message
         self.connected[k] = result.connected
+        self._computed.clear()  # computed from the states before
         if result.success:
             state, inputs, outputs = result.solution()
             self.w[:, k] = [state["u"], state["v"], state["r"], *[inputs[name] for name in self.input_names]]

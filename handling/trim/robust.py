@@ -29,7 +29,7 @@ from .acceptance import REASONS, friction_utilisation, reason_text, sinkage_limi
 from .branch_ends import EndAhead, end_ahead
 from .guess import initial_guess
 from .options import TrimOptions
-from .residual import robust_residual, robust_solvers, robust_start
+from .residual import robust_residual, robust_solvers, robust_start, steady_outputs_function
 from .spec import TURNING, Specification, implied_direction, straight_origin
 
 #: The path of a specification with two turning quantities.
@@ -169,9 +169,7 @@ class RobustSolver:
         return w, residual, iterations
 
     def _outputs(self, w: FloatArray) -> FloatArray:
-        layout = self.model.trim_layout
-        return np.array(self.model.outputs(layout.model_state(self.model, w, self.p), layout.inputs(w),
-                                           self.p)).ravel()
+        return np.array(steady_outputs_function(self.model)(w, self.p)).ravel()
 
     def _check(self, keys: tuple[str, str], values: FloatArray, w: FloatArray | None, residual: float,
                direction: float) -> tuple[str, FloatArray | None]:

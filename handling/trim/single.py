@@ -110,8 +110,8 @@ class OnePoint:
             if not branch.one_step(model, engine.p, w[:, None], start)[0]:
                 return None  # the run follows it from straight driving
             connected = True
-        return steady_result(vehicle.name, spec.point(0), success_message(w), w, residual, y, model,
-                             solved_by="batch", connected=connected)
+        return steady_result(vehicle.name, spec.point(0), success_message(w), w, residual,
+                             dict(zip(model.output_names, y.tolist())), model, solved_by="batch", connected=connected)
 
 
 __all__ = ["OnePoint"]

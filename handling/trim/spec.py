@@ -45,18 +45,48 @@ ALIASES = {"track_speed": "mean_speed_input", "wheel_speed_mean": "mean_speed_in
 TURNING = ("curvature", "yaw_rate", "lateral_acceleration", "steering_input")
 #: Most points one specification may hold by default (a grid beyond it is refused before anything
 #: is built; ``max_points=`` of :class:`~handling.trim.engine.TrimEngine`, :class:`~handling.trim.Trimmer`,
-#: :class:`~handling.trim.batch.BatchTrimmer` and :func:`~handling.batch.batch_trim` raises it). A
-#: batch keeps every point's unknowns and every model output as float64, and the passes need about a
-#: third more on top (blocks of :data:`handling.model.evaluate.BLOCK` points bound the temporaries of
-#: the evaluation itself): measured 1.0 kB a point at peak for the 8RWTV (87 outputs; 1.05 GB of
-#: resident memory for 10^6 points), so two million points take about 2 GB. The old bound of 10^7
-#: points allocated 7.3 GiB in the outputs' one array. More points are a sweep's work
-#: (:mod:`handling.sweep`: chunks written to disk as they finish) or the command line's, which trims
-#: a grid in blocks (``--max-points``).
-MAX_POINTS = 2_000_000
-#: Memory of one point's results at peak, bytes (for the message; the shipped 8RWTV's with its roll
-#: and its tracks' two lags, measured: 1.55 kB).
-BYTES_PER_POINT = 1600
+#: :class:`~handling.trim.batch.BatchTrimmer` and :func:`~handling.batch.batch_trim` raises it). Ten
+#: million points of trims alone (``outputs=[]``: every model output on demand) take about 1.4 GB;
+#: what a batch keeps is bounded by :data:`MAX_BATCH_MEMORY` too (:func:`check_memory`). More
+#: points are a sweep's work (:mod:`handling.sweep`: chunks written to disk as they finish) or the
+#: command line's, which trims a grid in blocks (``--max-points``).
+MAX_POINTS = 10_000_000
+#: Bytes a batch holds for one point beside its kept outputs: the point (user and canonical), its
+#: five unknowns, residual, reason, message, pass, certificate and counts (measured for 10^6 points
+#: of the shipped 10RWTV with ``outputs=[]``: see README, Speed).
+BATCH_BYTES = 144
+#: Bytes one point takes while a run's passes hold it, beside every model output (8 bytes each):
+#: its guesses, the parameters repeated for the mapped evaluation, the passes' temporaries
+#: (measured: 1.4 kB for 65 536-point chunks of the 10RWTV, 1.8 kB for 4096-point ones of the 8RWTV).
+PASS_BYTES = 2000
+#: Most memory a batch may take by default, bytes (a run that would need more is refused before it
+#: allocates, :func:`check_memory`; ``max_points=`` given lifts it).
+MAX_BATCH_MEMORY = 2_000_000_000
+#: Points a run solves at a time (:meth:`TrimEngine.run <handling.trim.engine.TrimEngine.run>`): the
+#: passes hold every model output of this many points (the 10RWTV's 0.1 GB), the batch only what it keeps.
+RUN_CHUNK = 1 << 16
+
+
+def batch_memory(points: int, kept_outputs: int, model_outputs: int) -> int:
+    """Bytes a run of ``points`` points takes at its peak: the batch (:data:`BATCH_BYTES` and 8
+    bytes per kept output a point) and the passes over one chunk (:data:`RUN_CHUNK` points with
+    every one of the model's outputs)."""
+    return points * (BATCH_BYTES + 8 * kept_outputs) + min(points, RUN_CHUNK) * (PASS_BYTES + 8 * model_outputs)
+
+
+def check_memory(points: int, kept_outputs: int, model_outputs: int) -> None:
+    """Refuse a run whose results would take more than :data:`MAX_BATCH_MEMORY`, before it allocates,
+    saying how much and what to do."""
+    need = batch_memory(points, kept_outputs, model_outputs)
+    if need > MAX_BATCH_MEMORY:
+        lean = batch_memory(points, 0, model_outputs)
+        fewer = (f"keep fewer outputs (outputs=[...]: the others are computed when read; with none kept "
+                 f"{lean / 1e9:.1f} GB), " if kept_outputs and lean <= MAX_BATCH_MEMORY else "")
+        raise SpecificationError(
+            f"{points:,} points keeping {kept_outputs} outputs each would take about {need / 1e9:.1f} GB of memory "
+            f"(more than {MAX_BATCH_MEMORY / 1e9:g} GB); {fewer}split the work into a sweep (handling sweep: chunks "
+            "written to disk as they finish), or give max_points=N (Trimmer, BatchTrimmer, batch_trim) if the "
+            "memory is there")
 
 
 def canonical_name(vehicle: Vehicle, key: str) -> str:
@@ -202,8 +232,8 @@ def check_count(points: int, max_points: int | None = None) -> None:
     if points > limit:
         default = " (the default maximum, MAX_POINTS)" if limit == MAX_POINTS else ""
         raise SpecificationError(
-            f"{points:,} points is more than {limit:,} in one batch{default}: their results would take about "
-            f"{points * BYTES_PER_POINT / 1e9:.1f} GB of memory at once; split the work into a sweep (handling "
+            f"{points:,} points is more than {limit:,} in one batch{default}: their results would take at least "
+            f"{points * BATCH_BYTES / 1e9:.1f} GB of memory at once; split the work into a sweep (handling "
             "sweep: chunks written to disk as they finish), or raise the limit with max_points=N (Trimmer, "
             "BatchTrimmer, batch_trim) if the memory is there")
 
