@@ -404,6 +404,34 @@ def failed_points(quick: bool, repeat: int) -> dict:
             "per_failed": (whole - alone) / max(failed, 1), "per_solved": alone / max(len(solved), 1)}
 
 
+def batch_memory(quick: bool) -> dict:
+    """The memory a batch of trims keeps, per point (tracemalloc: NumPy's arrays and the Python
+    objects; CasADi's own work memory is not traced and does not grow with the points): the
+    shipped 10RWTV on a radius x speed grid of 10^6 points (quick 2x10^4), keeping every output
+    and keeping none (``outputs=[]``: trims only), and the peak of the lean run (its passes hold
+    one chunk's every output). The target: at most 200 bytes a point for trims only."""
+    import tracemalloc
+
+    from handling.trim import TrimEngine
+
+    engine = TrimEngine(VEHICLE, compiled=compiler() is not None)
+    radii, speeds = np.geomspace(15.0, 1000.0, 100 if quick else 1000), np.linspace(1.0, 8.0, 200 if quick else 1000)
+    spec = engine.specification({"radius": np.repeat(radii, speeds.size), "speed": np.tile(speeds, radii.size)})
+    engine.run(spec.subset(np.arange(10)))  # the Functions built and loaded before measuring
+    data: dict = {"points": len(spec)}
+    for label, outputs in (("full", None), ("lean", [])):
+        tracemalloc.start()
+        try:
+            batch = engine.run(spec, outputs=outputs)
+            kept, peak = tracemalloc.get_traced_memory()
+        finally:
+            tracemalloc.stop()
+        data[label], data[label + "_peak"] = kept / len(spec), peak / len(spec)
+        data[label + "_outputs"] = len(batch.output_names)
+        del batch
+    return data
+
+
 SWEEP_SPEC = """vehicle = "8rwtv"
 outputs = {outputs}
 [vary]
@@ -554,6 +582,11 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
                  f"{_fmt_time(crossing['whole'], crossing['points'])}; a failed point {_duration(crossing['per_failed'])}, "
                  f"a solved one {_duration(crossing['per_solved'])}", "–",
                  f"a failed point costs {crossing['per_failed'] / crossing['per_solved']:.3g}× a solved one", "–"])
+    held = batch_memory(quick)
+    rows.append([f"memory of a batch, 10RWTV ({held['points']:,} points): every output kept ({held['full_outputs']}) / "
+                 "trims only (`outputs=[]`)", "–", "–", "–",
+                 f"{held['full']:,.0f} / {held['lean']:,.0f} bytes/point (peak {held['full_peak']:,.0f} / "
+                 f"{held['lean_peak']:,.0f})", "–", f"trims only keep {held['full'] / held['lean']:.1f}× less", "–"])
     rows.append(["`handling trim` start-up: import, load and one cached trim, timed inside a fresh process", "–", "–",
                  "–", f"{grid['startup']:.2f} s", "–", "–", "–"])
     report_data = measured[cases[-1][0]]

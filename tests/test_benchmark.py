@@ -12,7 +12,7 @@ def test_benchmark_quick_runs_and_reports_every_case(capsys):
     assert benchmark.main(["--quick"]) == 0
     out = capsys.readouterr().out
     for case in ("single trim", "sweep", "20 s maneuver", "stability report", "compile", "`handling trim` grid",
-                 "start-up", "first trim (wall clock)"):
+                 "start-up", "first trim (wall clock)", "memory of a batch"):
         assert case in out
     assert out.count("\n|") >= 8 and "peak RSS" in out
     table = [[cell.strip() for cell in line.strip().strip("|").split("|")] for line in out.splitlines()

@@ -92,3 +92,24 @@ def test_a_lean_batch_sent_to_another_process_keeps_its_source(runs):
     again = pickle.loads(pickle.dumps(lean))
     assert np.allclose(again.output("lateral_acceleration"), full.output("lateral_acceleration"), rtol=1e-11,
                        equal_nan=True)
+
+
+def test_an_interrupted_run_in_chunks_keeps_the_chunks_it_finished(runs, monkeypatch):
+    """Ctrl-C in the third chunk: the interrupt carries the batch of every point, the first two
+    chunks' as the run whole gives them, the rest ``interrupted``."""
+    engine, spec, full, _, _ = runs
+    monkeypatch.setattr(engine_module, "RUN_CHUNK", 7)
+    original, calls = TrimEngine._run, []
+
+    def interrupted(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return original(self, *args, **kwargs)
+    monkeypatch.setattr(TrimEngine, "_run", interrupted)
+    with pytest.raises(KeyboardInterrupt) as info:
+        engine.run(spec, outputs=["sideslip"])
+    partial = info.value.partial
+    assert len(partial) == len(spec) and list(partial.reasons[:14]) == list(full.reasons[:14])
+    assert set(partial.reasons[14:]) == {"interrupted"} and np.isnan(partial.w[:, 14:]).all()
+    assert np.array_equal(partial.output("sideslip")[:14], full.output("sideslip")[:14], equal_nan=True)

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from ..errors import SpecificationError, TrimError
@@ -69,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
-def _steering_text(outputs: dict[str, float], kind: SteeringKind) -> str:
+def _steering_text(outputs: Mapping[str, float], kind: SteeringKind) -> str:
     return f"{kind.quantity} {kind.format(outputs['steering_input'], 5)}"
 
 

@@ -44,8 +44,8 @@ class BatchTrimmer(TrimEngine):
     threads : int, optional
         Threads of the map (default: every core).
     max_points : int, optional
-        Most points of one call (default :data:`handling.trim.spec.MAX_POINTS`, two million: the
-        results take about 1 kB a point).
+        Most points of one call (default :data:`handling.trim.spec.MAX_POINTS`, ten million; and
+        :data:`~handling.trim.spec.MAX_BATCH_MEMORY` bounds what a run keeps unless this is given).
     """
 
     def __init__(self, vehicle: VehicleLike, keys: Iterable[str] = ("radius", "speed"), *,
@@ -57,7 +57,8 @@ class BatchTrimmer(TrimEngine):
         self.user_keys = tuple(keys)
         self.specification({k: 1.0 for k in self.user_keys})  # checks the pair
 
-    def solve_points(self, grid: bool = True, progress: bool | None = None, **values: Any) -> TrimBatch:
+    def solve_points(self, grid: bool = True, progress: bool | None = None, outputs: Iterable[str] | None = None,
+                     **values: Any) -> TrimBatch:
         """Trim every point.
 
         Parameters
@@ -67,6 +68,11 @@ class BatchTrimmer(TrimEngine):
             sequences paired element by element.
         progress : bool, optional
             Progress bar over chunks (default: on a terminal).
+        outputs : iterable of str, optional
+            The model outputs the batch keeps (default every one: about 1.2 kB a point for the
+            shipped 10RWTV); the others are computed from the steady states when read
+            (:meth:`TrimBatch.output <handling.trim.result.TrimBatch.output>`). ``[]``: trims only,
+            about 130 bytes a point.
         **values
             The two quantities named in ``keys``, each a sequence.
         """
@@ -79,7 +85,7 @@ class BatchTrimmer(TrimEngine):
             a, b = np.repeat(a, b.size), np.tile(b, a.size)
         elif a.size != b.size:
             raise SpecificationError("with grid=False both sequences must have the same length")
-        return self.run(self.specification(dict(zip(self.user_keys, (a, b)))), progress=progress)
+        return self.run(self.specification(dict(zip(self.user_keys, (a, b)))), progress=progress, outputs=outputs)
 
     #: ``solve(grid=True, **values)``: as :meth:`solve_points` (the batch trimmer's own signature).
     solve = solve_points  # type: ignore[assignment]  # the batch's own solve (a grid), not the engine's one point
@@ -87,9 +93,11 @@ class BatchTrimmer(TrimEngine):
 
 def batch_trim(vehicle: VehicleLike, *, grid: bool = True, compiled: bool | None = None,
                model_options: ModelOptions | None = None, max_points: int | None = None,
-               **values: Any) -> TrimBatch:
-    """Trims of many points at once (see :class:`BatchTrimmer`; at most ``max_points`` points,
-    default :data:`handling.trim.spec.MAX_POINTS`).
+               outputs: Iterable[str] | None = None, **values: Any) -> TrimBatch:
+    """Trims of many points at once (see :class:`BatchTrimmer` and its ``solve_points``, whose
+    ``outputs`` this passes on; at most ``max_points`` points, default
+    :data:`handling.trim.spec.MAX_POINTS`, and a batch's memory at most
+    :data:`handling.trim.spec.MAX_BATCH_MEMORY` unless ``max_points`` is given).
 
     Examples
     --------
@@ -97,5 +105,4 @@ def batch_trim(vehicle: VehicleLike, *, grid: bool = True, compiled: bool | None
     ... # doctest: +SKIP
     """
     return BatchTrimmer(vehicle, tuple(values), model_options=model_options, compiled=compiled,
-                        max_points=max_points).solve_points(
-        grid=grid, **values)
+                        max_points=max_points).solve_points(grid=grid, outputs=outputs, **values)

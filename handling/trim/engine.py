@@ -54,7 +54,7 @@ from .homotopy import homotopy_function, homotopy_key
 from .residual import point_function
 from .outputs import OutputSource
 from .points import RunPoints
-from .result import TrimBatch, TrimResult
+from .result import NamedValues, TrimBatch, TrimResult
 from .robust import RobustSolver
 from .single import OnePoint
 from .spec import (MAX_POINTS, RUN_CHUNK, TURNING, Specification, check_guess, check_memory, implied_direction,
@@ -117,8 +117,9 @@ class TrimEngine:
     threads : int, optional
         Threads of the batched pass (default: every core).
     max_points : int, optional
-        Most points of one run (default :data:`handling.trim.spec.MAX_POINTS`, two million: a
-        batch keeps every point's outputs, about 1 kB a point).
+        Most points of one run (default :data:`handling.trim.spec.MAX_POINTS`, ten million); given,
+        it also lifts the bound on a batch's memory (:data:`~handling.trim.spec.MAX_BATCH_MEMORY`:
+        a batch keeping every output takes about 1.2 kB a point, one keeping none about 130 bytes).
     """
 
     def __init__(self, vehicle: VehicleLike, model_options: ModelOptions | None = None,
@@ -139,6 +140,7 @@ class TrimEngine:
         self.linear = LinearCriteria.static(self.vehicle)
         self.robust = RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear)
         self.one_point = OnePoint(self)
+        self._output_positions = {name: k for k, name in enumerate(self.model.output_names)}  # shared by NamedValues
 
     # ------------------------------------------------------------------ specifications
     def specification(self, points: Mapping[str, Any]) -> Specification:
@@ -283,26 +285,30 @@ class TrimEngine:
         if n <= RUN_CHUNK:
             return self._run(spec, guess, continuation, neighbours, robust, progress, keep)
         guesses = None if guess is None else check_guess(guess, n, self.model.trim_layout.base)
-        done: list[TrimBatch] = []
+        batch: TrimBatch | None = None  # allocated at the first chunk, filled chunk by chunk
         bar = progress_bar(n, progress, "trims")
+        start = 0
         try:
             for start in range(0, n, RUN_CHUNK):
                 index = np.arange(start, min(start + RUN_CHUNK, n))
-                done.append(self._run(spec.subset(index), None if guesses is None else guesses[:, index],
-                                      continuation, neighbours, robust, False, keep))
+                chunk = self._run(spec.subset(index), None if guesses is None else guesses[:, index],
+                                  continuation, neighbours, robust, False, keep)
+                if batch is None:
+                    batch = TrimBatch.allocate(chunk, spec, REASONS["interrupted"])
+                batch.fill(start, chunk)
                 bar.update(index.size)
         except KeyboardInterrupt as stop:  # the chunks finished, the one interrupted as it stood, the rest unsolved
             partial = getattr(stop, "partial", None)
             if partial is not None:
-                done.append(partial)
-            solved = sum(len(b) for b in done)
-            if solved < n:
-                done.append(self.unfinished(spec.subset(np.arange(solved, n)), keep))
-            setattr(stop, "partial", TrimBatch.concatenate(done))
+                if batch is None:
+                    batch = TrimBatch.allocate(partial, spec, REASONS["interrupted"])
+                batch.fill(start, partial)
+            setattr(stop, "partial", batch if batch is not None else self.unfinished(spec, keep))
             raise
         finally:
             bar.close()
-        return TrimBatch.concatenate(done)
+        assert batch is not None  # n > RUN_CHUNK: at least one chunk
+        return batch
 
     def _kept_outputs(self, outputs: Iterable[str] | None) -> list[str] | None:
         if outputs is None:
@@ -512,7 +518,7 @@ class TrimEngine:
     def _closest(self, closest: tuple[FloatArray, FloatArray, dict[str, float]]) -> TrimResult:
         w, y, point = closest
         model = self.model
-        outputs = dict(zip(model.output_names, y.tolist()))
+        outputs = NamedValues(self._output_positions, np.array(y, dtype=float))  # 8 bytes an output: kept per failure
         state, inputs = model.trim_layout.named(w, outputs)
         return TrimResult(True, "the nearest steady state on the continuation path (a different operating point)",
                           self.vehicle.name, point, state=state, inputs=inputs, outputs=outputs, residual=0.0,

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar
 
@@ -46,6 +46,29 @@ def lifted_contacts(outputs: Mapping[str, float], contact_names: Iterable[str]) 
         return None
     return [contact for contact in contact_names if outputs[f"Fz_{contact}"] <= 0.0]
 
+class NamedValues(Mapping[str, float]):
+    """``{name: value}`` read from one array by a shared index of names: a steady state's outputs
+    at 8 bytes each (a ``dict`` of floats takes about 40), for the nearest steady states a batch keeps
+    for its failed points. Read-only; equal to any mapping with the same items."""
+
+    __slots__ = ("_index", "_values")
+
+    def __init__(self, index: Mapping[str, int], values: FloatArray) -> None:
+        self._index, self._values = index, np.asarray(values, dtype=float)
+
+    def __getitem__(self, name: str) -> float:
+        return float(self._values[self._index[name]])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __repr__(self) -> str:
+        return repr(dict(self))
+
+
 @dataclass
 class TrimResult:
     """The outcome of one trim.
@@ -68,8 +91,9 @@ class TrimResult:
         states (:mod:`handling.model.parts`; None on failure).
     inputs : dict or None
         The inputs by name (``steer_angle``/``wheel_speed`` or ``track_speed_left``/...).
-    outputs : dict or None
-        Every named model output at the steady state.
+    outputs : mapping or None
+        Every named model output at the steady state (a ``dict``; the nearest state of a failed
+        point of a batch holds a read-only :class:`NamedValues`).
     residual : float
         Scaled residual (max norm) of the returned point; NaN if no point was returned.
     iterations : int
@@ -99,7 +123,7 @@ class TrimResult:
     reason: str = "ok"
     state: dict[str, float] | None = None
     inputs: dict[str, float] | None = None
-    outputs: dict[str, float] | None = None
+    outputs: Mapping[str, float] | None = None
     residual: float = math.nan
     iterations: int = 0
     continuation_steps: int = 0
@@ -110,7 +134,7 @@ class TrimResult:
     state_names: list[str] = field(default_factory=lambda: list(STATE_NAMES), repr=False)
 
     # ------------------------------------------------------------ convenient views
-    def solution(self) -> tuple[dict[str, float], dict[str, float], dict[str, float]]:
+    def solution(self) -> tuple[dict[str, float], dict[str, float], Mapping[str, float]]:
         """The steady state's ``(state, inputs, outputs)``.
 
         Raises
@@ -352,6 +376,31 @@ class TrimBatch:
                    connected=np.concatenate([b.connected for b in batches]), input_names=first.input_names,
                    output_names=first.output_names, contact_names=first.contact_names, closest=closest,
                    state_names=first.state_names, source=first.source)
+
+    @classmethod
+    def allocate(cls, like: "TrimBatch", spec: Specification, message: str) -> "TrimBatch":
+        """A batch of the points of ``spec`` with the names and kept outputs of ``like``, every point
+        ``interrupted`` (with ``message``) until :meth:`fill` gives it its result: a run in chunks
+        fills it chunk by chunk, never holding its points twice."""
+        n = len(spec)
+        return cls(vehicle=like.vehicle, spec=spec, w=np.full((like.w.shape[0], n), np.nan),
+                   residual=np.full(n, np.nan), y=np.full((like.y.shape[0], n), np.nan),
+                   reasons=np.full(n, "interrupted", dtype=object), messages=[message] * n,
+                   iterations=np.zeros(n, dtype=like.iterations.dtype), steps=np.zeros(n, dtype=like.steps.dtype),
+                   solved_by=np.full(n, "", dtype=object), connected=np.full(n, None, dtype=object),
+                   input_names=like.input_names, output_names=like.output_names, contact_names=like.contact_names,
+                   state_names=like.state_names, source=like.source)
+
+    def fill(self, start: int, chunk: "TrimBatch") -> None:
+        """Make points ``start`` to ``start + len(chunk)`` those of ``chunk`` (the same names)."""
+        stop = start + len(chunk)
+        for name in ("w", "y"):
+            getattr(self, name)[:, start:stop] = getattr(chunk, name)
+        for name in ("residual", "reasons", "iterations", "steps", "solved_by", "connected"):
+            getattr(self, name)[start:stop] = getattr(chunk, name)
+        self.messages[start:stop] = chunk.messages
+        self.closest.update({start + k: value for k, value in chunk.closest.items()})
+        self._computed.clear()
 
     @property
     def success(self) -> np.ndarray:

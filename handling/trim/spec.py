@@ -173,7 +173,8 @@ class Specification:
             values[row] = _canonical_column(key, canonical[key], user[row])
         order = sorted(range(2), key=lambda k: canonical[user_keys[k]])
         keys = (canonical[user_keys[order[0]]], canonical[user_keys[order[1]]])
-        values = values[order]
+        if order != [0, 1]:  # (no copy of a large grid already in order)
+            values = values[order]
         if keys == ("curvature", "yaw_rate"):
             bad = (values[0] == 0.0) & (values[1] != 0.0)
             if bad.any():
