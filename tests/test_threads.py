@@ -112,6 +112,27 @@ def test_batches_from_four_threads_equal_the_serial_batch():
         np.testing.assert_array_equal(batch.w, serial.w)
 
 
+def test_lean_batches_and_their_outputs_on_demand_from_four_threads():
+    """Batches keeping no outputs, and each one's outputs computed when read, from four threads at
+    once (and one batch's read by four threads): what they give alone."""
+    radius, speed = np.repeat([12.0, 30.0, 100.0], 3), np.tile([3.0, 7.0, 9.0], 3)
+    names = ["sideslip", "torque_left", "Fz_1L", "engine_power"]
+    serial = batch_trim("aswv", radius=radius, speed=speed, grid=False, outputs=[])
+    expected = serial.outputs_named(names)
+
+    def lean():
+        batch = batch_trim("aswv", radius=radius, speed=speed, grid=False, outputs=[])
+        return list(batch.reasons), batch.outputs_named(names)
+    for reasons, values in in_threads([lean] * THREADS):
+        assert reasons == list(serial.reasons)
+        for name in names:
+            np.testing.assert_array_equal(values[name], expected[name])
+    shared = batch_trim("aswv", radius=radius, speed=speed, grid=False, outputs=[])
+    for values in in_threads([lambda: shared.outputs_named(names)] * THREADS):
+        for name in names:
+            np.testing.assert_array_equal(values[name], expected[name])
+
+
 def test_simulations_from_four_threads_equal_the_serial_runs():
     def point_turn():
         return simulate("6rwtv", {"track_speed_left": Constant(-3.0), "track_speed_right": Constant(3.0)}, 2.0)

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import SpecificationError
+from ..trim.spec import RUN_CHUNK
 from ..model.linearise import stable_states
 from ..report.text import json_safe
 from ..report.trims import (SCREENFUL, contact_table, grid_summary, json_records, summary_table, table_outputs,
@@ -60,8 +61,9 @@ _SIDES = ("track_speed_left", "track_speed_right", "wheel_speed_left", "wheel_sp
 LISTED_FAILURES = 10
 #: most points ``--equilibria`` searches
 MAX_EQUILIBRIA = 1000
-#: points trimmed per block of a grid: on an interrupt the finished blocks are written
-BLOCK = 16384
+#: points trimmed per block of a grid: on an interrupt the finished blocks are written (the engine's
+#: chunk: the command's blocks are the chunks of TrimEngine.run, one answer for one grid)
+BLOCK = RUN_CHUNK
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

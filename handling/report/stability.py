@@ -310,12 +310,10 @@ def _figure_bands(studies: Sequence[VehicleStudy], grid: ReportGrid, path: str |
             sweep = pick(s)
             base = (len(studies) - 1 - k) * 1.0
             for offset, key in ((0.22, "classification_trim"), (-0.22, "classification_linear")):
-                points = sweep.points
-                for i, point in enumerate(points):
-                    left = point.speed if i == 0 else 0.5 * (points[i - 1].speed + point.speed)
-                    right = point.speed if i == len(points) - 1 else 0.5 * (point.speed + points[i + 1].speed)
-                    ax.barh(base + offset, right - left, left=left, height=0.38,
-                            color=_CLASS_COLOURS[getattr(point, key)], edgecolor="none")
+                runs = _class_runs(sweep.points, key)
+                ax.barh([base + offset] * len(runs), [right - left for left, right, _ in runs],
+                        left=[left for left, _, _ in runs], height=0.38,
+                        color=[_CLASS_COLOURS[c] for _, _, c in runs], edgecolor="none")
             ticks.append(base)
             names.append(f"{s.label} (trims / linear)")
         ax.set_yticks(ticks)
@@ -332,6 +330,22 @@ def _figure_bands(studies: Sequence[VehicleStudy], grid: ReportGrid, path: str |
            bottom=0.06)
     save_figure(fig, path)
     plt.close(fig)
+
+
+def _class_runs(points: Sequence[Any], key: str) -> list[tuple[float, float, str]]:
+    """``(left, right, class)`` of the speed ranges of one class along a sweep: each point's range
+    reaches halfway to its neighbours (its own speed at the ends), consecutive points of one class
+    merged into one bar."""
+    runs: list[tuple[float, float, str]] = []
+    for i, point in enumerate(points):
+        left = point.speed if i == 0 else 0.5 * (points[i - 1].speed + point.speed)
+        right = point.speed if i == len(points) - 1 else 0.5 * (point.speed + points[i + 1].speed)
+        kind = getattr(point, key)
+        if runs and runs[-1][2] == kind and runs[-1][1] == left:
+            runs[-1] = (runs[-1][0], right, kind)
+        else:
+            runs.append((left, right, kind))
+    return runs
 
 
 def _figure_variant(base: VehicleStudy, variant: VehicleStudy, path: str | os.PathLike[str]) -> None:

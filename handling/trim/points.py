@@ -46,8 +46,8 @@ class RunPoints:
         self.unknowns = model.trim_layout.base  # a steady state's own unknowns
         self.codes, self.direction, self.messages = codes, direction, messages
         self.solved_by = np.full(n, "", dtype=object)
-        self.iterations = np.zeros(n, dtype=int)
-        self.steps = np.zeros(n, dtype=int)
+        self.iterations = np.zeros(n, dtype=np.int32)
+        self.steps = np.zeros(n, dtype=np.int32)
         self.connected = np.full(n, None, dtype=object)
         self.closest: dict[int, TrimResult] = {}
         self._arrays: dict[str, np.ndarray] = {}  # allocated when a pass leaves points out

@@ -51,9 +51,10 @@ TURNING = ("curvature", "yaw_rate", "lateral_acceleration", "steering_input")
 #: points are a sweep's work (:mod:`handling.sweep`: chunks written to disk as they finish) or the
 #: command line's, which trims a grid in blocks (``--max-points``).
 MAX_POINTS = 10_000_000
-#: Bytes a batch holds for one point beside its kept outputs: the point (user and canonical), its
-#: five unknowns, residual, reason, message, pass, certificate and counts (measured for 10^6 points
-#: of the shipped 10RWTV with ``outputs=[]``: see README, Speed).
+#: Bytes a batch holds for one point beside its kept outputs: the point (user and canonical, 32),
+#: its five unknowns (40), residual (8), reason, message, pass and certificate (8 each) and counts
+#: (4 each): 120, measured for 2x10^5 points of the shipped 10RWTV with ``outputs=[]``; a failed point
+#: also keeps its nearest steady state (about 1.5 kB).
 BATCH_BYTES = 144
 #: Bytes one point takes while a run's passes hold it, beside every model output (8 bytes each):
 #: its guesses, the parameters repeated for the mapped evaluation, the passes' temporaries
@@ -62,9 +63,10 @@ PASS_BYTES = 2000
 #: Most memory a batch may take by default, bytes (a run that would need more is refused before it
 #: allocates, :func:`check_memory`; ``max_points=`` given lifts it).
 MAX_BATCH_MEMORY = 2_000_000_000
-#: Points a run solves at a time (:meth:`TrimEngine.run <handling.trim.engine.TrimEngine.run>`): the
-#: passes hold every model output of this many points (the 10RWTV's 0.1 GB), the batch only what it keeps.
-RUN_CHUNK = 1 << 16
+#: Points a run solves at a time (:meth:`TrimEngine.run <handling.trim.engine.TrimEngine.run>`, and
+#: ``handling trim``'s blocks): the passes hold every model output of this many points (the 10RWTV's
+#: 50 MB), the batch only what it keeps.
+RUN_CHUNK = 1 << 14
 
 
 def batch_memory(points: int, kept_outputs: int, model_outputs: int) -> int:
