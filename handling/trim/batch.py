@@ -72,7 +72,7 @@ class BatchTrimmer(TrimEngine):
             The model outputs the batch keeps (default every one: about 1.2 kB a point for the
             shipped 10RWTV); the others are computed from the steady states when read
             (:meth:`TrimBatch.output <handling.trim.result.TrimBatch.output>`). ``[]``: trims only,
-            about 130 bytes a point.
+            about 120 bytes a point.
         **values
             The two quantities named in ``keys``, each a sequence.
         """

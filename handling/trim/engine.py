@@ -119,7 +119,7 @@ class TrimEngine:
     max_points : int, optional
         Most points of one run (default :data:`handling.trim.spec.MAX_POINTS`, ten million); given,
         it also lifts the bound on a batch's memory (:data:`~handling.trim.spec.MAX_BATCH_MEMORY`:
-        a batch keeping every output takes about 1.2 kB a point, one keeping none about 130 bytes).
+        a batch keeping every output takes about 1.2 kB a point, one keeping none about 120 bytes).
     """
 
     def __init__(self, vehicle: VehicleLike, model_options: ModelOptions | None = None,
@@ -265,7 +265,7 @@ class TrimEngine:
         outputs : iterable of str, optional
             The model outputs the batch keeps (default every one); the others are computed from the
             steady states when they are read (:meth:`TrimBatch.output <handling.trim.result.TrimBatch.output>`).
-            ``[]`` keeps none: about 140 bytes a point.
+            ``[]`` keeps none: about 120 bytes a point.
 
         Returns
         -------

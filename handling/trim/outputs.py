@@ -4,7 +4,7 @@ A :class:`~handling.trim.result.TrimBatch` keeps the outputs it was asked for
 (``TrimEngine.run(spec, outputs=[...])``) as they were solved; any other output of the model is
 computed from its steady states w when it is read (:func:`~handling.trim.residual.steady_outputs_function`,
 mapped over the solved points on the virtual machine, block by block). A grid of trims only then
-holds about 140 bytes a point instead of one row per model output (1.2 kB for the shipped 10RWTV).
+holds about 120 bytes a point instead of one row per model output (1.2 kB for the shipped 10RWTV).
 """
 
 from __future__ import annotations

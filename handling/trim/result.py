@@ -46,6 +46,7 @@ def lifted_contacts(outputs: Mapping[str, float], contact_names: Iterable[str]) 
         return None
     return [contact for contact in contact_names if outputs[f"Fz_{contact}"] <= 0.0]
 
+
 class NamedValues(Mapping[str, float]):
     """``{name: value}`` read from one array by a shared index of names: a steady state's outputs
     at 8 bytes each (a ``dict`` of floats takes about 40), for the nearest steady states a batch keeps
