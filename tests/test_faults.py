@@ -317,21 +317,28 @@ def test_an_interrupt_on_the_robust_path_keeps_the_finished_points_whatever_erro
     finished before it are kept (the caller writes them), the rest are 'interrupted'."""
     from handling.trim import Trimmer
     from handling.trim.robust import RobustSolver
-    trimmer = Trimmer(thesis("aswv"))
-    spec = trimmer.specification({"radius": [100.0, 15.0, 15.0], "speed": [7.0, 7.0, 8.0]})  # two need the robust path
-    real, calls = RobustSolver.solve, []
+    real, calls, lock = RobustSolver.solve, [], threading.Lock()
 
-    def solve(self, *args, **kwargs):
-        calls.append(1)
-        if len(calls) == 2:
+    def solve(self, one, *args, **kwargs):
+        with lock:
+            calls.append(one.values[1, 0])
+            second = len(calls) == 2
+        if second:
             raise _system_error_from_an_interrupt()
-        return real(self, *args, **kwargs)
+        return real(self, one, *args, **kwargs)
 
     monkeypatch.setattr(RobustSolver, "solve", solve)
-    with pytest.raises(KeyboardInterrupt) as stop:
-        trimmer.run(spec)
-    partial = stop.value.partial
-    assert partial.success[0] and list(partial.reasons[1:]) == ["no_steady_state", "interrupted"]
+    for threads in (1, 2):  # one thread: in order; two: the two speeds' branches at once, either first
+        calls.clear()
+        trimmer = Trimmer(thesis("aswv"), threads=threads)
+        spec = trimmer.specification({"radius": [100.0, 15.0, 15.0], "speed": [7.0, 7.0, 8.0]})  # two need the robust path
+        with pytest.raises(KeyboardInterrupt) as stop:
+            trimmer.run(spec)
+        partial = stop.value.partial
+        first = [7.0, 8.0].index(calls[0])  # the point whose robust path finished
+        expected = ["interrupted", "interrupted"]
+        expected[first] = "no_steady_state"
+        assert partial.success[0] and list(partial.reasons[1:]) == expected, threads
 
 
 @pytest.mark.parametrize("command, figure, output, kept", [

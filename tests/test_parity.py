@@ -11,6 +11,7 @@ lateral acceleration (with combinations that only a vehicle driving backwards co
 import dataclasses
 import json
 import math
+import threading
 from importlib import resources
 
 import numpy as np
@@ -210,12 +211,13 @@ def test_points_beyond_a_speeds_branch_end_share_its_path_and_keep_their_answer(
     from handling.trim import TrimEngine
     from handling.trim.robust import RobustSolver
 
-    calls = {"solve": 0, "beyond": 0}
+    calls, lock = {"solve": 0, "beyond": 0}, threading.Lock()  # the branches are decided on several threads
     for name in calls:
         original = getattr(RobustSolver, name)
 
         def counted(self, *args, _original=original, _name=name, **kwargs):
-            calls[_name] += 1
+            with lock:
+                calls[_name] += 1
             return _original(self, *args, **kwargs)
         monkeypatch.setattr(RobustSolver, name, counted)
     engine = TrimEngine("aswv")
@@ -271,3 +273,26 @@ def test_the_one_point_path_gives_the_batch_of_one_exactly(name):
                         assert _same_result(quick, whole), (a, b, guess is None)
                         warm = [quick.state["u"], quick.state["v"], quick.state["r"], *quick.u]
     assert decided > 40 and left > 20, (decided, left)
+
+
+def test_the_branches_decided_on_several_threads_give_what_one_thread_gives():
+    """The robust path decides the branches of a grid that crosses the limit (the open-differential
+    ASWV: steer lock, engine power, the friction limit) on the engine's threads at once, each
+    branch's points in order: on one, two and four threads the batch is the same, field for field."""
+    from handling.trim import TrimEngine
+
+    vehicle = dataclasses.replace(load_vehicle("aswv"), driveline="open")
+    radii, speeds = np.geomspace(8.0, 200.0, 7), np.array([4.0, 9.0, 13.0, 17.0])
+    batches = []
+    for threads in (1, 2, 4):
+        engine = TrimEngine(vehicle, compiled=False, threads=threads)
+        spec = engine.specification({"radius": np.repeat(radii, speeds.size), "speed": np.tile(speeds, radii.size)})
+        batches.append(engine.run(spec))
+    one = batches[0]
+    assert (one.solved_by == "robust").sum() + len(one.closest) >= 4  # the robust path had work on several branches
+    for other in batches[1:]:
+        assert list(other.reasons) == list(one.reasons) and other.messages == one.messages
+        assert np.array_equal(other.w, one.w, equal_nan=True) and np.array_equal(other.y, one.y, equal_nan=True)
+        assert list(other.iterations) == list(one.iterations) and sorted(other.closest) == sorted(one.closest)
+        for k, closest in one.closest.items():
+            assert _same_result(other.closest[k], closest)

@@ -31,7 +31,9 @@ from __future__ import annotations
 import math
 import os
 import sys
+import threading
 from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from typing import Any, Protocol
 
 import casadi as ca
@@ -55,7 +57,7 @@ from .residual import point_function
 from .outputs import OutputSource
 from .points import RunPoints
 from .result import NamedValues, TrimBatch, TrimResult
-from .robust import RobustSolver
+from .robust import Outcome, RobustSolver
 from .single import OnePoint
 from .spec import (MAX_POINTS, RUN_CHUNK, TURNING, Specification, check_guess, check_memory, implied_direction,
                    straight_origin)
@@ -436,35 +438,84 @@ class TrimEngine:
         return failed[~good]
 
     def _robust_pass(self, points: RunPoints, remaining: list[int], guesses: FloatArray, continuation: bool) -> None:
-        """The robust path for each point of ``remaining``, one by one (a point leaves the list
-        once decided: on Ctrl-C the rest are marked interrupted).
+        """The robust path for each point of ``remaining`` (a point leaves the list once decided:
+        on Ctrl-C the rest are marked interrupted).
 
         A path from straight driving is followed once per branch: where one point's path ended (a
         fold, a validity margin, or its straight-driving start failing), every other point of the
         same branch beyond that end gets the outcome its own path would reach there — after its own
         Newton solve from its guess, as :meth:`RobustSolver.solve` starts —, without following the
         path again (:meth:`RobustSolver.beyond`): a grid that crosses the limit costs a path per
-        speed, not per point beyond it."""
-        spec, codes, messages = points.spec, points.codes, points.messages
-        ends: dict = {}  # the branch -> where its path ended
-        while remaining:
-            k = remaining[0]
-            one, direction = spec.subset([k]), float(points.direction[k])
-            group = self.robust.group(one, direction) if continuation else None
-            outcome = self.robust.beyond(one, guesses[:, k], direction, ends[group]) if group in ends else None
-            if outcome is None:
-                outcome = self.robust.solve(one, guesses[:, k], direction, continuation)
-                if group is not None and outcome.ended is not None:
-                    ends.setdefault(group, outcome.ended)
-            points.iterations[k], points.steps[k] = outcome.iterations, outcome.steps
-            codes[k], messages[k] = outcome.code, outcome.message
-            if outcome.code == "ok":
-                assert outcome.w is not None and outcome.y is not None  # a verified steady state
-                points.set_point(k, outcome.w, outcome.residual, outcome.y)
-                points.solved_by[k] = "robust"
-            elif outcome.closest is not None:
-                points.closest[int(k)] = self._closest(outcome.closest)
-            remaining.pop(0)
+        speed, not per point beyond it. The branches are independent: they are decided on the
+        engine's threads at once (CasADi's solvers give up the interpreter while they work), each
+        branch's points in order, so the outcome of every point is the one a single thread gives."""
+        spec = points.spec
+        branches: dict[Any, list[int]] = {}  # the points of each branch (a point of none alone), in order
+        for k in remaining:
+            group = self.robust.group(spec.subset([k]), float(points.direction[k])) if continuation else None
+            branches.setdefault(("alone", k) if group is None else group, []).append(int(k))
+        stop = threading.Event()  # set on an interrupt: the threads stop after the point at hand
+
+        def decide(branch_key: Any, members: list[int]) -> list[tuple[int, Outcome]]:
+            shared = branch_key[0] != "alone"  # a branch whose path's end the other points share
+            end = None  # where this branch's path ended
+            decided = []
+            for k in members:
+                if stop.is_set():
+                    break
+                one, direction = spec.subset([k]), float(points.direction[k])
+                outcome = self.robust.beyond(one, guesses[:, k], direction, end) if end is not None else None
+                if outcome is None:
+                    outcome = self.robust.solve(one, guesses[:, k], direction, continuation)
+                    if shared and end is None and outcome.ended is not None:
+                        end = outcome.ended
+                decided.append((k, outcome))
+            return decided
+
+        done: set[int] = set()
+
+        def keep(decided: list[tuple[int, Outcome]]) -> None:
+            for k, outcome in decided:
+                self._keep_robust(points, k, outcome)
+                done.add(k)
+
+        threads = min(self.threads, len(branches))
+        try:
+            if threads <= 1:
+                for item in branches.items():
+                    keep(decide(*item))
+                return
+            kept: set[Any] = set()
+            error: BaseException | None = None
+            with ThreadPoolExecutor(threads, thread_name_prefix="handling-robust") as pool:
+                futures = [pool.submit(decide, *item) for item in branches.items()]
+                try:
+                    for future in as_completed(futures):
+                        keep(future.result())
+                        kept.add(future)
+                except BaseException as caught:  # an interrupt, in this thread or a branch's
+                    error = caught
+                    stop.set()  # no branch starts any more, those under way stop after their point
+                    for future in futures:
+                        future.cancel()
+            if error is not None:  # the points the branches finished are kept
+                for future in futures:
+                    if future not in kept and not future.cancelled() and future.exception() is None:
+                        keep(future.result())
+                raise error
+        finally:
+            remaining[:] = [k for k in remaining if k not in done]
+
+    def _keep_robust(self, points: RunPoints, k: int, outcome: Outcome) -> None:
+        """Point ``k``'s outcome of the robust path into ``points``."""
+        points.iterations[k], points.steps[k] = outcome.iterations, outcome.steps
+        points.codes[k], points.messages[k] = outcome.code, outcome.message
+        if outcome.code == "ok":
+            assert outcome.w is not None and outcome.y is not None  # a verified steady state
+            points.set_point(k, outcome.w, outcome.residual, outcome.y)
+            points.solved_by[k] = "robust"
+        elif outcome.closest is not None:
+            points.closest[int(k)] = self._closest(outcome.closest)
 
     def _connect(self, points: RunPoints, assessed: NDArray[np.bool_], todo: NDArray[np.intp], traces: branch.Traces,
                  pending: list[int], traced: bool) -> None:
