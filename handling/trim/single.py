@@ -5,7 +5,7 @@ It runs the first pass of :meth:`~handling.trim.engine.TrimEngine.run` for one p
 same rules, in the same order — :func:`~handling.trim.acceptance.precheck`,
 :func:`~handling.trim.guess.initial_guess`, the fused Newton point
 (:func:`~handling.trim.residual.point_function`, the batched pass's Function itself), the trust
-region (:func:`~handling.trim.engine.within_trust`), :func:`~handling.trim.acceptance.verify`
+region (:meth:`TrimEngine.within_trust <handling.trim.engine.TrimEngine.within_trust>`), :func:`~handling.trim.acceptance.verify`
 and the one-step certificate (:func:`~handling.trim.connected.one_step`) — but calls the
 Function through buffers set up once per thread and builds the :class:`TrimResult` directly,
 without the run's per-point arrays. It answers only when that first pass decides the point: a
@@ -34,6 +34,7 @@ from .guess import initial_guess
 from .options import TrimOptions
 from .result import TrimResult, steady_result
 from .spec import Specification, check_guess, straight_origin
+
 
 class Engine(Protocol):
     """What the one-point path uses of its :class:`~handling.trim.engine.TrimEngine`."""
