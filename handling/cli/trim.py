@@ -34,8 +34,8 @@ if TYPE_CHECKING:
     from ..trim import Specification
     from ..vehicle import SteeringKind, Vehicle
 
-#: Most points one command trims unless ``--max-points`` says otherwise (each point holds about a
-#: kilobyte of outputs in memory).
+#: Most points one command trims unless ``--max-points`` says otherwise (a point keeps the outputs its
+#: table shows, about 0.4 kB; every output, about 1.2 kB, for JSON or a table of every point).
 MAX_POINTS = 1_000_000
 
 #: CLI option -> trim quantity (an option takes its quantity in the unit :mod:`handling.units`
@@ -250,7 +250,7 @@ def _trim(args: argparse.Namespace, vehicle: Vehicle,
     if size > args.max_points:
         raise SpecificationError(f"the grid has {len(outer):,} x {len(inner):,} = {size:,} points, more than the limit "
                                  f"of {args.max_points:,}; ask for fewer points, or raise the limit with --max-points "
-                                 "N (about 1 kB of memory per point), or run a sweep (handling sweep), which is "
+                                 "N (about 0.4 kB of memory per point, 1.2 kB with --json), or run a sweep (handling sweep), which is "
                                  "written chunk by chunk")
     engine = TrimEngine(vehicle, max_points=max(args.max_points, 1))  # --max-points is the engine's bound too
     spec = engine.specification({outer_name: np.repeat(outer, len(inner)), inner_name: np.tile(inner, len(outer))})

@@ -315,7 +315,7 @@ def parse_spec(data: dict[str, Any], source: str = "<memory>", base_dir: str | o
     chunk_size = data.get("chunk_size", DEFAULT_CHUNK_SIZE)
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or not 1 <= chunk_size <= MAX_CHUNK_SIZE:
         raise spec_error(source, "chunk_size", f"must be an integer in 1..{MAX_CHUNK_SIZE} (points per chunk; a chunk is "
-                                           f"held in memory, about 1 kB per point), got {chunk_size!r}")
+                                           f"held in memory: its columns, 8 bytes each a point), got {chunk_size!r}")
     description = data.get("description", "")
     if not isinstance(description, str):
         raise spec_error(source, "description", f"must be a string, got {description!r}")
