@@ -42,7 +42,7 @@ class RunPoints:
                  source: OutputSource | None = None) -> None:
         n = len(spec)
         self.model, self.vehicle_name, self.spec = model, vehicle_name, spec
-        self.kept_outputs, self.source = keep, source  # the outputs the batch keeps (None: every one), the others'
+        self.kept_outputs, self.source = keep, source  # the outputs the batch keeps (None: every one) and where the others come from
         self.unknowns = model.trim_layout.base  # a steady state's own unknowns
         self.codes, self.direction, self.messages = codes, direction, messages
         self.solved_by = np.full(n, "", dtype=object)

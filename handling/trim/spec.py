@@ -46,7 +46,7 @@ TURNING = ("curvature", "yaw_rate", "lateral_acceleration", "steering_input")
 #: Most points one specification may hold by default (a grid beyond it is refused before anything
 #: is built; ``max_points=`` of :class:`~handling.trim.engine.TrimEngine`, :class:`~handling.trim.Trimmer`,
 #: :class:`~handling.trim.batch.BatchTrimmer` and :func:`~handling.batch.batch_trim` raises it). Ten
-#: million points of trims alone (``outputs=[]``: every model output on demand) take about 1.4 GB;
+#: million points of trims alone (``outputs=[]``: every model output on demand) keep about 1.2 GB;
 #: what a batch keeps is bounded by :data:`MAX_BATCH_MEMORY` too (:func:`check_memory`). More
 #: points are a sweep's work (:mod:`handling.sweep`: chunks written to disk as they finish) or the
 #: command line's, which trims a grid in blocks (``--max-points``).
