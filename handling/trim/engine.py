@@ -322,7 +322,7 @@ class TrimEngine:
         if unknown:
             raise SpecificationError(f"unknown output{'s' if len(unknown) > 1 else ''} "
                                      f"{', '.join(map(repr, unknown[:5]))} of the {self.vehicle.name}; see "
-                                     "VehicleModel.output_names (handling.shared_model(vehicle).output_names)")
+                                     "handling.VehicleModel(vehicle).output_names")
         return kept
 
     def unfinished(self, spec: Specification, keep: Sequence[str] | None = None) -> TrimBatch:
