@@ -18,7 +18,9 @@ its Functions compiled to C; the single trim and the 10RWTV sweep also with
 trimmed by ``control.find_operating_point``; "not installed" without python-control). Every
 case first checks that its implementations give the same answers. It prints a Markdown table
 (median of repeated runs) with the ratios, the compile time, the import plus first trim of a
-cached vehicle (a fresh process), and the peak resident memory.
+cached vehicle (a fresh process), and the peak resident memory; without ``--quick`` also the
+compiles of the open-differential ASWV and the first use of the 10RWTV on sandy loam (its first
+trim, ``StabilityAnalyser(compiled=True)`` and first analysis), each from an empty cache.
 """
 
 from __future__ import annotations
@@ -507,6 +509,26 @@ def open_differential_compile() -> tuple[float, float] | None:
         return float(first), float(per_point)
 
 
+def soft_ground_first_use() -> tuple[float, float, float] | None:
+    """The 10RWTV on sandy loam from an empty cache, in a fresh process: (its first compiled trim,
+    import included; ``StabilityAnalyser(compiled=True)``; its first analysis at a trim, with the
+    sensitivities), seconds — each compiling what it needs."""
+    if compiler() is None:
+        return None
+    with tempfile.TemporaryDirectory() as folder:
+        environment = dict(os.environ, HANDLING_CACHE_DIR=folder)
+        code = ("import time; t = time.perf_counter(); from handling.trim import Trimmer; "
+                "from handling.vehicle import with_terrain; v = with_terrain('10rwtv', 'sandy_loam'); "
+                "Trimmer(v, compiled=True).solve(radius=100.0, speed=4.0).check(); t1 = time.perf_counter(); "
+                "from handling.stability import StabilityAnalyser; analyser = StabilityAnalyser(v, compiled=True); "
+                "t2 = time.perf_counter(); analyser.at_trim(radius=50.0, speed=4.0).check(); "
+                "print(t1 - t, t2 - t1, time.perf_counter() - t2)")
+        run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=environment,
+                             check=True)
+        first, analyser, analysis = run.stdout.strip().splitlines()[-1].split()
+        return float(first), float(analyser), float(analysis)
+
+
 def import_and_first_trim() -> float:
     """A fresh process: import the package and trim a cached (already compiled) vehicle."""
     code = ("import time; t = time.perf_counter(); from handling.trim import Trimmer; "
@@ -596,13 +618,18 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
     compile_seconds = compile_time()
     rows.append(["compile the batched trim of the 10RWTV (empty cache)", "–", "–", "–",
                  f"{compile_seconds:.2f} s" if compile_seconds is not None else "no compiler", "–", "–", "–"])
-    if not quick:  # about half a minute
+    if not quick:  # about a minute: the open-differential ASWV, then the 10RWTV on soft ground
         open_drive = open_differential_compile()
         rows.append(["compile the batched trim of the open-differential ASWV (empty cache)", "–", "–", "–",
                      f"{open_drive[0]:.1f} s" if open_drive is not None else "no compiler", "–", "–", "–"])
         if open_drive is not None:
             rows.append(["batched trim of the open-differential ASWV, radius x speed (900 points)", "–", "–", "–",
                          _fmt_time(open_drive[1] * 900, 900), "–", "–", "–"])
+        soft = soft_ground_first_use()
+        for k, what in enumerate(("first compiled trim, import included", "`StabilityAnalyser(compiled=True)`",
+                                  "first compiled stability analysis at a trim, sensitivities included")):
+            rows.append([f"10RWTV on sandy loam, empty cache: {what}", "–", "–", "–",
+                         f"{soft[k]:.1f} s" if soft is not None else "no compiler", "–", "–", "–"])
     rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock)", "–", "–",
                  "–", f"{import_and_first_trim():.2f} s", "–", "–", "–"])
     stab = measured["sweep with stability outputs, 8RWTV radius x speed"]

@@ -159,8 +159,20 @@ def test_large_graphs_are_built_at_lower_optimisation_with_the_same_results(cach
     records = [json.loads(path.read_text()) for path in cache.glob("*.json")]
     records = [r for r in records if r["function"].startswith("trim_point")]
     assert sorted(r["flags"][0] for r in records) == ["-O1", "-O3"]  # another rule, another key
-    assert a.success.all() and b.success.all()
+    fresh()
+    monkeypatch.setattr(compiled, "OPTIMISATION", (("-O3", 0), ("-O1", 1), ("-O0", 2)))
+    c = BatchTrimmer(thesis("10rwtv"), ("radius", "speed"), compiled=True).solve(**points)
+    records = [json.loads(path.read_text()) for path in cache.glob("*.json")]
+    assert sorted(r["flags"][0] for r in records if r["function"].startswith("trim_point")) == ["-O0", "-O1", "-O3"]
+    assert a.success.all() and b.success.all() and c.success.all()
     np.testing.assert_allclose(b.steering_input, a.steering_input, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(c.steering_input, a.steering_input, rtol=0, atol=1e-10)
+
+
+def test_the_optimisation_level_falls_with_the_size_of_the_generated_code():
+    """-O3 for small C, -O1 from 160 kB, -O0 from 1 MB (the rule of compiled.OPTIMISATION)."""
+    assert [compiled.optimisation(size) for size in (0, 159_999, 160_000, 999_999, 1_000_000, 10**8)] == \
+        ["-O3", "-O3", "-O1", "-O1", "-O0", "-O0"]
 
 
 def _gone(pid: int) -> bool:

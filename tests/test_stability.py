@@ -714,6 +714,34 @@ def test_compiled_analysis_equals_the_virtual_machine(tmp_path, monkeypatch):
     assert len(list(tmp_path.glob("*.so"))) >= 3  # trim point, Jacobians, stiffnesses, derivatives
 
 
+@pytest.mark.parametrize("name, terrain", [("aswv", None), ("8rwtv", "sandy_loam")])
+def test_the_stiffnesses_from_the_linearisation_s_outputs_are_those_of_the_graph_s_own(name, terrain):
+    """The stiffness Function takes the outputs a linearisation computed (the slips and loads)
+    rather than computing them itself; at a trim they are the model's own outputs at the steady
+    state, so its stiffnesses, S and levers equal those of a graph that computes the outputs from
+    (x, u) — the ASWV's flexible pad and the 8RWTV's shares along its tracks on sandy loam (with
+    the tracks' lags, whose states are at their steady values at a trim)."""
+    import casadi as ca
+
+    from handling.stability.stiffness import bayar_expression, stiffness_expressions, stiffness_function
+    from handling.vehicle import with_terrain
+
+    vehicle = thesis(name) if terrain is None else with_terrain(thesis(name), terrain)
+    analyser = StabilityAnalyser(vehicle)
+    result = analyser.at_trim(radius=100.0, speed=6.0, sensitivities=False).check()
+    model, lin = analyser.model, result.linearisation
+    x = ca.SX.sym("x", len(model.state_names))
+    u = ca.SX.sym("u", len(model.input_names))
+    p = ca.SX.sym("p", len(model.parameter_names))
+    cornering, longitudinal, _, levers = stiffness_expressions(model, x, u, p)  # the outputs computed from (x, u)
+    own = ca.Function("own", [x, u, p], [cornering, longitudinal, bayar_expression(model, cornering, levers), levers])
+    state = model.trim_layout.x(lin.state)
+    given = stiffness_function(model)(state, lin.inputs, analyser.p, lin.outputs)
+    for mine, theirs in zip(given, own(state, lin.inputs, analyser.p)):
+        np.testing.assert_allclose(np.array(mine), np.array(theirs), rtol=1e-11, atol=1e-9)
+    assert np.abs(np.array(given[0])).min() > 1e3  # real stiffnesses (N/rad), not zeros that agree
+
+
 def test_the_sensitivities_name_each_parameter_as_a_specification_takes_it(capsys):
     """``position_1`` is printed ``positions[1]``, ``shape_4`` ``shape[4]``: the keys a design's and a
     sweep's ``[vary]`` take (every vehicle-file parameter of the 8RWTV but the positions, which a

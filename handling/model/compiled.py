@@ -47,8 +47,12 @@ FLAGS = ["-fPIC", "-shared"]
 #: 10RWTV's Jacobians for the stability analysis (0.5 MB) 3.5 s instead of 17 s, 13 % faster; the
 #: simulator's f and its Jacobian (0.4-0.6 MB) 4-7 s instead of 6-15 s, 0-12 % slower. Below,
 #: -O3 costs little more and the batched firm-ground trim points (0.09-0.15 MB) run 12 % faster
-#: for it. -O0 would compile in a fifth of -O1's time but run two to three times slower.
-OPTIMISATION = (("-O3", 0), ("-O1", 160_000))
+#: for it. From 1 MB -O0: there -O1 takes three to four times as long as -O0 and the library it
+#: gives runs only about 1.5 times as fast, so the compile outweighs the run for any use short of
+#: some hundred thousand calls (the 10RWTV on sandy loam, gcc 12, one core: the stability
+#: analysis's Jacobians, 2.8 MB, 20.5 s at -O1 and 177 µs a call, 5.8 s at -O0 and 261 µs;
+#: its trim derivatives, 3.1 MB, 23-26 s and 5.6 s). Below 1 MB -O0 runs two to three times slower.
+OPTIMISATION = (("-O3", 0), ("-O1", 160_000), ("-O0", 1_000_000))
 #: Longest a compiler may take for one library, s (override: ``$HANDLING_COMPILE_TIMEOUT``, in
 #: seconds; ``0`` or ``none`` waits for ever). The largest graph (the open-differential ASWV's
 #: model, ~5 MB of C at -O1) compiles in about 26 s on one free core, a few times that on a loaded

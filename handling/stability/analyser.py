@@ -104,7 +104,7 @@ class StabilityAnalyser(SteadyStateSweeps):
         p = self.p if p is None else np.asarray(p, dtype=float)
         lin = linearise(model, x, u, p, compiled=self.compiled)
         cornering, longitudinal, _, levers = (np.array(v).ravel() for v in self._stiffness(
-            model.trim_layout.x(lin.state), lin.inputs, p))
+            model.trim_layout.x(lin.state), lin.inputs, p, lin.outputs))
         y = dict(zip(model.output_names, lin.outputs.tolist()))
         by_state = quasi_steady_output_jacobian(model, lin, p)  # the parts' states follow their steady values
         v_column = LINEAR_STATES.index("v")

@@ -71,8 +71,9 @@ def stiffness_expressions(model: VehicleModel, x: ca.SX, u_in: ca.SX, p: ca.SX,
     point laws; for the laws that act along a track, x_i + (∂m_z/∂v)/(∂F_y/∂v), the centroid of
     the stiffness of its share (:func:`_track_stiffness`).
     """
-    x = model.steady_state(x, u_in, p)  # a steady state: the model's parts at their steady values
-    y = model.outputs(x, u_in, p) if y is None else y
+    if y is None:
+        x = model.steady_state(x, u_in, p)  # a steady state: the model's parts at their steady values
+        y = model.outputs(x, u_in, p)
     par = {name: p[k] for k, name in enumerate(model.parameter_names)}
     eps = model.options.speed_scale
     law = LAWS[model.vehicle.ground.law]
@@ -161,15 +162,26 @@ def axle_levers(model: VehicleModel, cornering: ca.SX | FloatArray, levers: ca.S
 
 
 def stiffness_function(model: VehicleModel, compiled: bool = False) -> ca.Function:
-    """``(x, u, p) -> (cornering, longitudinal, bayar)``: per-contact stiffnesses and S."""
+    """``(x, u, p, y) -> (cornering, longitudinal, bayar, lever)``: per-contact stiffnesses, S
+    and the levers at the state x with the model's outputs y there (a linearisation's, which
+    computes them: :func:`~handling.model.linearise.linearise`).
+
+    Notes
+    -----
+    The outputs come in rather than being computed in the graph: they hold the contacts' slips
+    and loads, and on soft ground the load loop that gives the loads holds a track quadrature per
+    road wheel and Newton step; computed here they were nine tenths of the graph (the 10RWTV on
+    sandy loam: 27 462 instructions, 6-8 s to compile, instead of the stiffnesses' few thousand).
+    """
     def build() -> ca.Function:
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
         p = ca.SX.sym("p", len(model.parameter_names))
-        cornering, longitudinal, par, levers = stiffness_expressions(model, x, u_in, p)
-        return ca.Function("contact_stiffness", [x, u_in, p],
+        y = ca.SX.sym("y", len(model.output_names))
+        cornering, longitudinal, par, levers = stiffness_expressions(model, x, u_in, p, y)
+        return ca.Function("contact_stiffness", [x, u_in, p, y],
                            [cornering, longitudinal, bayar_expression(model, cornering, levers), levers],
-                           ["x", "u", "p"], ["cornering", "longitudinal", "bayar", "lever"])
+                           ["x", "u", "p", "y"], ["cornering", "longitudinal", "bayar", "lever"])
 
     return model_function(model, ("contact_stiffness",), build, compiled=compiled)
 
