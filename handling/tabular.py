@@ -29,6 +29,17 @@ from numpy.typing import ArrayLike
 from .errors import PathError
 
 
+def object_column(size: int, value: str | None) -> np.ndarray:
+    """(size,) object array whose every entry is ``value`` (a string or None) itself: 8 bytes an entry.
+
+    ``np.full(size, "ok", dtype=object)`` converts the string to a NumPy string first and makes a
+    new Python string of it for every entry (about 50-60 bytes each: 60 MB for a million points of
+    ``"interrupted"``); this holds one object, referenced ``size`` times."""
+    column = np.empty(size, dtype=object)
+    column[:] = value
+    return column
+
+
 def path_error(path: str | os.PathLike[str], error: OSError, doing: str = "write") -> PathError:
     """A :class:`PathError` for an operating-system error on ``path``."""
     reason = error.strerror or str(error)

@@ -112,4 +112,6 @@ def test_an_interrupted_run_in_chunks_keeps_the_chunks_it_finished(runs, monkeyp
     partial = info.value.partial
     assert len(partial) == len(spec) and list(partial.reasons[:14]) == list(full.reasons[:14])
     assert set(partial.reasons[14:]) == {"interrupted"} and np.isnan(partial.w[:, 14:]).all()
+    # the rows not reached hold one string, not a copy each (8 bytes a point, not 68: tabular.object_column)
+    assert len({id(reason) for reason in partial.reasons[14:]}) == 1
     assert np.array_equal(partial.output("sideslip")[:14], full.output("sideslip")[:14], equal_nan=True)

@@ -20,6 +20,7 @@ import numpy as np
 from .. import __version__
 from ..model.compiled import cache_dir, compiler
 from ..stability import StabilityAnalyser
+from ..tabular import object_column
 from ..trim import TrimBatch, TrimEngine
 from ..vehicle import Vehicle
 from .spec import STABILITY_OUTPUTS, Chunk
@@ -145,7 +146,7 @@ def solve_chunk(task: ChunkTask) -> ChunkOutput:
         elif name == "residual":
             column = result.residual
         elif kind == "str":  # an output this structure does not have
-            column = np.full(n, "", dtype=object)
+            column = object_column(n, "")
         else:
             column = np.full(n, np.nan)
         columns[name] = np.array(column, copy=True)

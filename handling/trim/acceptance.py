@@ -53,6 +53,7 @@ import numpy as np
 from ..model import VehicleModel, soft_ground
 from ..typing import FloatArray
 from ..model.force_laws import LAWS, law_parameters
+from ..tabular import object_column
 from ..vehicle import Vehicle
 from .options import TrimOptions
 from .spec import Specification, implied_direction
@@ -128,7 +129,7 @@ def verify(model: VehicleModel, options: TrimOptions, spec: Specification, w: np
     if direction is None:
         direction = implied_direction(model.vehicle, spec)[0]
     n = w.shape[1]
-    codes = np.full(n, "ok", dtype=object)
+    codes = object_column(n, "ok")
     with np.errstate(invalid="ignore"):
         converged = np.all(np.isfinite(w), axis=0) & np.isfinite(residual) & (residual <= options.tolerance)
         u, v, r = w[0], w[1], w[2]
@@ -195,7 +196,7 @@ def precheck(vehicle: Vehicle, spec: Specification) -> tuple[np.ndarray, np.ndar
         (N,) the message of each failed point (None for the others).
     """
     n = len(spec)
-    codes = np.full(n, "ok", dtype=object)
+    codes = object_column(n, "ok")
     messages: list[str | None] = [None] * n
     open_ = np.ones(n, dtype=bool)  # not yet refused (the first reason found stands)
 

@@ -85,7 +85,9 @@ class BatchTrimmer(TrimEngine):
             a, b = np.repeat(a, b.size), np.tile(b, a.size)
         elif a.size != b.size:
             raise SpecificationError("with grid=False both sequences must have the same length")
-        return self.run(self.specification(dict(zip(self.user_keys, (a, b)))), progress=progress, outputs=outputs)
+        spec = self.specification(dict(zip(self.user_keys, (a, b))))
+        del a, b  # the specification holds its own copy: the grid is not kept through the run
+        return self.run(spec, progress=progress, outputs=outputs)
 
     #: ``solve(grid=True, **values)``: as :meth:`solve_points` (the batch trimmer's own signature).
     solve = solve_points  # type: ignore[assignment]  # the batch's own solve (a grid), not the engine's one point

@@ -45,6 +45,7 @@ from ..model import LinearCriteria, ModelOptions, VehicleModel, shared_model
 from ..model.evaluate import BLOCK, evaluate_points
 from ..model.registry import loaded_compiled
 from ..numbers import count, flag
+from ..tabular import object_column
 from ..typing import FloatArray
 from ..vehicle import load_vehicle
 from ..vehicle.files import VehicleLike
@@ -328,7 +329,7 @@ class TrimEngine:
     def unfinished(self, spec: Specification, keep: Sequence[str] | None = None) -> TrimBatch:
         """The points of ``spec`` as a batch of rows that were never solved (reason ``interrupted``)."""
         n = len(spec)
-        points = RunPoints(self.model, self.vehicle.name, spec, np.full(n, "interrupted", dtype=object), np.ones(n),
+        points = RunPoints(self.model, self.vehicle.name, spec, object_column(n, "interrupted"), np.ones(n),
                            [REASONS["interrupted"]] * n, keep, self._source())
         return points.batch()
 

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from .. import interrupts
 from ..model import VehicleModel
+from ..tabular import object_column
 from ..typing import FloatArray
 from .acceptance import REASONS, success_message
 from .outputs import OutputSource
@@ -45,10 +46,10 @@ class RunPoints:
         self.kept_outputs, self.source = keep, source  # the outputs the batch keeps (None: every one) and where the others come from
         self.unknowns = model.trim_layout.base  # a steady state's own unknowns
         self.codes, self.direction, self.messages = codes, direction, messages
-        self.solved_by = np.full(n, "", dtype=object)
+        self.solved_by = object_column(n, "")
         self.iterations = np.zeros(n, dtype=np.int32)
         self.steps = np.zeros(n, dtype=np.int32)
-        self.connected = np.full(n, None, dtype=object)
+        self.connected = object_column(n, None)
         self.closest: dict[int, TrimResult] = {}
         self._arrays: dict[str, np.ndarray] = {}  # allocated when a pass leaves points out
 

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 from ..errors import TrimError
 from ..model.hull import STATE_NAMES
 from ..model.layout import TrimLayout
+from ..tabular import object_column
 from ..typing import FloatArray
 from .outputs import OutputSource
 from .spec import Specification
@@ -386,9 +387,9 @@ class TrimBatch:
         n = len(spec)
         return cls(vehicle=like.vehicle, spec=spec, w=np.full((like.w.shape[0], n), np.nan),
                    residual=np.full(n, np.nan), y=np.full((like.y.shape[0], n), np.nan),
-                   reasons=np.full(n, "interrupted", dtype=object), messages=[message] * n,
+                   reasons=object_column(n, "interrupted"), messages=[message] * n,
                    iterations=np.zeros(n, dtype=like.iterations.dtype), steps=np.zeros(n, dtype=like.steps.dtype),
-                   solved_by=np.full(n, "", dtype=object), connected=np.full(n, None, dtype=object),
+                   solved_by=object_column(n, ""), connected=object_column(n, None),
                    input_names=like.input_names, output_names=like.output_names, contact_names=like.contact_names,
                    state_names=like.state_names, source=like.source)
 
