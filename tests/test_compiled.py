@@ -230,3 +230,64 @@ def test_a_compiler_that_never_returns_is_stopped_at_the_timeout_and_the_run_goe
 def test_the_compile_timeout_is_read_from_the_environment(monkeypatch, text, expected):
     monkeypatch.setenv("HANDLING_COMPILE_TIMEOUT", text)
     assert compiled.compile_timeout() == expected
+
+
+def _two_functions():
+    """Two small Functions of one name (their C files must not collide) and their inputs."""
+    import casadi as ca
+    x = ca.SX.sym("x", 3)
+    return [ca.Function("pair", [x], [ca.sin(x) * x[0]]), ca.Function("pair", [x], [ca.exp(x) + x[2]])]
+
+
+def test_several_functions_compile_side_by_side_to_the_same_numbers(cache, tmp_path, monkeypatch):
+    """compile_functions starts every compiler before it waits for one: here a compiler that waits
+    (at most 30 s) for the other to have started before it compiles — run one after another, the
+    first would never see the second and say so."""
+    import shutil
+
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        pytest.skip("no gcc on this machine")
+    log = tmp_path / "starts.log"
+    script = tmp_path / "waiting-cc"
+    script.write_text(f"#!/bin/sh\necho start >> {log}\ni=0\n"
+                      f"while [ $(grep -c start {log}) -lt 2 ] && [ $i -lt 600 ]; do sleep 0.05; i=$((i+1)); done\n"
+                      f"[ $(grep -c start {log}) -ge 2 ] && echo together >> {log}\nexec {gcc} \"$@\"\n")
+    script.chmod(0o755)
+    monkeypatch.setenv("CC", str(script))
+    functions = _two_functions()
+    built = compiled.compile_functions(functions)
+    assert log.read_text().split().count("together") == 2
+    assert all(f.is_a("External") for f in built) and len(list(cache.glob("pair-*.so"))) == 2
+    for function, library in zip(functions, built):
+        np.testing.assert_array_equal(np.array(library([0.3, -1.2, 2.0])), np.array(function([0.3, -1.2, 2.0])))
+    assert all(a is b for a, b in zip(compiled.compile_functions(functions), built))  # loaded, not compiled again
+
+
+def test_an_interrupt_stops_every_compiler_running_side_by_side(cache, tmp_path, monkeypatch):
+    """Ctrl-C while two compilers run: both process groups are stopped, nothing is cached, and the
+    interrupt reaches the caller."""
+    import threading
+
+    script = tmp_path / "slow-cc"
+    script.write_text(f"#!/bin/sh\nsleep 600 &\necho $! >> {tmp_path}/children.pid\nwait\n")
+    script.chmod(0o755)
+    monkeypatch.setenv("CC", str(script))
+    original = compiled._run_compilers
+
+    def interrupted(commands, cwd, labels):  # Ctrl-C once both compilers have started their child
+        pids = tmp_path / "children.pid"
+
+        def until_both():
+            while not (pids.exists() and len(pids.read_text().split()) == 2):
+                threading.Event().wait(0.02)
+            import _thread
+            _thread.interrupt_main()
+        threading.Thread(target=until_both, daemon=True).start()
+        return original(commands, cwd, labels)
+    monkeypatch.setattr(compiled, "_run_compilers", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        compiled.compile_functions(_two_functions())
+    for pid in map(int, (tmp_path / "children.pid").read_text().split()):
+        assert _wait_for(lambda: _gone(pid)), f"compiler child {pid} still runs"
+    assert not list(cache.glob("*.so"))

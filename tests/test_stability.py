@@ -693,25 +693,32 @@ def test_report_quick_writes_markdown_and_pngs(tmp_path, capsys):
 
 
 def test_compiled_analysis_equals_the_virtual_machine(tmp_path, monkeypatch):
-    """Trims, Jacobians, stiffnesses and sensitivities from the C-compiled Functions agree with the
-    virtual machine's to 1e-10 (relative) — on the thesis's 8RWTV, whose C compiles in a fraction of
+    """Trims, Jacobians, stiffnesses and sensitivities from the C-compiled Functions, asked for by
+    three threads at once, agree with the virtual machine's to 1e-10 (relative) — on the thesis's 8RWTV, whose C compiles in a fraction of
     the shipped one's time (the parts' states go through the compiled right-hand side in
     tests/test_compiled.py)."""
     from handling.model import compiled
 
     monkeypatch.setenv("HANDLING_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(compiled, "_LOADED", {})
+    from concurrent.futures import ThreadPoolExecutor
+
     vehicle = thesis("8rwtv")
     vm = StabilityAnalyser(vehicle).at_trim(radius=100.0, speed=7.0)
     analyser = StabilityAnalyser(vehicle, compiled=True)
     assert analyser.trimmer.compiled is True  # its trims compiled too
-    fast = analyser.at_trim(radius=100.0, speed=7.0)
-    assert fast.success and fast.trim.steering_input == pytest.approx(vm.trim.steering_input, rel=1e-10)
-    np.testing.assert_allclose(fast.linearisation.A, vm.linearisation.A, rtol=1e-10, atol=1e-9)
-    np.testing.assert_allclose(fast.axle_cornering_stiffness, vm.axle_cornering_stiffness, rtol=1e-10)
-    for mine, theirs in zip(fast.sensitivities.parameters, vm.sensitivities.parameters):
-        assert mine.steering == pytest.approx(theirs.steering, rel=1e-12, abs=1e-14)
-    assert len(list(tmp_path.glob("*.so"))) >= 3  # trim point, Jacobians, stiffnesses, derivatives
+    # three threads at once into the empty cache: the analysis's libraries compile once, side by side
+    with ThreadPoolExecutor(3) as pool:
+        results = list(pool.map(lambda _: analyser.at_trim(radius=100.0, speed=7.0), range(3)))
+    for fast in results:
+        assert fast.success and fast.trim.steering_input == pytest.approx(vm.trim.steering_input, rel=1e-10)
+        np.testing.assert_allclose(fast.linearisation.A, vm.linearisation.A, rtol=1e-10, atol=1e-9)
+        np.testing.assert_allclose(fast.axle_cornering_stiffness, vm.axle_cornering_stiffness, rtol=1e-10)
+        for mine, theirs in zip(fast.sensitivities.parameters, vm.sensitivities.parameters):
+            assert mine.steering == pytest.approx(theirs.steering, rel=1e-12, abs=1e-14)
+    names = sorted(path.name.split("-")[0] for path in tmp_path.glob("*.so"))
+    for name in ("contact_stiffness", "handling_jacobians", "trim_derivatives"):
+        assert names.count(name) == 1, names  # compiled once, whatever the threads
 
 
 @pytest.mark.parametrize("name, terrain", [("aswv", None), ("8rwtv", "sandy_loam")])

@@ -1,7 +1,8 @@
 """Compiling CasADi Functions to C, with an on-disk cache.
 
 :func:`compile_function` generates C for a Function (CasADi code generation), compiles it with
-the system C compiler into a shared library and loads it back with ``casadi.external``. The
+the system C compiler into a shared library and loads it back with ``casadi.external``;
+:func:`compile_functions` does it for several, their compilers running side by side. The
 library is cached under :func:`cache_dir`, keyed by a SHA-256 of the package version, the CasADi
 version, the compiler flags and the serialized Function itself — so the key changes whenever the
 graph changes (another vehicle structure, other model options, another package version).
@@ -31,6 +32,8 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Sequence
+from typing import IO
 
 import casadi as ca
 
@@ -172,42 +175,75 @@ def compile_function(function: ca.Function, *, jacobian: bool = False, rebuild: 
         The loaded external Function (same inputs and outputs), or ``function`` itself when it
         cannot be compiled or cached here (one notice says why).
     """
-    key = function_key(function, jacobian)
+    return compile_functions([function], jacobian=jacobian, rebuild=rebuild)[0]
+
+
+def compile_functions(functions: Sequence[ca.Function], *, jacobian: bool = False,
+                      rebuild: bool = False) -> list[ca.Function]:
+    """:func:`compile_function` of each of ``functions``, the compilers of those not cached yet
+    running side by side (a process each): a first use that needs several large libraries takes
+    about as long as the largest one where there are as many cores.
+
+    Their C is generated one after another; each library is cached, loaded and reported on its
+    own (a notice for one that cannot be compiled, which is returned as it is).
+    """
+    keys = [function_key(function, jacobian) for function in functions]
+    result = list(functions)
     with _LOCK:
-        if key in _LOADED and not rebuild:
-            return _LOADED[key]
-        cc = compiler()
-        if cc is None:
-            notice("no C compiler found (set CC or install gcc); computing on CasADi's virtual machine, "
-                   "with the same numbers")
-            return function
-        if cc in _HUNG:
-            return function  # it timed out before (that notice said so): not waited for again
-        folder = cache_dir()
-        problem = _unusable(folder)
-        if problem:
-            notice(f"the compiled-code cache folder {folder} cannot be used ({problem}); computing on CasADi's "
-                   "virtual machine, with the same numbers (set HANDLING_CACHE_DIR to a writable folder)")
-            return function
+        pending = [k for k, key in enumerate(keys) if rebuild or key not in _LOADED]
+        for k, key in enumerate(keys):
+            if k not in pending:
+                result[k] = _LOADED[key]
+        if pending:
+            compiled = _compile_pending([functions[k] for k in pending], [keys[k] for k in pending], jacobian,
+                                        rebuild)
+            for k, function in zip(pending, compiled):
+                result[k] = function
+    return result
+
+
+def _compile_pending(functions: list[ca.Function], keys: list[str], jacobian: bool,
+                     rebuild: bool) -> list[ca.Function]:
+    """:func:`compile_functions` of the Functions not loaded in this process (``_LOCK`` held)."""
+    cc = compiler()
+    if cc is None:
+        notice("no C compiler found (set CC or install gcc); computing on CasADi's virtual machine, "
+               "with the same numbers")
+        return functions
+    if cc in _HUNG:
+        return functions  # it timed out before (that notice said so): not waited for again
+    folder = cache_dir()
+    problem = _unusable(folder)
+    if problem:
+        notice(f"the compiled-code cache folder {folder} cannot be used ({problem}); computing on CasADi's "
+               "virtual machine, with the same numbers (set HANDLING_CACHE_DIR to a writable folder)")
+        return functions
+    out = list(functions)
+    builds: list[tuple[int, pathlib.Path, pathlib.Path]] = []  # (index, library, record) to build
+    for k, (function, key) in enumerate(zip(functions, keys)):
         library = folder / f"{function.name()}-{key[:20]}.so"
         record = library.with_suffix(".json")
         if library.exists() and not rebuild:
             loaded = _load(function.name(), library, record)
             if loaded is not None:
-                _LOADED[key] = loaded
-                return loaded
+                _LOADED[key] = out[k] = loaded
+                continue
             notice(f"cached library {library.name} in {folder} is corrupt or incomplete; rebuilding it")
-        problem = _build(function, cc, library, record, key, jacobian)
+        builds.append((k, library, record))
+    if not builds:
+        return out
+    problems = _build([(functions[k], library, record, keys[k]) for k, library, record in builds], cc, jacobian)
+    for (k, library, record), problem in zip(builds, problems):
         if problem:
             notice(problem + "; computing on CasADi's virtual machine, with the same numbers")
-            return function
-        loaded = _load(function.name(), library, record)
+            continue
+        loaded = _load(functions[k].name(), library, record)
         if loaded is None:
             notice(f"the compiled library {library} could not be loaded back; computing on CasADi's virtual "
                    "machine, with the same numbers")
-            return function
-        _LOADED[key] = loaded
-        return loaded
+            continue
+        _LOADED[keys[k]] = out[k] = loaded
+    return out
 
 
 def _unusable(folder: pathlib.Path) -> str | None:
@@ -240,44 +276,55 @@ class CompileTimeout(Exception):
     """The compiler ran longer than :func:`compile_timeout` and was stopped."""
 
 
-def _run_compiler(command: list[str], cwd: str, label: str) -> subprocess.CompletedProcess:
-    """Run the compiler, at most :func:`compile_timeout` seconds; on a terminal, a one-line
-    elapsed-time display while it works.
+def _run_compilers(commands: Sequence[list[str]], cwd: str,
+                   labels: Sequence[str]) -> list[subprocess.CompletedProcess | CompileTimeout]:
+    """Run the compilers side by side, at most :func:`compile_timeout` seconds in all; on a
+    terminal, a one-line elapsed-time display while they work. Each result is the finished run
+    (its output in ``stderr``) or :class:`CompileTimeout` (still running at the limit: killed).
 
-    The compiler runs in its own process group, so that a timeout or an interrupt stops it with
-    every process it started (a driver's ``cc1``, a wrapper script's children), which would
-    otherwise keep its output pipes open.
-
-    Raises
-    ------
-    CompileTimeout
-        When the limit passed (the compiler and its children are killed).
+    Each compiler runs in its own process group, so that a timeout or an interrupt stops it with
+    every process it started (a driver's ``cc1``, a wrapper script's children); its output goes to
+    a file, so no pipe fills while another compiler is waited for.
     """
     limit = compile_timeout()
-    process = subprocess.Popen(command, cwd=cwd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, start_new_session=True)
-    started = time.monotonic()
     terminal = sys.stderr.isatty()
+    started = time.monotonic()
+    processes: list[subprocess.Popen] = []
+    logs: list[IO[str]] = []
+    results: list[subprocess.CompletedProcess | CompileTimeout | None] = [None] * len(commands)
     try:
+        for k, command in enumerate(commands):
+            logs.append(open(os.path.join(cwd, f"compiler-{k}.log"), "w+", encoding="utf-8", errors="replace"))
+            processes.append(subprocess.Popen(command, cwd=cwd, stdin=subprocess.DEVNULL, stdout=logs[k],
+                                              stderr=subprocess.STDOUT, text=True, start_new_session=True))
         while True:
-            remaining = None if limit is None else limit - (time.monotonic() - started)
-            if remaining is not None and remaining <= 0:
-                raise CompileTimeout()
-            step = remaining if not terminal else (0.25 if remaining is None else min(0.25, remaining))
-            try:
-                out, err = process.communicate(timeout=step)
+            for k, process in enumerate(processes):
+                if results[k] is None and process.poll() is not None:
+                    logs[k].seek(0)
+                    results[k] = subprocess.CompletedProcess(commands[k], process.returncode, "", logs[k].read())
+            elapsed = time.monotonic() - started
+            running = [k for k, result in enumerate(results) if result is None]
+            if not running:
                 break
-            except subprocess.TimeoutExpired:
-                if terminal:
-                    print(f"\rhandling: compiling {label}: {time.monotonic() - started:4.0f} s", end="",
-                          file=sys.stderr, flush=True)
+            if limit is not None and elapsed >= limit:
+                for k in running:
+                    _kill_group(processes[k])
+                    results[k] = CompileTimeout()
+                break
+            if terminal:
+                print(f"\rhandling: compiling {', '.join(labels[k] for k in running)}: {elapsed:4.0f} s", end="",
+                      file=sys.stderr, flush=True)
+            time.sleep(0.01 if elapsed < 1.0 else 0.05)  # polled: several processes, one thread
     except BaseException:
-        _kill_group(process)
+        for process in processes:
+            _kill_group(process)
         raise
     finally:
+        for log in logs:
+            log.close()
         if terminal:
             print("\r\033[K", end="", file=sys.stderr, flush=True)
-    return subprocess.CompletedProcess(command, process.returncode, out, err)
+    return [result for result in results if result is not None]
 
 
 def _kill_group(process: subprocess.Popen) -> None:
@@ -292,42 +339,50 @@ def _kill_group(process: subprocess.Popen) -> None:
         pass
 
 
-def _build(function: ca.Function, cc: str, library: pathlib.Path, record: pathlib.Path, key: str,
-           jacobian: bool) -> str | None:
-    """Generate, compile and install a library; the reason it failed, or None."""
+def _build(items: Sequence[tuple[ca.Function, pathlib.Path, pathlib.Path, str]], cc: str,
+           jacobian: bool) -> list[str | None]:
+    """Generate, compile (side by side) and install the libraries of ``(function, library, record,
+    key)``; for each, the reason it failed, or None."""
+    problems: list[str | None] = [None] * len(items)
     with tempfile.TemporaryDirectory(prefix="handling-cg-") as work:
-        source = f"{function.name()}.c"
-        generator = ca.CodeGenerator(source, {"with_header": False, "mex": False})
-        generator.add(function)
-        if jacobian:
-            generator.add(function.jacobian())
-        generator.generate(work + os.sep)
-        target = pathlib.Path(work) / library.name
-        size = (pathlib.Path(work) / source).stat().st_size
-        level = optimisation(size)
-        info(f"compiling {function.name()} to C with {pathlib.Path(cc).name} {level} ({size / 1e6:.1f} MB of C; "
-             f"once, then cached in {library.parent})")
-        command = [cc, level, *FLAGS, source, "-o", str(target), "-lm"]
+        commands, levels = [], []
+        for function, library, _, key in items:
+            source = f"{function.name()}_{key[:12]}.c"  # two Functions of one name compile apart
+            generator = ca.CodeGenerator(source, {"with_header": False, "mex": False})
+            generator.add(function)
+            if jacobian:
+                generator.add(function.jacobian())
+            generator.generate(work + os.sep)
+            size = (pathlib.Path(work) / source).stat().st_size
+            levels.append(optimisation(size))
+            info(f"compiling {function.name()} to C with {pathlib.Path(cc).name} {levels[-1]} ({size / 1e6:.1f} MB "
+                 f"of C; once, then cached in {library.parent})")
+            commands.append([cc, levels[-1], *FLAGS, source, "-o", str(pathlib.Path(work) / library.name), "-lm"])
         try:
-            run = _run_compiler(command, work, function.name())
+            runs = _run_compilers(commands, work, [function.name() for function, _, _, _ in items])
         except OSError as error:
-            return f"the C compiler {cc} could not be run ({error.strerror or error})"
-        except CompileTimeout:
-            _HUNG.add(cc)
-            return (f"the C compiler {cc} did not finish compiling {function.name()} within {compile_timeout():g} s "
-                    "and was stopped (set HANDLING_COMPILE_TIMEOUT to a number of seconds to wait longer, or CC to "
-                    "another compiler); it is not tried again in this run")
-        if run.returncode != 0:
-            detail = (run.stderr or run.stdout or "").strip().splitlines()
-            return f"the C compiler {cc} failed on {function.name()} ({detail[-1][:300] if detail else 'no message'})"
-        try:
-            _install(target, library)
-            _write_atomically(record, json.dumps(
-                {"key": key, "function": function.name(), "sha256": _checksum(library), "flags": [level, *FLAGS],
-                 "handling": __version__, "casadi": CASADI_VERSION}, indent=2))
-        except OSError as error:
-            return f"the compiled-code cache folder {library.parent} cannot be written ({error.strerror or error})"
-    return None
+            return [f"the C compiler {cc} could not be run ({error.strerror or error})"] * len(items)
+        for k, ((function, library, record, key), run) in enumerate(zip(items, runs)):
+            if isinstance(run, CompileTimeout):
+                _HUNG.add(cc)
+                problems[k] = (f"the C compiler {cc} did not finish compiling {function.name()} within "
+                               f"{compile_timeout():g} s and was stopped (set HANDLING_COMPILE_TIMEOUT to a number of "
+                               "seconds to wait longer, or CC to another compiler); it is not tried again in this run")
+            elif run.returncode != 0:
+                detail = (run.stderr or run.stdout or "").strip().splitlines()
+                problems[k] = (f"the C compiler {cc} failed on {function.name()} "
+                               f"({detail[-1][:300] if detail else 'no message'})")
+            else:
+                try:
+                    _install(pathlib.Path(work) / library.name, library)
+                    _write_atomically(record, json.dumps(
+                        {"key": key, "function": function.name(), "sha256": _checksum(library),
+                         "flags": [levels[k], *FLAGS], "handling": __version__, "casadi": CASADI_VERSION},
+                        indent=2))
+                except OSError as error:
+                    problems[k] = (f"the compiled-code cache folder {library.parent} cannot be written "
+                                   f"({error.strerror or error})")
+    return problems
 
 
 def _install(built: pathlib.Path, library: pathlib.Path) -> None:

@@ -34,7 +34,7 @@ from .graph import VehicleModel
 from .hull import STATE_NAMES
 from .linear import finite_or_none
 from .options import SX_OPTIONS
-from .registry import model_function
+from .registry import Request, model_function
 
 #: The hull's states of the handling dynamics that the linearisation keeps (see the module
 #: docstring); a model's parts add theirs (``VehicleModel.linear_state_names``).
@@ -76,6 +76,12 @@ def jacobian_function(model: VehicleModel, compiled: bool = False) -> ca.Functio
     whose speed differences the loop solves too (:meth:`VehicleModel.form_at
     <handling.model.VehicleModel.form_at>` is None), the loop's steps are differentiated.
     """
+    return model_function(model, *jacobian_request(model), compiled=compiled)
+
+
+def jacobian_request(model: VehicleModel) -> Request:
+    """The memo key and the build of :func:`jacobian_function`'s Function (for
+    :func:`~handling.model.registry.compiled_model_functions`)."""
     def build() -> ca.Function:
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
@@ -94,7 +100,7 @@ def jacobian_function(model: VehicleModel, compiled: bool = False) -> ca.Functio
              xdot, y],
             ["x", "u", "p"], ["A", "B", "C", "D", "xdot", "y"])
 
-    return model_function(model, ("jacobians",), build, compiled=compiled)
+    return ("jacobians",), build
 
 
 def _implicit_jacobians(model: VehicleModel, form: ca.Function, x: ca.SX, u_in: ca.SX, p: ca.SX,

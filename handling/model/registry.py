@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
+from collections.abc import Sequence
 from typing import Callable, Hashable
 
 import casadi as ca
 
 from ..vehicle import load_vehicle
 from ..vehicle.files import VehicleLike
-from .compiled import cached_function, compile_function, forget_loaded
+from .compiled import cached_function, compile_function, compile_functions, forget_loaded
 from .graph import VehicleModel
 from .options import ModelOptions
 
@@ -78,6 +79,29 @@ def model_function(model: VehicleModel, key: Hashable, build: Callable[[], ca.Fu
         return model.function(key, build)
     return model.function(("compiled", jacobian, key),
                           lambda: compile_function(model.function(key, build), jacobian=jacobian))
+
+
+#: What :func:`model_function` takes to build one Function: its memo key and its build.
+Request = tuple[Hashable, Callable[[], ca.Function]]
+
+
+def compiled_model_functions(model: VehicleModel, requests: Sequence[Request],
+                             jacobian: bool = False) -> list[ca.Function]:
+    """``model_function(model, key, build, compiled=True)`` of each ``(key, build)``, the C
+    compilers of those not compiled yet in this process running side by side
+    (:func:`~handling.model.compiled.compile_functions`): a first use that needs several large
+    libraries (a stability analysis: its Jacobians, stiffnesses and trim derivatives) waits for
+    the largest, not for their sum. The Functions themselves are built here, one after another."""
+    missing = [(key, build) for key, build in requests if not model.has(("compiled", jacobian, key))]
+    if missing:
+        built = [model.function(key, build) for key, build in missing]
+        for (key, _), function in zip(missing, compile_functions(built, jacobian=jacobian)):
+            model.function(("compiled", jacobian, key), _given(function))
+    return [model_function(model, key, build, compiled=True, jacobian=jacobian) for key, build in requests]
+
+
+def _given(function: ca.Function) -> Callable[[], ca.Function]:
+    return lambda: function
 
 
 def loaded_compiled(model: VehicleModel, key: Hashable, jacobian: bool = False) -> bool:

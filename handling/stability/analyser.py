@@ -29,14 +29,16 @@ from ..numbers import flag, non_negative
 from ..model import (LINEAR_QUANTITIES, NEUTRAL_TOLERANCE, LinearCriteria, ModelOptions, VehicleModel, classify,
                      classify_many, linearise, shared_model)
 from ..model.evaluate import evaluate_points
-from ..model.linearise import LINEAR_STATES, quasi_steady_output_jacobian
+from ..model.linearise import LINEAR_STATES, jacobian_request, quasi_steady_output_jacobian
+from ..model.registry import compiled_model_functions
 from ..trim import Specification, TrimOptions, Trimmer, TrimResult
 from ..trim.engine import compile_for
 from ..typing import FloatArray
 from ..vehicle import load_vehicle
 from ..vehicle.files import VehicleLike
 from .results import ContactStiffness, ParameterSensitivity, Sensitivities, StabilityResult
-from .stiffness import axle_levers, criteria_function, stiffness_function, trim_derivatives
+from .stiffness import (axle_levers, criteria_function, derivatives_request, stiffness_function,
+                        stiffness_request, trim_derivatives)
 from .sweeps import SteadyStateSweeps
 
 
@@ -55,8 +57,9 @@ class StabilityAnalyser(SteadyStateSweeps):
         Jacobian and stiffness Functions are shared by every vehicle of the structure.
     compiled : bool
         Evaluate the Jacobians, stiffnesses and trim derivatives with Functions compiled to C
-        (:mod:`handling.model.compiled`; compiled on first use, then loaded from the disk cache),
-        and every trim (the batched pass, the homotopies of its certificate) too. False: the
+        (:mod:`handling.model.compiled`; compiled at the first analysis, side by side, then loaded
+        from the disk cache), and every trim (the batched pass, the homotopies of its certificate)
+        too. False: the
         analysis Functions on CasADi's virtual machine, the trims as the trim engine decides by
         default (compiled from :data:`~handling.trim.engine.COMPILE_AT` points on, or where the
         library is cached already).
@@ -75,7 +78,6 @@ class StabilityAnalyser(SteadyStateSweeps):
         self.trimmer = Trimmer(vehicle, options=trim_options, model=model, compiled=True if compiled else None)
         self.model: VehicleModel = model
         self.p = self.trimmer.p
-        self._stiffness = stiffness_function(model, self.compiled)
 
     # ------------------------------------------------------------------ at a point
     def at_point(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None, trim: TrimResult | None = None,
@@ -102,8 +104,9 @@ class StabilityAnalyser(SteadyStateSweeps):
         """
         model, vehicle = self.model, self.vehicle
         p = self.p if p is None else np.asarray(p, dtype=float)
+        self._compile()
         lin = linearise(model, x, u, p, compiled=self.compiled)
-        cornering, longitudinal, _, levers = (np.array(v).ravel() for v in self._stiffness(
+        cornering, longitudinal, _, levers = (np.array(v).ravel() for v in stiffness_function(model, self.compiled)(
             model.trim_layout.x(lin.state), lin.inputs, p, lin.outputs))
         y = dict(zip(model.output_names, lin.outputs.tolist()))
         by_state = quasi_steady_output_jacobian(model, lin, p)  # the parts' states follow their steady values
@@ -200,12 +203,25 @@ class StabilityAnalyser(SteadyStateSweeps):
         if not result.success:
             return StabilityResult(False, result.message, self.vehicle.name, self.vehicle.steering,
                                    {k: float(v) for k, v in spec.items() if v is not None}, trim=result)
+        if sensitivities:  # the derivatives compile beside the Jacobians and stiffnesses
+            self._compile(Specification.of(self.vehicle, spec).keys)
         analysis = self.at_point(result.x, result.u, trim=result, spec=result.spec)
         analysis.message = "steady state found; linear criteria, modes" + (
             " and sensitivities" if sensitivities else "") + " at the trim"
         if sensitivities:
             analysis.sensitivities = self.sensitivities(result, **spec)
         return analysis
+
+    def _compile(self, keys: tuple[str, str] | None = None) -> None:
+        """With ``compiled``: compile what an analysis at a point evaluates — the Jacobians, the
+        stiffnesses and, for the trim quantities ``keys``, the trim derivatives — at once, their C
+        compilers side by side (on first use; loaded from the disk cache after)."""
+        if not self.compiled:
+            return
+        requests = [jacobian_request(self.model), stiffness_request(self.model)]
+        if keys is not None:
+            requests.append(derivatives_request(self.model, keys))
+        compiled_model_functions(self.model, requests)
 
     # ------------------------------------------------------------------ sensitivities
     @overload

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 import casadi as ca
 
 from ..model import LINEAR_QUANTITIES, VehicleModel, linear_relations, model_function, physics
+from ..model.registry import Request
 from ..model.force_laws import LAWS
 from ..model.options import SX_OPTIONS
 from ..model.soft_ground import segment_forces
@@ -173,6 +174,12 @@ def stiffness_function(model: VehicleModel, compiled: bool = False) -> ca.Functi
     road wheel and Newton step; computed here they were nine tenths of the graph (the 10RWTV on
     sandy loam: 27 462 instructions, 6-8 s to compile, instead of the stiffnesses' few thousand).
     """
+    return model_function(model, *stiffness_request(model), compiled=compiled)
+
+
+def stiffness_request(model: VehicleModel) -> Request:
+    """The memo key and the build of :func:`stiffness_function`'s Function (for
+    :func:`~handling.model.registry.compiled_model_functions`)."""
     def build() -> ca.Function:
         x = ca.SX.sym("x", len(model.state_names))
         u_in = ca.SX.sym("u", len(model.input_names))
@@ -183,7 +190,7 @@ def stiffness_function(model: VehicleModel, compiled: bool = False) -> ca.Functi
                            [cornering, longitudinal, bayar_expression(model, cornering, levers), levers],
                            ["x", "u", "p", "y"], ["cornering", "longitudinal", "bayar", "lever"])
 
-    return model_function(model, ("contact_stiffness",), build, compiled=compiled)
+    return ("contact_stiffness",), build
 
 
 def trim_derivatives(model: VehicleModel, keys: tuple[str, str], compiled: bool | None = False) -> ca.Function:
@@ -199,6 +206,12 @@ def trim_derivatives(model: VehicleModel, keys: tuple[str, str], compiled: bool 
     Jacobians of :func:`~handling.model.linearise.jacobian_function` (the same numbers to rounding;
     the 10RWTV: 29 311 instructions instead of 47 450), except with open differentials, whose
     loop's steps are differentiated."""
+    return model_function(model, *derivatives_request(model, keys), compiled=compiled)
+
+
+def derivatives_request(model: VehicleModel, keys: tuple[str, str]) -> Request:
+    """The memo key and the build of :func:`trim_derivatives`'s Function (for
+    :func:`~handling.model.registry.compiled_model_functions`)."""
     def build() -> ca.Function:
         residual = trim_residual(model, keys)
         layout = model.trim_layout
@@ -218,7 +231,7 @@ def trim_derivatives(model: VehicleModel, keys: tuple[str, str], compiled: bool 
         return ca.Function("trim_derivatives", [w, q], [ca.densify(v) for v in outputs],
                            ["w", "q"], ["g_w", "g_q", "h", "h_w", "h_q", "A"])
 
-    return model_function(model, ("trim_derivatives", keys), build, compiled=compiled)
+    return ("trim_derivatives", keys), build
 
 
 def _trim_quantities(model: VehicleModel, x: ca.SX, u_in: ca.SX, p: ca.SX, y: ca.SX,
