@@ -262,6 +262,8 @@ def test_several_functions_compile_side_by_side_to_the_same_numbers(cache, tmp_p
     for function, library in zip(functions, built):
         np.testing.assert_array_equal(np.array(library([0.3, -1.2, 2.0])), np.array(function([0.3, -1.2, 2.0])))
     assert all(a is b for a, b in zip(compiled.compile_functions(functions), built))  # loaded, not compiled again
+    again = compiled.compile_functions([functions[0], functions[0]], rebuild=True)  # one graph twice: one library
+    assert again[0] is again[1] and again[0].is_a("External") and len(list(cache.glob("pair-*.so"))) == 2
 
 
 def test_an_interrupt_stops_every_compiler_running_side_by_side(cache, tmp_path, monkeypatch):

@@ -190,15 +190,16 @@ def compile_functions(functions: Sequence[ca.Function], *, jacobian: bool = Fals
     keys = [function_key(function, jacobian) for function in functions]
     result = list(functions)
     with _LOCK:
-        pending = [k for k, key in enumerate(keys) if rebuild or key not in _LOADED]
+        first: dict[str, int] = {}  # one library per graph, however often it is asked for
         for k, key in enumerate(keys):
-            if k not in pending:
-                result[k] = _LOADED[key]
+            first.setdefault(key, k)
+        pending = [k for key, k in first.items() if rebuild or key not in _LOADED]
         if pending:
             compiled = _compile_pending([functions[k] for k in pending], [keys[k] for k in pending], jacobian,
                                         rebuild)
-            for k, function in zip(pending, compiled):
-                result[k] = function
+            done = {keys[k]: function for k, function in zip(pending, compiled)}
+        for k, key in enumerate(keys):
+            result[k] = done[key] if pending and key in done else _LOADED.get(key, functions[k])
     return result
 
 
@@ -314,7 +315,11 @@ def _run_compilers(commands: Sequence[list[str]], cwd: str,
             if terminal:
                 print(f"\rhandling: compiling {', '.join(labels[k] for k in running)}: {elapsed:4.0f} s", end="",
                       file=sys.stderr, flush=True)
-            time.sleep(0.01 if elapsed < 1.0 else 0.05)  # polled: several processes, one thread
+            step = 0.1 if limit is None else max(0.0, min(0.1, limit - elapsed))
+            try:  # wait for the first still running (the others are looked at every step)
+                processes[running[0]].wait(timeout=step)
+            except subprocess.TimeoutExpired:
+                pass
     except BaseException:
         for process in processes:
             _kill_group(process)

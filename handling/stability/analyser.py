@@ -59,10 +59,9 @@ class StabilityAnalyser(SteadyStateSweeps):
         Evaluate the Jacobians, stiffnesses and trim derivatives with Functions compiled to C
         (:mod:`handling.model.compiled`; compiled at the first analysis, side by side, then loaded
         from the disk cache), and every trim (the batched pass, the homotopies of its certificate)
-        too. False: the
-        analysis Functions on CasADi's virtual machine, the trims as the trim engine decides by
-        default (compiled from :data:`~handling.trim.engine.COMPILE_AT` points on, or where the
-        library is cached already).
+        too. False: the analysis Functions on CasADi's virtual machine, the trims as the trim engine
+        decides by default (compiled from :data:`~handling.trim.engine.COMPILE_AT` points on, or
+        where the library is cached already).
     """
 
     def __init__(self, vehicle: VehicleLike, model_options: ModelOptions | None = None,
