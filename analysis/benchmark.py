@@ -469,18 +469,25 @@ def cli_sweep(quick: bool, repeat: int) -> dict:
     return data
 
 
-def compile_time() -> float | None:
-    """Compiling the 10RWTV's batched trim Function into an empty cache."""
+def _in_empty_cache(code: str) -> list[float] | None:
+    """Run ``code`` in a fresh interpreter with an empty compiled-code cache; the numbers its last
+    line prints (None without a C compiler: nothing would be compiled)."""
     if compiler() is None:
         return None
     with tempfile.TemporaryDirectory() as folder:
         environment = dict(os.environ, HANDLING_CACHE_DIR=folder)
-        code = ("import time; t = time.perf_counter(); from handling.batch import BatchTrimmer; "
-                f"BatchTrimmer('{VEHICLE}', ('radius', 'speed'), compiled=True).solve(radius=[100.0], speed=[7.0]); "
-                "print(time.perf_counter() - t)")
         run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=environment,
                              check=True)
-        return float(run.stdout.strip().splitlines()[-1])
+        return [float(value) for value in run.stdout.strip().splitlines()[-1].split()]
+
+
+def compile_time() -> float | None:
+    """Compiling the 10RWTV's batched trim Function into an empty cache."""
+    times = _in_empty_cache(
+        "import time; t = time.perf_counter(); from handling.batch import BatchTrimmer; "
+        f"BatchTrimmer('{VEHICLE}', ('radius', 'speed'), compiled=True).solve(radius=[100.0], speed=[7.0]); "
+        "print(time.perf_counter() - t)")
+    return None if times is None else times[0]
 
 
 def open_differential_compile() -> tuple[float, float] | None:
@@ -488,45 +495,33 @@ def open_differential_compile() -> tuple[float, float] | None:
     speed differences are unknowns of the trim's Newton system, not iterations unrolled in it),
     then its batched trim of a 30 x 30 radius x speed grid (30 to 1000 m, 1 to 10 m/s): (compile
     seconds, seconds per point, best of five)."""
-    if compiler() is None:
-        return None
-    with tempfile.TemporaryDirectory() as folder:
-        environment = dict(os.environ, HANDLING_CACHE_DIR=folder)
-        code = ("import dataclasses, time; import numpy as np; from handling import load_vehicle; "
-                "from handling.trim import Trimmer; "
-                "v = dataclasses.replace(load_vehicle('aswv'), driveline='open'); t = time.perf_counter(); "
-                "trimmer = Trimmer(v, compiled=True); trimmer.solve(radius=100.0, speed=7.0).check(); "
-                "first = time.perf_counter() - t; "
-                "spec = trimmer.specification({'radius': np.repeat(np.geomspace(30.0, 1000.0, 30), 30), "
-                "'speed': np.tile(np.linspace(1.0, 10.0, 30), 30)}); trimmer.run(spec); times = []\n"
-                "for _ in range(5):\n"
-                "    t = time.perf_counter(); batch = trimmer.run(spec); times.append(time.perf_counter() - t)\n"
-                "assert batch.success.all()\n"
-                "print(first, min(times) / len(spec))")
-        run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=environment,
-                             check=True)
-        first, per_point = run.stdout.strip().splitlines()[-1].split()
-        return float(first), float(per_point)
+    times = _in_empty_cache(
+        "import dataclasses, time; import numpy as np; from handling import load_vehicle; "
+        "from handling.trim import Trimmer; "
+        "v = dataclasses.replace(load_vehicle('aswv'), driveline='open'); t = time.perf_counter(); "
+        "trimmer = Trimmer(v, compiled=True); trimmer.solve(radius=100.0, speed=7.0).check(); "
+        "first = time.perf_counter() - t; "
+        "spec = trimmer.specification({'radius': np.repeat(np.geomspace(30.0, 1000.0, 30), 30), "
+        "'speed': np.tile(np.linspace(1.0, 10.0, 30), 30)}); trimmer.run(spec); times = []\n"
+        "for _ in range(5):\n"
+        "    t = time.perf_counter(); batch = trimmer.run(spec); times.append(time.perf_counter() - t)\n"
+        "assert batch.success.all()\n"
+        "print(first, min(times) / len(spec))")
+    return None if times is None else (times[0], times[1])
 
 
 def soft_ground_first_use() -> tuple[float, float, float] | None:
     """The 10RWTV on sandy loam from an empty cache, in a fresh process: (its first compiled trim,
     import included; ``StabilityAnalyser(compiled=True)``; its first analysis at a trim, with the
     sensitivities), seconds — each compiling what it needs."""
-    if compiler() is None:
-        return None
-    with tempfile.TemporaryDirectory() as folder:
-        environment = dict(os.environ, HANDLING_CACHE_DIR=folder)
-        code = ("import time; t = time.perf_counter(); from handling.trim import Trimmer; "
-                "from handling.vehicle import with_terrain; v = with_terrain('10rwtv', 'sandy_loam'); "
-                "Trimmer(v, compiled=True).solve(radius=100.0, speed=4.0).check(); t1 = time.perf_counter(); "
-                "from handling.stability import StabilityAnalyser; analyser = StabilityAnalyser(v, compiled=True); "
-                "t2 = time.perf_counter(); analyser.at_trim(radius=50.0, speed=4.0).check(); "
-                "print(t1 - t, t2 - t1, time.perf_counter() - t2)")
-        run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=environment,
-                             check=True)
-        first, analyser, analysis = run.stdout.strip().splitlines()[-1].split()
-        return float(first), float(analyser), float(analysis)
+    times = _in_empty_cache(
+        "import time; t = time.perf_counter(); from handling.trim import Trimmer; "
+        "from handling.vehicle import with_terrain; v = with_terrain('10rwtv', 'sandy_loam'); "
+        "Trimmer(v, compiled=True).solve(radius=100.0, speed=4.0).check(); t1 = time.perf_counter(); "
+        "from handling.stability import StabilityAnalyser; analyser = StabilityAnalyser(v, compiled=True); "
+        "t2 = time.perf_counter(); analyser.at_trim(radius=50.0, speed=4.0).check(); "
+        "print(t1 - t, t2 - t1, time.perf_counter() - t2)")
+    return None if times is None else (times[0], times[1], times[2])
 
 
 def import_and_first_trim() -> float:
