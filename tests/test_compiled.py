@@ -293,3 +293,28 @@ def test_an_interrupt_stops_every_compiler_running_side_by_side(cache, tmp_path,
     for pid in map(int, (tmp_path / "children.pid").read_text().split()):
         assert _wait_for(lambda: _gone(pid)), f"compiler child {pid} still runs"
     assert not list(cache.glob("*.so"))
+
+
+def test_one_compiler_failing_beside_another_leaves_that_function_on_the_virtual_machine(cache, tmp_path,
+                                                                                         monkeypatch, caplog):
+    """Side by side, one compile fails (here the compiler refuses one of the two sources): that
+    Function comes back as it was, with one notice naming it; the other is compiled and cached."""
+    import shutil
+
+    import casadi as ca
+
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        pytest.skip("no gcc on this machine")
+    script = tmp_path / "picky-cc"
+    script.write_text("#!/bin/sh\nfor a in \"$@\"; do case $a in refused_*) echo \"error: refused\" >&2; exit 1;; "
+                      f"esac; done\nexec {gcc} \"$@\"\n")
+    script.chmod(0o755)
+    monkeypatch.setenv("CC", str(script))
+    x = ca.SX.sym("x", 2)
+    kept, refused = ca.Function("kept", [x], [x * x]), ca.Function("refused", [x], [ca.cos(x)])
+    out = compiled.compile_functions([kept, refused])
+    assert out[0].is_a("External") and out[1] is refused
+    assert caplog.text.count("failed on refused") == 1 and "failed on kept" not in caplog.text
+    assert [p.name.split("-")[0] for p in cache.glob("*.so")] == ["kept"]
+    np.testing.assert_array_equal(np.array(out[0]([1.5, -2.0])), np.array(kept([1.5, -2.0])))
