@@ -63,3 +63,16 @@ def test_the_suite_treats_a_layout_warning_as_an_error():
     """The filter in pyproject.toml is in force (else the check above would only warn)."""
     with pytest.raises(LayoutWarning):
         warnings.warn("probe", LayoutWarning)
+
+
+def test_a_laid_out_figure_is_drawn_once_as_it_is_saved_and_the_file_is_the_same(tmp_path):
+    """After ``tight_layout`` matplotlib keeps a placeholder layout engine, and savefig draws a figure
+    with any engine twice; save_figure draws it once, and the file is the one the double draw gives."""
+    once, twice = _figure("a title"), _figure("a title")
+    draws = []
+    once.canvas.mpl_connect("draw_event", lambda event: draws.append(event))
+    save_figure(once, tmp_path / "once.png")
+    assert len(draws) == 1
+    twice.set_dpi(110)
+    twice.savefig(tmp_path / "twice.png", dpi=110, format="png")  # as matplotlib saves it, layout engine kept
+    assert (tmp_path / "once.png").read_bytes() == (tmp_path / "twice.png").read_bytes()

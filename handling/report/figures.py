@@ -97,6 +97,11 @@ def save_figure(figure: Figure, path: str | os.PathLike[str], dpi: int = 110) ->
     """
     path = check_figure_path(path)
     figure.set_dpi(dpi)  # drawn at the figure's own dpi: the layout checked below is the one saved
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+    if isinstance(figure.get_layout_engine(), PlaceHolderLayoutEngine):
+        # what Figure.tight_layout leaves behind: the layout is done, but with any engine set savefig draws the
+        # whole figure once more before it draws it for the file (a third of the time of saving)
+        figure.set_layout_engine(None)
     with atomic_write(path, "wb", "figure file") as handle:
         figure.savefig(handle, dpi=dpi, format=path.suffix[1:].lower())
     for problem in layout_problems(figure):  # the layout as drawn (savefig has laid it out)
