@@ -3,17 +3,22 @@ again with other parameters (a user's first edit must not break it).
 
 The notebook is executed with nbclient in a ``python3`` kernel that is this interpreter (a
 kernelspec written to a temporary ``JUPYTER_PATH``, which Jupyter searches first), so it imports
-the installed ``handling``, as a user's notebook does.
+the installed ``handling``, as a user's notebook does. The kernel talks over Unix sockets in a
+folder of its own (IPC transport, its own runtime and IPython folders): no TCP port it could lose
+to a Dask worker or another test's server starting at the same moment, and no history database
+shared with another kernel.
 """
 
 import json
 import sys
+import tempfile
 from pathlib import Path
 
 import ipykernel  # noqa: F401  (the kernel the notebook runs in; part of the test extra)
 import nbclient
 import nbformat
 import pytest
+from traitlets.config import Config
 
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOK = ROOT / "notebooks" / "neutral_to_oversteer.ipynb"
@@ -55,6 +60,8 @@ def this_interpreter_kernel(tmp_path, monkeypatch):
         "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
         "display_name": "Python 3 (tests)", "language": "python"}))
     monkeypatch.setenv("JUPYTER_PATH", str(tmp_path / "jupyter"))
+    monkeypatch.setenv("JUPYTER_RUNTIME_DIR", str(tmp_path / "runtime"))
+    monkeypatch.setenv("IPYTHONDIR", str(tmp_path / "ipython"))
     monkeypatch.setenv("MPLBACKEND", "Agg")
     return "python3"
 
@@ -66,9 +73,12 @@ def _parameter_cell(notebook):
 
 
 def _run(notebook, kernel):
-    client = nbclient.NotebookClient(notebook, timeout=CELL_TIMEOUT, kernel_name=kernel,
-                                     resources={"metadata": {"path": str(ROOT / "notebooks")}})
-    client.execute()  # raises CellExecutionError (with the traceback) if any cell fails
+    # a short folder for the sockets (a Unix socket's path is limited to about 100 characters)
+    with tempfile.TemporaryDirectory(prefix="nb-") as sockets:
+        config = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(sockets) / "kernel")}})
+        client = nbclient.NotebookClient(notebook, timeout=CELL_TIMEOUT, kernel_name=kernel, config=config,
+                                         resources={"metadata": {"path": str(ROOT / "notebooks")}})
+        client.execute()  # raises CellExecutionError (with the traceback) if any cell fails
     errors = [output for cell in notebook.cells if cell.cell_type == "code"
               for output in cell.get("outputs", []) if output.get("output_type") == "error"]
     assert not errors
