@@ -328,11 +328,18 @@ def report(quick: bool, repeat: int) -> dict:
     def peer():
         return [numpy_report.study(vehicle, grid) for vehicle in vehicles]
 
-    mine, theirs = package(False), peer()
+    start = time.perf_counter()
+    mine = package(False)
+    middle = time.perf_counter()
+    theirs = peer()
+    first = {"vm": middle - start, "scipy": time.perf_counter() - middle}
     trims = sum(_same_study(a, b) for a, b in zip(mine, theirs))
     runs = max(1, repeat // 40)
-    data = {"scipy": _median_time(peer, runs), "vm": _median_time(lambda: package(False), runs),
-            "compiled": None, "points": trims}
+    if quick:  # CI's smoke run makes no timing claims: the runs that were compared are the times
+        data = {**first, "compiled": None, "points": trims}
+    else:
+        data = {"scipy": _median_time(peer, runs), "vm": _median_time(lambda: package(False), runs),
+                "compiled": None, "points": trims}
     if not quick:  # compiling the analysis and trim Functions of four vehicle structures: 13-18 s each, once
         fast = package(True)
         for a, b in zip(fast, mine):
