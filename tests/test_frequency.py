@@ -1,6 +1,7 @@
 """The frequency response (handling.stability.frequency, ``handling frequency-response``): its
 steady-state gains against finite differences of re-solved trims, its gain and phase against a
-simulated sinusoidal steering input of small amplitude, and the command's JSON, CSV and figure."""
+simulated sinusoidal steering input of small amplitude, and the command's JSON, CSV and figure
+(the report's frequency section is checked with the report, in tests/test_stability.py)."""
 
 import json
 import math
@@ -107,18 +108,6 @@ def test_a_small_sine_sweep_estimates_the_linearisation_s_response(capsys):
     assert main(["simulate", "--vehicle", "aswv", "--maneuver", "sine-sweep", "--speed", "10",
                  "--frequency", "2:1"]) == 2
     assert "low < high" in capsys.readouterr().err
-
-
-def test_the_report_has_the_frequency_response_of_each_vehicle(tmp_path):
-    """``handling report`` adds the Bode figure and a table whose numbers are frequency_response's."""
-    from handling.report.stability import write_report
-
-    write_report(["aswv", "8rwtv"], tmp_path, quick=True, variant=False)
-    text = (tmp_path / "stability_report.md").read_text()
-    assert "## Frequency response (ISO 7401, straight running)" in text
-    assert (tmp_path / "frequency_response.png").stat().st_size > 20_000
-    direct = frequency_response("8rwtv", speed=10.0).responses["yaw_rate"]
-    assert f"| 8RWTV | 10 | " in text and f"| {direct.bandwidth:.3g} | {direct.phase_1hz_deg:.3g} |" in text
 
 
 def test_a_large_sine_sweep_shows_where_the_response_is_no_longer_linear():

@@ -688,6 +688,12 @@ def test_report_quick_writes_markdown_and_pngs(tmp_path, capsys):
     # straight driving's a_y prints 0, not its rounding residue (8.44e-30)
     static = [line for line in text.splitlines() if line.startswith(("| ASWV | static |", "| 8RWTV | static |"))]
     assert len(static) == 2 and all(line.split(" | ")[3] == "0" for line in static)
+    # the frequency response (ISO 7401): the Bode figure and a table whose numbers are frequency_response's
+    from handling.stability.frequency import frequency_response
+    assert "## Frequency response (ISO 7401, straight running)" in text
+    assert (out / "frequency_response.png").stat().st_size > 20_000
+    direct = frequency_response("8rwtv", speed=10.0).responses["yaw_rate"]
+    assert "| 8RWTV | 10 | " in text and f"| {direct.bandwidth:.3g} | {direct.phase_1hz_deg:.3g} |" in text
     assert main(["report", "--vehicle", "aswv,", "--out", str(out)]) == 2
     assert main(["report", "--vehicle", "nosuch", "--out", str(out), "--quick"]) == 2
 
