@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from analysis import common, constant_radius, gains, sprocket
+from analysis import common, constant_radius, driveline, gains, sprocket
 
 
 def read(path):
@@ -67,6 +67,31 @@ def test_constant_radius_csv_and_claims(constant, out):
     for vehicle in ("sswv", "6rwtv", "8rwtv", "10rwtv"):
         for radius in ("15", "100"):
             assert summary[vehicle][radius]["input_high_speed"] < summary[vehicle][radius]["input_low_speed"]
+
+
+def test_driveline_study_quick_writes_the_documented_output(quick_findings, out):
+    summary = study(quick_findings, "driveline")
+    radius_rows, tightest_rows = read(out / "driveline_radius.csv"), read(out / "driveline_tightest.csv")
+    assert list(radius_rows[0]) == driveline.RADIUS_COLUMNS
+    assert list(tightest_rows[0]) == driveline.TIGHTEST_COLUMNS
+    assert len(radius_rows) == 2 * len(driveline.RADII) * len(driveline.speeds(True))
+    assert len(tightest_rows) == 2 * len(driveline.tightest_speeds(True))
+    for png in ("driveline_understeer.png", "driveline_tightest.png"):
+        assert (out / png).stat().st_size > 10_000
+    for row in radius_rows:
+        assert row["success"] == "1"
+        if row["driveline"] == "locked":
+            assert float(row["differential_1"]) == 0.0
+    # the open ASWV needs less steer on 100 m at every reported speed, and both understeer there
+    for speed, ratio in summary["steer_angle_open_over_locked"]["radius_100m"].items():
+        assert ratio < 0.7
+    assert summary["open"]["radius_100m"]["steer_grows_with_speed"]
+    assert summary["locked"]["radius_100m"]["steer_grows_with_speed"]
+    # the tightest stable radius grows with speed; open differentials reach tighter at 3 m/s
+    for name in ("locked", "open"):
+        radii = [float(r["radius"]) for r in tightest_rows if r["driveline"] == name]
+        assert radii == sorted(radii)
+    assert summary["tightest_radius_open_over_locked"]["3"] < 0.6
 
 
 def test_gains_csv_and_behaviour(quick_findings, out):

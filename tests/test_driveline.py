@@ -1,7 +1,6 @@
 """Drivelines of the Ackermann-steered vehicle (issue 8): the ``driveline`` key, the open
-differential's equal torque in trims and transients, symmetry, the linear limit, the study."""
+differential's equal torque in trims and transients, symmetry, the linear limit (the study: tests/test_analysis.py, on the quick findings run)."""
 
-import csv
 import dataclasses
 import json
 import math
@@ -300,38 +299,6 @@ def test_open_differentials_need_less_steer_and_reach_tighter_at_low_speed(trimm
     tight_open = trimmers["open"].solve(radius=12.0, speed=3.0).check()
     tight_locked = trimmers["locked"].solve(radius=12.5, speed=3.0).check()
     assert tight_open.steering_input < 0.5 * tight_locked.steering_input
-
-
-# ------------------------------------------------------------------------ the study
-def test_driveline_study_quick_writes_the_documented_output(tmp_path):
-    from analysis import driveline
-
-    summary = driveline.run(tmp_path, quick=True)
-    with open(tmp_path / "driveline_radius.csv", newline="") as handle:
-        radius_rows = list(csv.DictReader(handle))
-    with open(tmp_path / "driveline_tightest.csv", newline="") as handle:
-        tightest_rows = list(csv.DictReader(handle))
-    assert list(radius_rows[0]) == driveline.RADIUS_COLUMNS
-    assert list(tightest_rows[0]) == driveline.TIGHTEST_COLUMNS
-    assert len(radius_rows) == 2 * len(driveline.RADII) * len(driveline.speeds(True))
-    assert len(tightest_rows) == 2 * len(driveline.tightest_speeds(True))
-    for png in ("driveline_understeer.png", "driveline_tightest.png"):
-        assert (tmp_path / png).stat().st_size > 10_000
-    assert json.loads((tmp_path / "driveline_summary.json").read_text()) == json.loads(json.dumps(summary))
-    for row in radius_rows:
-        assert row["success"] == "1"
-        if row["driveline"] == "locked":
-            assert float(row["differential_1"]) == 0.0
-    # the open ASWV needs less steer on 100 m at every reported speed, and both understeer there
-    for speed, ratio in summary["steer_angle_open_over_locked"]["radius_100m"].items():
-        assert ratio < 0.7
-    assert summary["open"]["radius_100m"]["steer_grows_with_speed"]
-    assert summary["locked"]["radius_100m"]["steer_grows_with_speed"]
-    # the tightest stable radius grows with speed; open differentials reach tighter at 3 m/s
-    for name in ("locked", "open"):
-        radii = [float(r["radius"]) for r in tightest_rows if r["driveline"] == name]
-        assert radii == sorted(radii)
-    assert summary["tightest_radius_open_over_locked"]["3"] < 0.6
 
 
 LAW_PARAMETERS = {
