@@ -11,6 +11,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 sys.path.append(str(pathlib.Path(__file__).resolve().parent.parent))
 
 from handling import VehicleModel, load_vehicle  # noqa: E402
+from handling.model import registry  # noqa: E402
+
+# a worker of the suite goes through about 110 vehicle structures (a user's process, a few): kept
+# all, a graph is built once per worker instead of again after 32 others (64 rebuilds, 9 s of work);
+# a model with its trim Functions holds about 1.5 MB
+registry.MODEL_CACHE_SIZE = 256
 
 SHIPPED = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
 
