@@ -6,12 +6,16 @@ kernelspec written to a temporary ``JUPYTER_PATH``, which Jupyter searches first
 the installed ``handling``, as a user's notebook does. The kernel talks over Unix sockets in a
 folder of its own (IPC transport, its own runtime and IPython folders): no TCP port it could lose
 to a Dask worker or another test's server starting at the same moment, and no history database
-shared with another kernel.
+shared with another kernel. A run that spends more than half a minute outside executing its cells
+says where in a warning (the suite's summary shows it).
 """
 
 import json
 import sys
 import tempfile
+import time
+import warnings
+from datetime import datetime
 from pathlib import Path
 
 import ipykernel  # noqa: F401  (the kernel the notebook runs in; part of the test extra)
@@ -25,6 +29,9 @@ NOTEBOOK = ROOT / "notebooks" / "neutral_to_oversteer.ipynb"
 
 #: A cell that hangs fails after this many seconds (the notebook's speed is not a test).
 CELL_TIMEOUT = 150
+#: Seconds outside the cells (kernel start, the messages between cells, shutdown) beyond which a run
+#: says where they went (a warning in the summary: twice a CI run lost about 150 s there, cause not found)
+OUTSIDE_WARNING = 30.0
 
 #: Other values for the parameter cell: another radius (not on any grid of the defaults), other
 #: and coarser speed ranges and grids, fewer variants.
@@ -72,13 +79,61 @@ def _parameter_cell(notebook):
     return cells[0]
 
 
+class _Phases:
+    """When the kernel was ready, each cell started and finished, and the kernel was shut down
+    (nbclient's hooks), to say where a slow run's time went outside its cells."""
+
+    def __init__(self):
+        self.begin, self.marks = time.monotonic(), []
+
+    def hook(self, name):
+        def mark(**details):
+            self.marks.append((name, details.get("cell_index"), time.monotonic() - self.begin))
+        return mark
+
+    def outside(self):
+        """(seconds outside the cells, the three largest such gaps as (seconds, after what))."""
+        gaps, previous, inside = [], ("launch", None, 0.0), 0.0
+        for mark in self.marks:
+            span = mark[2] - previous[2]
+            if mark[0] == "cell_done":
+                inside += span
+            else:
+                gaps.append((round(span, 1), f"{previous[0]} {previous[1]} -> {mark[0]} {mark[1]}"))
+            previous = mark
+        return self.marks[-1][2] - inside, sorted(gaps, reverse=True)[:3]
+
+
+def _executing(cell):
+    """Seconds the kernel spent executing ``cell`` (its execute_input to its execute_reply, as nbclient
+    records them)."""
+    timing = cell.get("metadata", {}).get("execution", {})
+    if "iopub.execute_input" not in timing or "shell.execute_reply" not in timing:
+        return 0.0
+    start, end = (datetime.fromisoformat(timing[key].replace("Z", "+00:00"))
+                  for key in ("iopub.execute_input", "shell.execute_reply"))
+    return (end - start).total_seconds()
+
+
 def _run(notebook, kernel):
+    phases = _Phases()
     # a short folder for the sockets (a Unix socket's path is limited to about 100 characters)
     with tempfile.TemporaryDirectory(prefix="nb-") as sockets:
         config = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(sockets) / "kernel")}})
         client = nbclient.NotebookClient(notebook, timeout=CELL_TIMEOUT, kernel_name=kernel, config=config,
-                                         resources={"metadata": {"path": str(ROOT / "notebooks")}})
+                                         resources={"metadata": {"path": str(ROOT / "notebooks")}},
+                                         on_notebook_start=phases.hook("kernel_ready"),
+                                         on_cell_start=phases.hook("cell_start"),
+                                         on_cell_executed=phases.hook("cell_done"),
+                                         on_notebook_complete=phases.hook("shut_down"))
         client.execute()  # raises CellExecutionError (with the traceback) if any cell fails
+    outside, largest = phases.outside()
+    executing = sum(_executing(cell) for cell in notebook.cells if cell.cell_type == "code")
+    waiting = phases.marks[-1][2] - outside - executing  # in a cell, but not executing in the kernel
+    if outside + waiting > OUTSIDE_WARNING:
+        warnings.warn(f"the notebook run spent {outside:.1f} s outside its cells (the largest gaps: {largest}) and "
+                      f"{waiting:.1f} s in cells without executing them (the kernel executed for {executing:.1f} s)",
+                      stacklevel=2)
     errors = [output for cell in notebook.cells if cell.cell_type == "code"
               for output in cell.get("outputs", []) if output.get("output_type") == "error"]
     assert not errors
