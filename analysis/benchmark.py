@@ -269,8 +269,8 @@ def maneuver(repeat: int) -> dict:
 
 
 REPORT_VEHICLES = ["aswv", "sswv", "6rwtv", "8rwtv", "10rwtv"]
-#: the vehicles of the whole report in --quick
-QUICK_REPORT_VEHICLES = ["aswv", "8rwtv"]
+#: the vehicle of the whole report in --quick (CI's smoke run: the report's drawing runs, no timing claim)
+QUICK_REPORT_VEHICLES = ["8rwtv"]
 
 
 def _report_vehicles() -> list:
@@ -348,8 +348,8 @@ def report(quick: bool, repeat: int) -> dict:
                                   [p.steering_input for p in b.radius_sweeps[radius].points], rtol=1e-10, atol=1e-13),
                       "compiled and VM report sweeps differ")
         data["compiled"] = _median_time(lambda: package(True), runs)
-    # the whole report with its figures; --quick (CI's smoke run, no timing claims) writes it for two
-    # of the five vehicles: the report's own test draws the same two
+    # the whole report with its figures; --quick (CI's smoke run, no timing claims) writes it for one
+    # of the five vehicles (the report's own tests draw two and five)
     written = REPORT_VEHICLES if not quick else QUICK_REPORT_VEHICLES
     with tempfile.TemporaryDirectory() as folder:
         data["full_vm"] = _median_time(lambda: write_report(written, folder, quick=quick), 1)
@@ -614,7 +614,7 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
     rows.append(["`handling trim` start-up: import, load and one cached trim, timed inside a fresh process", "–", "–",
                  "–", f"{grid['startup']:.2f} s", "–", "–", "–"])
     report_data = measured[cases[-1][0]]
-    rows.append([("five" if not quick else "two") + "-vehicle stability report with its figures and Markdown "
+    rows.append([("five" if not quick else "one") + "-vehicle stability report with its figures and Markdown "
                  "(`handling report`)", "–", "–",
                  _fmt_time(report_data["full_vm"], None), "–", "–", "–", "–"])
     compile_seconds = compile_time()
