@@ -6,11 +6,15 @@ kernelspec written to a temporary ``JUPYTER_PATH``, which Jupyter searches first
 the installed ``handling``, as a user's notebook does. The kernel talks over Unix sockets in a
 folder of its own (IPC transport, its own runtime and IPython folders): no TCP port it could lose
 to a Dask worker or another test's server starting at the same moment, and no history database
-shared with another kernel. A run that spends more than half a minute outside executing its cells
-says where in a warning (the suite's summary shows it).
+shared with another kernel. The client polls the kernel's channels in slices of a second: pyzmq's
+asyncio poll can miss the wake-up of a message that has arrived and find it only at its timeout
+(a cell's reply: the cell's whole timeout; a CI run so waited 149.6 s, kernel and client both idle).
+A run that spends more than half a minute outside executing its cells says where in a warning
+(the suite's summary shows it).
 """
 
 import json
+import queue
 import sys
 import tempfile
 import time
@@ -45,6 +49,30 @@ CHANGED = {
     "DRIVELINE_RADII": "np.geomspace(15.0, 1000.0, 8)", "GAIN_SPEEDS": "np.arange(2.0, 16.01, 1.0)",
     "STEP_SPEEDS": "np.array([4.0, 12.0])", "RAMP_TIME": "60.0",
 }
+
+
+def test_a_sliced_poll_waits_through_empty_slices_and_gives_up_at_its_timeout():
+    import asyncio
+
+    calls = []
+
+    async def get_msg(timeout=None):
+        calls.append(timeout)
+        if len(calls) < 3:
+            raise queue.Empty
+        return {"msg": len(calls)}
+
+    assert asyncio.run(_sliced(get_msg)(timeout=None)) == {"msg": 3}
+    assert all(timeout == POLL_SLICE for timeout in calls)
+
+    async def never(timeout=None):
+        await asyncio.sleep(timeout)
+        raise queue.Empty
+
+    start = time.monotonic()
+    with pytest.raises(queue.Empty):
+        asyncio.run(_sliced(never)(timeout=0.25))
+    assert 0.25 <= time.monotonic() - start < 0.25 + POLL_SLICE
 
 
 def test_notebook_is_committed_without_outputs():
@@ -115,18 +143,51 @@ def _executing(cell):
     return (end - start).total_seconds()
 
 
+#: The longest single wait on a kernel channel, s. pyzmq's asyncio poll can miss the wake-up of a
+#: message that has arrived: it then finds the message only when its timeout fires, which for the
+#: reply to a cell is the cell's whole timeout (a CI run waited 149.6 s so, the kernel idle and done).
+#: Polled in slices, a missed wake-up costs at most one slice.
+POLL_SLICE = 1.0
+
+
+def _sliced(get_msg):
+    """``get_msg(timeout)`` of a kernel channel, as waits of at most :data:`POLL_SLICE` each."""
+    async def sliced(timeout=None):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left = POLL_SLICE if deadline is None else min(POLL_SLICE, max(0.0, deadline - time.monotonic()))
+            try:
+                return await get_msg(timeout=left)
+            except queue.Empty:
+                if deadline is not None and time.monotonic() >= deadline:
+                    raise
+    return sliced
+
+
+class _SlicedPolls(nbclient.NotebookClient):
+    """nbclient's client whose shell and IOPub channels are polled in slices (:data:`POLL_SLICE`)."""
+
+    async def async_start_new_kernel_client(self):
+        client = await super().async_start_new_kernel_client()
+        for channel in (client.shell_channel, client.iopub_channel):
+            channel.get_msg = _sliced(channel.get_msg)
+        self.sliced = True
+        return client
+
+
 def _run(notebook, kernel):
     phases = _Phases()
     # a short folder for the sockets (a Unix socket's path is limited to about 100 characters)
     with tempfile.TemporaryDirectory(prefix="nb-") as sockets:
         config = Config({"KernelManager": {"transport": "ipc", "ip": str(Path(sockets) / "kernel")}})
-        client = nbclient.NotebookClient(notebook, timeout=CELL_TIMEOUT, kernel_name=kernel, config=config,
-                                         resources={"metadata": {"path": str(ROOT / "notebooks")}},
-                                         on_notebook_start=phases.hook("kernel_ready"),
-                                         on_cell_start=phases.hook("cell_start"),
-                                         on_cell_executed=phases.hook("cell_done"),
-                                         on_notebook_complete=phases.hook("shut_down"))
+        client = _SlicedPolls(notebook, timeout=CELL_TIMEOUT, kernel_name=kernel, config=config,
+                              resources={"metadata": {"path": str(ROOT / "notebooks")}},
+                              on_notebook_start=phases.hook("kernel_ready"),
+                              on_cell_start=phases.hook("cell_start"),
+                              on_cell_executed=phases.hook("cell_done"),
+                              on_notebook_complete=phases.hook("shut_down"))
         client.execute()  # raises CellExecutionError (with the traceback) if any cell fails
+        assert getattr(client, "sliced", False), "the kernel's channels were not polled in slices"
     outside, largest = phases.outside()
     executing = sum(_executing(cell) for cell in notebook.cells if cell.cell_type == "code")
     waiting = phases.marks[-1][2] - outside - executing  # in a cell, but not executing in the kernel
