@@ -77,6 +77,7 @@ class StabilityAnalyser(SteadyStateSweeps):
         self.trimmer = Trimmer(vehicle, options=trim_options, model=model, compiled=True if compiled else None)
         self.model: VehicleModel = model
         self.p = self.trimmer.p
+        self._compiled_for: set[tuple[str, str] | None] = set()  # the trim keys _compile has compiled for
 
     # ------------------------------------------------------------------ at a point
     def at_point(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None, trim: TrimResult | None = None,
@@ -215,12 +216,13 @@ class StabilityAnalyser(SteadyStateSweeps):
         """With ``compiled``: compile what an analysis at a point evaluates — the Jacobians, the
         stiffnesses and, for the trim quantities ``keys``, the trim derivatives — at once, their C
         compilers side by side (on first use; loaded from the disk cache after)."""
-        if not self.compiled:
+        if not self.compiled or keys in self._compiled_for:  # nothing to do after the first time, per point
             return
         requests = [jacobian_request(self.model), stiffness_request(self.model)]
         if keys is not None:
             requests.append(derivatives_request(self.model, keys))
         compiled_model_functions(self.model, requests)
+        self._compiled_for.add(keys)
 
     # ------------------------------------------------------------------ sensitivities
     @overload
