@@ -50,15 +50,30 @@ def linear_model(u=SPEED):
     return a, b
 
 
+def exponentials(a, s):
+    """e^{A s} for every s, (N, 2, 2), from the eigendecomposition A = V Λ V⁻¹ (distinct
+    eigenvalues: e^{A s} = V e^{Λ s} V⁻¹; the real part, A being real)."""
+    values, vectors = np.linalg.eig(a)
+    assert abs(values[0] - values[1]) > 1e-6 * np.abs(values).max()  # not defective: diagonalisable
+    inverse = np.linalg.inv(vectors)
+    return np.einsum("ij,nj,jk->nik", vectors, np.exp(np.outer(s, values)), inverse).real
+
+
+def test_the_eigendecomposition_exponential_is_scipys_expm():
+    a, _ = linear_model()
+    s = np.array([0.0, 1e-3, 0.05, 0.5, 3.0, 6.0])
+    np.testing.assert_allclose(exponentials(a, s), [expm(a * value) for value in s], rtol=1e-12, atol=1e-14)
+
+
 def closed_form(t, ramp_time=0.0, u=SPEED):
     """(yaw rate, lateral acceleration) for a step of STEP at START (over ramp_time), closed form
-    (the matrix exponentials of every sample at once: scipy's expm takes a stack of matrices)."""
+    (the matrix exponentials of every sample at once, :func:`exponentials`)."""
     a, b = linear_model(u)
     ainv = np.linalg.inv(a)
     tau = t - START
 
     def exponential(s):  # e^{A s} for every s, (N, 2, 2)
-        return expm(a[None, :, :] * s[:, None, None])
+        return exponentials(a, s)
 
     if ramp_time == 0.0:
         x = np.einsum("ij,njk,k->ni", ainv, exponential(tau) - np.eye(2), b) * STEP
