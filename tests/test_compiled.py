@@ -318,3 +318,45 @@ def test_one_compiler_failing_beside_another_leaves_that_function_on_the_virtual
     assert caplog.text.count("failed on refused") == 1 and "failed on kept" not in caplog.text
     assert [p.name.split("-")[0] for p in cache.glob("*.so")] == ["kept"]
     np.testing.assert_array_equal(np.array(out[0]([1.5, -2.0])), np.array(kept([1.5, -2.0])))
+
+
+
+def test_the_robust_path_of_a_compiled_run_solves_on_compiled_code_with_the_same_outcomes(cache):
+    """The robust path (Newton with line search, then continuation) of the open-differential ASWV
+    evaluates the residual and its Jacobian as compiled C in a compiled run, with the virtual
+    machine's outcomes: beyond the engine's power and the steer lock, and a turn it solves."""
+    from handling.trim import TrimEngine
+    from handling.trim.engine import COMPILE_AT
+    from handling.trim.residual import robust_functions, robust_jacobian, robust_residual
+    from handling.trim.robust import RobustSolver
+
+    vehicle = dataclasses.replace(load_vehicle("aswv"), driveline="open")
+    engine = TrimEngine(vehicle)
+    assert engine.robust.compiled is None and engine.robust_solver(COMPILE_AT).compiled is True  # as the batched pass
+    assert TrimEngine(vehicle, compiled=False).robust_solver(COMPILE_AT).compiled is False
+    fast, slow = (RobustSolver(vehicle, engine.model, engine.p, engine.options, engine.linear, compiled)
+                  for compiled in (True, False))
+    keys = ("curvature", "speed")
+    assert all(f.is_a("External") for f in robust_functions(engine.model, keys, True))
+    assert not any(f.is_a("External") for f in robust_functions(engine.model, keys, False))
+    spec = engine.specification({"radius": [10.0, 10.0, 60.0], "speed": [20.0, 6.0, 12.0]})
+    guesses = engine.guess(spec)
+    codes = []
+    for k in range(len(spec)):
+        one = spec.subset([k])
+        a, b = (solver.solve(one, guesses[:, k], 1.0) for solver in (fast, slow))
+        assert (a.code, a.message, a.steps) == (b.code, b.message, b.steps)
+        if a.code == "ok":
+            np.testing.assert_allclose(a.w, b.w, rtol=1e-9, atol=1e-12)
+        codes.append(a.code)
+    assert {"engine_power", "ok"} <= set(codes), codes
+    # the Jacobian the Newton solves use is the residual's, by central differences
+    z = engine.model.trim_layout.start(engine.model, np.array([8.0, 0.05, 0.16, 0.08, 8.04]), engine.p)
+    q = np.concatenate([[0.02, 8.0], engine.p])
+    jac, g = (np.array(v) for v in robust_jacobian(engine.model, keys)(z, q))
+    residual = robust_residual(engine.model, keys)
+    h = 1e-6 * np.maximum(1.0, np.abs(z))
+    numeric = np.column_stack([(np.array(residual(z + h[k] * e, q)) - np.array(residual(z - h[k] * e, q))).ravel()
+                               / (2 * h[k]) for k, e in enumerate(np.eye(z.size))])
+    np.testing.assert_allclose(jac, numeric, rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(g, np.array(residual(z, q)))

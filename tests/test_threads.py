@@ -211,11 +211,12 @@ def test_the_memo_builds_once_and_copies_only_the_solvers_casadi_cannot_share():
     assert all(float(f(1.0)) == pytest.approx(2 ** 0.5, abs=1e-12) for f in by_thread.values())
 
 
-def test_the_robust_newton_solver_is_a_copy_per_thread_of_one_build():
+@pytest.mark.parametrize("compiled", [False, True])
+def test_the_robust_newton_solver_is_a_copy_per_thread_of_one_build(compiled):
     model = shared_model("aswv")
     keys = ("curvature", "speed")
-    mine = robust_solvers(model, keys, 60)[0]
-    theirs = in_threads([lambda: robust_solvers(model, keys, 60)[0]] * THREADS)
+    mine = robust_solvers(model, keys, 60, compiled)[0]
+    theirs = in_threads([lambda: robust_solvers(model, keys, 60, compiled)[0]] * THREADS)
     assert all(f is not mine for f in theirs) and len({id(f) for f in theirs}) == len(theirs)
     w0, q = np.array([7.0, 0.0, 0.07, 0.05, 7.0]), np.concatenate([[0.01, 7.0], model.p])
     expected = np.array(mine(w0, q))

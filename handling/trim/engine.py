@@ -141,7 +141,7 @@ class TrimEngine:
         self.max_points = count(max_points, "max_points") or MAX_POINTS
         self._max_points_given = max_points is not None  # the caller sized the run: no memory bound
         self.linear = LinearCriteria.static(self.vehicle)
-        self.robust = RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear)
+        self.robust = self.robust_solver(1)
         self.one_point = OnePoint(self)
         self._output_positions = {name: k for k, name in enumerate(self.model.output_names)}  # shared by NamedValues
 
@@ -438,6 +438,12 @@ class TrimEngine:
         good = self._attempt(points, failed, points.w[:, nearest], "neighbour")
         return failed[~good]
 
+    def robust_solver(self, points: int) -> RobustSolver:
+        """The robust path of a run of ``points`` points, its Newton solves compiled as the run's
+        batched pass is (:func:`compile_for`)."""
+        return RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear,
+                            compile_for(points, self.compiled))
+
     def _robust_pass(self, points: RunPoints, remaining: list[int], guesses: FloatArray, continuation: bool) -> None:
         """The robust path for each point of ``remaining`` (a point leaves the list once decided:
         on Ctrl-C the rest are marked interrupted).
@@ -451,9 +457,10 @@ class TrimEngine:
         engine's threads at once (CasADi's solvers give up the interpreter while they work), each
         branch's points in order, so the outcome of every point is the one a single thread gives."""
         spec = points.spec
+        robust = self.robust_solver(len(points)) if remaining else self.robust
         branches: dict[Any, list[int]] = {}  # the points of each branch (a point of none alone), in order
         for k in remaining:
-            group = self.robust.group(spec.subset([k]), float(points.direction[k])) if continuation else None
+            group = robust.group(spec.subset([k]), float(points.direction[k])) if continuation else None
             branches.setdefault(("alone", k) if group is None else group, []).append(int(k))
         stop = threading.Event()  # set on an interrupt: the threads stop after the point at hand
 
@@ -465,9 +472,9 @@ class TrimEngine:
                 if stop.is_set():
                     break
                 one, direction = spec.subset([k]), float(points.direction[k])
-                outcome = self.robust.beyond(one, guesses[:, k], direction, end) if end is not None else None
+                outcome = robust.beyond(one, guesses[:, k], direction, end) if end is not None else None
                 if outcome is None:
-                    outcome = self.robust.solve(one, guesses[:, k], direction, continuation)
+                    outcome = robust.solve(one, guesses[:, k], direction, continuation)
                     if shared and end is None and outcome.ended is not None:
                         end = outcome.ended
                 decided.append((k, outcome))

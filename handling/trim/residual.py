@@ -10,7 +10,8 @@ Functions are built on it, once per model and keys (memoised on the model,
   search; code-generatable, unlike ``newton``) from w0, then the scaled residual at the root and
   every model output there. The batched pass maps it over many points and may compile it to C.
 * :func:`robust_solvers` — CasADi's ``newton`` with line search, for the robust path, with a
-  shorter version for continuation steps.
+  shorter version for continuation steps; its residual and Jacobian compiled to C with the run
+  (:func:`robust_functions`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import casadi as ca
 import numpy as np
 
 from ..model import VehicleModel, model_function
+from ..model.registry import Request, compiled_model_functions
 from ..model.options import SX_OPTIONS
 from ..typing import Value
 from .options import CONTINUATION_MAX_ITER
@@ -262,18 +264,58 @@ def robust_start(model: VehicleModel, w: np.ndarray, p: np.ndarray) -> np.ndarra
     return model.trim_layout.start(model, w, p)
 
 
-def robust_solvers(model: VehicleModel, keys: tuple[str, str], max_iter: int) -> tuple[ca.Function, ca.Function]:
+def robust_jacobian(model: VehicleModel, keys: tuple[str, str]) -> ca.Function:
+    """``(z, q) -> (jac, residual)``: the exact Jacobian ∂g/∂z of :func:`robust_residual` and g
+    itself, what CasADi's ``newton`` takes as its ``jacobian_function``."""
+    def build() -> ca.Function:
+        residual = robust_residual(model, keys)
+        z, q = ca.SX.sym("z", residual.size1_in(0)), ca.SX.sym("q", residual.size1_in(1))
+        g = residual(z, q)
+        return ca.Function(f"{residual.name()}_jacobian", [z, q], [ca.jacobian(g, z), g], ["z", "q"],
+                           ["jac", "residual"], SX_OPTIONS)
+
+    return model.function(("robust_jacobian", keys), build)
+
+
+def robust_functions(model: VehicleModel, keys: tuple[str, str],
+                     compiled: bool | None) -> tuple[ca.Function, ca.Function]:
+    """``(residual, jacobian)`` of :func:`robust_residual` and :func:`robust_jacobian`, compiled
+    to C as :func:`~handling.model.model_function` decides for ``compiled`` (True: compiled, the
+    two C compilers side by side; None: each compiled only if it already is; False: CasADi's
+    virtual machine — the same graph and the same numbers to rounding)."""
+    requests: list[Request] = [(("robust_residual", keys), lambda: robust_residual(model, keys)),
+                               (("robust_jacobian", keys), lambda: robust_jacobian(model, keys))]
+    if compiled:
+        residual, jacobian = compiled_model_functions(model, requests)
+    else:
+        residual, jacobian = (model_function(model, key, build, compiled=compiled) for key, build in requests)
+    return residual, jacobian
+
+
+def robust_solvers(model: VehicleModel, keys: tuple[str, str], max_iter: int,
+                   compiled: bool | None = False) -> tuple[ca.Function, ca.Function]:
     """Newton with line search on :func:`robust_residual`: ``(solver, step)``, where ``step`` has
     at most :data:`CONTINUATION_MAX_ITER` iterations (continuation steps start close to the root: a
-    few iterations converge, or the step was too long and is halved)."""
-    def build(iterations: int) -> Callable[[], ca.Function]:
-        settings = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": int(iterations), "line_search": True,
-                    "error_on_fail": False, "show_eval_warnings": False, "regularity_check": True}
-        return lambda: ca.rootfinder("trim", "newton", robust_residual(model, keys), settings)
+    few iterations converge, or the step was too long and is halved).
 
-    solver = model.function(("trim_newton", keys, int(max_iter)), build(max_iter))
+    The solver evaluates the residual and its exact Jacobian (:func:`robust_jacobian`) compiled to
+    C where ``compiled`` asks for it (:func:`robust_functions`): a Newton solve that finds no root
+    takes up to ``max_iter`` iterations, each with a line search of dozens of residual evaluations,
+    at about 7 µs each on the virtual machine for the open-differential ASWV and under 1 µs compiled.
+    """
+    residual, jacobian = robust_functions(model, keys, compiled)
+    kinds = tuple(f.class_name() == "External" for f in (residual, jacobian))
+
+    def build(iterations: int) -> Callable[[], ca.Function]:
+        settings: dict[str, bool | float | ca.Function] = {
+            "abstol": 1e-13, "abstolStep": 1e-15, "max_iter": int(iterations), "line_search": True,
+            "error_on_fail": False, "show_eval_warnings": False, "regularity_check": True,
+            "jacobian_function": jacobian}
+        return lambda: ca.rootfinder("trim", "newton", residual, settings)
+
+    solver = model.function(("trim_newton", keys, int(max_iter), kinds), build(max_iter))
     steps = min(int(max_iter), CONTINUATION_MAX_ITER)
-    step = model.function(("trim_newton", keys, steps), build(steps))
+    step = model.function(("trim_newton", keys, steps, kinds), build(steps))
     return solver, step
 
 

@@ -29,7 +29,7 @@ from .acceptance import REASONS, friction_utilisation, reason_text, sinkage_limi
 from .branch_ends import EndAhead, end_ahead
 from .guess import initial_guess
 from .options import TrimOptions
-from .residual import robust_residual, robust_solvers, robust_start, steady_outputs_function
+from .residual import robust_functions, robust_solvers, robust_start, steady_outputs_function
 from .spec import TURNING, Specification, implied_direction, straight_origin
 
 #: The path of a specification with two turning quantities.
@@ -142,17 +142,23 @@ class RobustSolver:
     options : TrimOptions
     linear : LinearCriteria
         The linear model at static loads (first guesses of the path's start).
+    compiled : bool or None
+        Evaluate the Newton solves' residual and Jacobian compiled to C (True), on CasADi's
+        virtual machine (False), or compiled only where they already are (None, the default):
+        :func:`~handling.trim.residual.robust_functions`. The engine gives a run's robust path the
+        setting of its batched pass (:func:`~handling.trim.engine.compile_for`).
     """
 
     def __init__(self, vehicle: Vehicle, model: VehicleModel, p: np.ndarray, options: TrimOptions,
-                 linear: LinearCriteria):
+                 linear: LinearCriteria, compiled: bool | None = None):
         self.vehicle, self.model, self.p, self.options, self.linear = vehicle, model, p, options, linear
+        self.compiled = compiled
 
     # ------------------------------------------------------------------ one solve
     def _attempt(self, keys: tuple[str, str], values: FloatArray, guess: ArrayLike,
                  short: bool = False) -> tuple[FloatArray | None, float, int]:
         """Newton from ``guess``: (w, residual, iterations), w None unless it converged."""
-        solver, step = robust_solvers(self.model, keys, self.options.max_iter)
+        solver, step = robust_solvers(self.model, keys, self.options.max_iter, self.compiled)
         solver = step if short else solver
         q = np.concatenate([values, self.p])
         with interrupts.solver_call() as call:  # the solver may give up (or the user interrupt it)
@@ -163,7 +169,7 @@ class RobustSolver:
         if not np.all(np.isfinite(z)):
             return None, math.inf, iterations
         w = self.model.trim_layout.steady(z)
-        residual = float(np.max(np.abs(np.array(robust_residual(self.model, keys)(z, q)).ravel())))
+        residual = float(np.max(np.abs(np.array(robust_functions(self.model, keys, self.compiled)[0](z, q)).ravel())))
         if not math.isfinite(residual) or residual > self.options.tolerance:
             return None, residual, iterations
         return w, residual, iterations
