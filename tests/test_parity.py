@@ -207,7 +207,9 @@ def test_points_beyond_a_speeds_branch_end_share_its_path_and_keep_their_answer(
     """A grid that crosses the limit follows the branch from straight driving once per speed
     (TrimEngine._robust_pass, RobustSolver.beyond): the ASWV on 8-30 m at 6, 9 and 12 m/s has ten
     points beyond its steer lock or engine power, three paths; each of those points gets the
-    reason, the message and the nearest steady state its own single trim gives."""
+    reason, the message and the nearest steady state its own single trim gives. A point the run
+    assesses (connected to straight driving) follows its path at once: the seven derived points
+    spend no Newton iteration of their own, and a path no solve from its guess first."""
     from handling.trim import TrimEngine
     from handling.trim.robust import RobustSolver
 
@@ -227,6 +229,7 @@ def test_points_beyond_a_speeds_branch_end_share_its_path_and_keep_their_answer(
     beyond = [k for k in np.flatnonzero(~batch.success) if batch.reasons[k] != "friction_limit"]
     assert len(beyond) == 10 and set(batch.reasons[beyond]) == {"steer_lock", "engine_power"}
     assert calls == {"solve": 3, "beyond": 7}  # one path per speed; the other seven points derived
+    assert sorted(batch.iterations[beyond].tolist()).count(0) == 7 and (batch.steps[beyond] == 0).sum() == 7
     for k in beyond:
         alone = engine.run(spec.subset([k])).point(0)
         point = batch.point(int(k))

@@ -365,7 +365,7 @@ class TrimEngine:
         remaining = list(failed)
         pending: list = []  # points of the traced passes not yet decided
         try:
-            self._robust_pass(points, remaining, guesses, continuation)
+            self._robust_pass(points, remaining, guesses, continuation, assessed)
             if assess:
                 traces = branch.Traces(self)  # each branch traced once per run (step 4)
                 self._connect(points, assessed, todo, traces, pending, traced=robust and continuation)
@@ -444,15 +444,18 @@ class TrimEngine:
         return RobustSolver(self.vehicle, self.model, self.p, self.options, self.linear,
                             compile_for(points, self.compiled))
 
-    def _robust_pass(self, points: RunPoints, remaining: list[int], guesses: FloatArray, continuation: bool) -> None:
+    def _robust_pass(self, points: RunPoints, remaining: list[int], guesses: FloatArray, continuation: bool,
+                     assessed: NDArray[np.bool_]) -> None:
         """The robust path for each point of ``remaining`` (a point leaves the list once decided:
-        on Ctrl-C the rest are marked interrupted).
+        on Ctrl-C the rest are marked interrupted); an ``assessed`` point's answer must be connected
+        to straight driving, so its path from there is followed without a Newton solve from its
+        guess first (:meth:`RobustSolver.solve`, ``connected``).
 
         A path from straight driving is followed once per branch: where one point's path ended (a
         fold, a validity margin, or its straight-driving start failing), every other point of the
         same branch beyond that end gets the outcome its own path would reach there — after its own
-        Newton solve from its guess, as :meth:`RobustSolver.solve` starts —, without following the
-        path again (:meth:`RobustSolver.beyond`): a grid that crosses the limit costs a path per
+        Newton solve from its guess where :meth:`RobustSolver.solve` starts with one (a point not
+        assessed) —, without following the path again (:meth:`RobustSolver.beyond`): a grid that crosses the limit costs a path per
         speed, not per point beyond it. The branches are independent: they are decided on the
         engine's threads at once (CasADi's solvers give up the interpreter while they work), each
         branch's points in order, so the outcome of every point is the one a single thread gives."""
@@ -472,9 +475,10 @@ class TrimEngine:
                 if stop.is_set():
                     break
                 one, direction = spec.subset([k]), float(points.direction[k])
-                outcome = robust.beyond(one, guesses[:, k], direction, end) if end is not None else None
+                connected = bool(assessed[k])
+                outcome = robust.beyond(one, guesses[:, k], direction, end, connected) if end is not None else None
                 if outcome is None:
-                    outcome = robust.solve(one, guesses[:, k], direction, continuation)
+                    outcome = robust.solve(one, guesses[:, k], direction, continuation, connected)
                     if shared and end is None and outcome.ended is not None:
                         end = outcome.ended
                 decided.append((k, outcome))

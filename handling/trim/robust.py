@@ -215,12 +215,14 @@ class RobustSolver:
         return (tuple(keys), float(target[path[2]]), math.copysign(1.0, target[path[1]] - origin[path[1]]),
                 float(direction))
 
-    def beyond(self, spec: Specification, guess: np.ndarray, direction: float, end: BranchEnd) -> Outcome | None:
+    def beyond(self, spec: Specification, guess: np.ndarray, direction: float, end: BranchEnd,
+               connected: bool = False) -> Outcome | None:
         """The outcome of :meth:`solve` for a point of ``end.group`` that lies beyond ``end``, without
         following its own path from straight driving: the Newton solve from ``guess`` first (as
-        :meth:`solve` does), then — the branch from straight driving ends before the point — the
-        end's reason, and the message and nearest steady state :meth:`solve` gives there. None
-        where the point is not beyond the end (its own path decides it)."""
+        :meth:`solve` does; not for a ``connected`` point, whose path :meth:`solve` follows at
+        once), then — the branch from straight driving ends before the point — the end's reason,
+        and the message and nearest steady state :meth:`solve` gives there. None where the point is
+        not beyond the end (its own path decides it)."""
         keys, target = spec.keys, spec.values[:, 0].copy()
         if self.group(spec, direction) != end.group:
             return None
@@ -230,23 +232,27 @@ class RobustSolver:
         scale = float(target[free] - origin[free])
         if end.free_end is not None and abs(scale) < abs(end.free_end - origin[free]):
             return None  # before the end: its path may well arrive
-        w, residual, iterations = self._attempt(keys, target, guess)
-        code, y = self._check(keys, target, w, residual, direction)
-        if code == "ok":
-            assert w is not None  # verified (_check)
-            return Outcome("ok", success_message(w), w, residual, y, iterations, 1)
+        iterations = steps = 0
+        if not connected:
+            w, residual, iterations = self._attempt(keys, target, guess)
+            steps = 1
+            code, y = self._check(keys, target, w, residual, direction)
+            if code == "ok":
+                assert w is not None  # verified (_check)
+                return Outcome("ok", success_message(w), w, residual, y, iterations, 1)
         if end.free_end is None:  # the straight-driving start fails: the same for every point of the group
-            return Outcome(end.code, end.message, iterations=iterations, steps=1, ended=end)
+            return Outcome(end.code, end.message, iterations=iterations, steps=steps, ended=end)
         lam_end = float((end.free_end - origin[free]) / scale)
         here = origin + lam_end * (target - origin)
         ended = None if end.ended is None else (end.ended[0], end.ended[1], end.ended[2], here)
         assert end.y is not None  # an end along the branch has its state (free_end given)
         return Outcome(end.code, self._failure_message(spec, end.y, lam_end, ended, end.contact),
-                       iterations=iterations, steps=1, closest=(end.w, end.y, dict(zip(keys, here.tolist()))),
+                       iterations=iterations, steps=steps, closest=(end.w, end.y, dict(zip(keys, here.tolist()))),
                        ended=end)
 
     # ------------------------------------------------------------------ the path
-    def solve(self, spec: Specification, guess: np.ndarray, direction: float, continuation: bool = True) -> Outcome:
+    def solve(self, spec: Specification, guess: np.ndarray, direction: float, continuation: bool = True,
+              connected: bool = False) -> Outcome:
         """Trim one point (``spec`` of one point) from ``guess``.
 
         Parameters
@@ -260,15 +266,25 @@ class RobustSolver:
         continuation : bool
             False: give up after the Newton solve from the guess (for callers that follow a
             path themselves and only need to know whether a warm start converges).
+        connected : bool
+            The answer must lie on the branch connected to straight driving (the points a run
+            assesses, :mod:`handling.trim.connected`): where the point's path is such a branch
+            (:meth:`group`) it is followed from straight driving at once, without the Newton solve
+            from the guess. That solve can only add a root the path does not reach — beyond the
+            path's end, where the branch from straight driving has no steady state within the
+            validity — or one the path arrives at anyway; and beyond an end it is where the time
+            of a grid crossing the limit went (up to 60 iterations of a line search each).
         """
         keys, target = spec.keys, spec.values[:, 0].copy()
-        w, residual, iterations = self._attempt(keys, target, guess)
-        code, y = self._check(keys, target, w, residual, direction)
-        if code == "ok":
-            assert w is not None  # verified (_check)
-            return Outcome("ok", success_message(w), w, residual, y, iterations, 1)
-        if not continuation:
-            return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=iterations, steps=1)
+        iterations = 0
+        if not (connected and continuation and self.group(spec, direction) is not None):
+            w, residual, iterations = self._attempt(keys, target, guess)
+            code, y = self._check(keys, target, w, residual, direction)
+            if code == "ok":
+                assert w is not None  # verified (_check)
+                return Outcome("ok", success_message(w), w, residual, y, iterations, 1)
+            if not continuation:
+                return Outcome(code, _direct_failure(code, residual, w, self.model), iterations=iterations, steps=1)
         origin = straight_origin(self.vehicle, keys, target)
         path_keys, path_target = keys, target
         if origin is None:  # two turning quantities: follow (curvature, speed) to the guess's turn
