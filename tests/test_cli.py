@@ -186,6 +186,41 @@ def test_real_subprocess():
     assert jammed.returncode == 2 and "Traceback" not in jammed.stderr and "cannot write" in jammed.stderr
 
 
+def test_each_command_is_registered_by_its_module_and_a_run_imports_only_its_own():
+    """``handling --help`` lists every command of COMMANDS, each registered by the module COMMANDS
+    names; a run builds the parser of its command alone, so ``handling trim`` imports neither the
+    simulation, the sweep nor the stability layers — and its parser is the whole parser's."""
+    import argparse
+    import importlib
+
+    from handling.cli.main import COMMANDS, build_parser
+
+    def commands(parser):
+        return next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+
+    whole = commands(build_parser())
+    assert list(whole) == list(COMMANDS)
+    for name, module in COMMANDS.items():
+        alone = commands(build_parser(name))
+        assert list(alone) == [name] and importlib.import_module(f"handling.cli.{module}").register
+        assert alone[name].format_help() == whole[name].format_help()
+    assert list(commands(build_parser("no-such-command"))) == list(COMMANDS)
+    code = ("import sys; from handling.cli import main; "
+            "status = main(['trim', '--vehicle', '8rwtv', '--radius', '100', '--speed', '7', '--quiet']); "
+            "print(status, sorted(m for m in sys.modules if m.split('.')[:2] in "
+            "(['handling', 'simulate'], ['handling', 'sweep'], ['handling', 'stability'], ['handling', 'design'])))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True).stdout
+    assert out.split(None, 1) == ["0", "[]\n"], out
+
+
+def test_an_unknown_command_or_none_lists_every_command(capsys):
+    assert main(["trimm", "--vehicle", "8rwtv"]) == 2
+    err = capsys.readouterr().err
+    assert "invalid choice: 'trimm'" in err and "traction" in err and "Traceback" not in err
+    assert main([]) == 2
+    assert "traction" in capsys.readouterr().err
+
+
 # ----------------------------------------------------------------------------- interrupts keep every row
 def _interrupt_on_call(monkeypatch, owner, name, call, partial=False):
     """Make ``owner.name`` raise KeyboardInterrupt on its ``call``-th call (1-based); with

@@ -279,13 +279,11 @@ def test_show_of_a_bad_name_raises_for_main_to_report():
         terrains_command.run(argparse.Namespace(show="moon_dust", json=False))
 
 
-def test_main_reports_a_bad_terrain_file_as_bad_input(tmp_path, capsys, monkeypatch):
-    """Through the real ``handling`` command (the module registered if main does not list it yet)."""
+def test_main_reports_a_bad_terrain_file_as_bad_input(tmp_path, capsys):
+    """Through the real ``handling`` command."""
     import importlib
 
     cli_main = importlib.import_module("handling.cli.main")
-    if terrains_command not in cli_main.COMMANDS:
-        monkeypatch.setattr(cli_main, "COMMANDS", [*cli_main.COMMANDS, terrains_command])
     path = write_toml(tmp_path / "hot.toml", dict(shipped_data("snow"), friction_angle=19.7))
     assert cli_main.main(["terrains", "--show", str(path)]) == 2
     err = capsys.readouterr().err

@@ -5,23 +5,29 @@ from __future__ import annotations
 import argparse
 import contextlib
 import errno
+import importlib
 import logging
 import os
 import sys
 import traceback
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from .. import __version__, interrupts, notices, tabular
 from ..errors import HandlingError
-from . import (design, equilibria, frequency, limits, performance, report, simulate, stability, sweep, terrains,
-               traction, trim, vehicles)
 from .arguments import attach_negative_values, check_output_paths, value_options
 
 if TYPE_CHECKING:
     from typing import NoReturn
 
-COMMANDS = [vehicles, terrains, trim, simulate, stability, frequency, limits, performance, equilibria, design, report, sweep,
-            traction]
+#: The sub-commands, in the order ``handling --help`` lists them: each command's name and the module
+#: of :mod:`handling.cli` whose ``register(sub)`` adds its parser. A run imports the module of the
+#: command it runs only (:func:`build_parser`): a simulation's, a sweep's and the stability
+#: analysis's layers are a fifth of what ``handling trim`` would otherwise import.
+COMMANDS = {"vehicles": "vehicles", "terrains": "terrains", "trim": "trim", "simulate": "simulate",
+            "stability": "stability", "frequency-response": "frequency", "limits": "limits",
+            "performance": "performance", "equilibria": "equilibria", "design": "design", "report": "report",
+            "sweep": "sweep", "traction": "traction"}
 
 #: Exit statuses (see :mod:`handling.cli`).
 OK, NO_ANSWER, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
@@ -38,13 +44,15 @@ class _UsageError(Exception):
     pass
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The parser of the ``handling`` command and its sub-commands."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of the ``handling`` command and its sub-commands; with ``command`` (one of
+    :data:`COMMANDS`) of that sub-command alone, which is all a run of it needs (``--help``, no
+    command or an unknown one take the whole parser, which lists them all)."""
     parser = _Parser(prog="handling", description="Handling analysis of heavy wheeled and tracked vehicles.")
     parser.add_argument("--version", action="version", version=f"handling {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in COMMANDS:
-        module.register(sub)
+    for name in [command] if command in COMMANDS else COMMANDS:
+        importlib.import_module(f"{__package__}.{COMMANDS[name]}").register(sub)
     for command in sub.choices.values():  # the same two options on every command
         known = {option for action in command._actions for option in action.option_strings}
         if "--quiet" not in known:
@@ -52,6 +60,13 @@ def build_parser() -> argparse.ArgumentParser:
         command.add_argument("--verbose", action="store_true",
                              help="also show the package's debug notices on stderr (the handling logger at DEBUG)")
     return parser
+
+
+def _command(argv: Sequence[str]) -> str | None:
+    """The sub-command ``argv`` names: its first word that is no option (the ``handling`` command's
+    own options, ``--version`` and ``--help``, take no value), if that is one of :data:`COMMANDS`."""
+    word = next((item for item in argv if not item.startswith("-")), None)
+    return word if word in COMMANDS else None
 
 
 def _say(text: str) -> None:
@@ -65,8 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status (0 success, 1 a computation failed for some
     point, 2 bad input, 130 interrupted)."""
     _closed_streams()
-    parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command(argv))
     argv = attach_negative_values(argv, value_options(parser))
     try:
         args = parser.parse_args(argv)
