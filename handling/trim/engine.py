@@ -455,8 +455,8 @@ class TrimEngine:
         fold, a validity margin, or its straight-driving start failing), every other point of the
         same branch beyond that end gets the outcome its own path would reach there — after its own
         Newton solve from its guess where :meth:`RobustSolver.solve` starts with one (a point not
-        assessed) —, without following the path again (:meth:`RobustSolver.beyond`): a grid that crosses the limit costs a path per
-        speed, not per point beyond it. The branches are independent: they are decided on the
+        assessed) —, without following the path again (:meth:`RobustSolver.beyond`): a grid that
+        crosses the limit costs a path per speed, not per point beyond it. The branches are independent: they are decided on the
         engine's threads at once (CasADi's solvers give up the interpreter while they work), each
         branch's points in order, so the outcome of every point is the one a single thread gives."""
         spec = points.spec

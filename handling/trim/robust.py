@@ -6,8 +6,8 @@ guess; if that gives no verified steady state it follows the turn from straight 
 same specification with the turning quantities scaled by λ from 0 to 1 — with a secant predictor
 and step halving. A point whose answer must be connected to straight driving, on a path that is a
 branch from there (``connected``, :meth:`RobustSolver.group`), follows that path at once: the
-answer is where the path arrives, or why it ends. Where a specification holds two turning quantities (straight driving would fix
-no speed), the path runs in curvature and speed to the guess's turn and a last solve returns to
+answer is where the path arrives, or why it ends. Where a specification holds two turning
+quantities (straight driving would fix no speed), the path runs in curvature and speed to the guess's turn and a last solve returns to
 the specification. Every accepted state is verified by :func:`handling.trim.acceptance.verify`;
 the outcome is a verified steady state, or the reason there is none in the user's terms: how far
 the turn could be followed and which contacts saturate there, or which wheel lifts off on the way.
@@ -171,7 +171,8 @@ class RobustSolver:
         if not np.all(np.isfinite(z)):
             return None, math.inf, iterations
         w = self.model.trim_layout.steady(z)
-        residual = float(np.max(np.abs(np.array(robust_functions(self.model, keys, self.compiled)[0](z, q)).ravel())))
+        check = robust_functions(self.model, keys, self.compiled)[0]
+        residual = float(np.max(np.abs(np.array(check(z, q)).ravel())))
         if not math.isfinite(residual) or residual > self.options.tolerance:
             return None, residual, iterations
         return w, residual, iterations
