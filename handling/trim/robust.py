@@ -9,8 +9,9 @@ branch from there (``connected``, :meth:`RobustSolver.group`), follows that path
 answer is where the path arrives, or why it ends. Where a specification holds two turning
 quantities (straight driving would fix no speed), the path runs in curvature and speed to the
 guess's turn and a last solve returns to the specification. Every accepted state is verified by
-:func:`handling.trim.acceptance.verify`; the outcome is a verified steady state, or the reason there is none in the user's terms: how far
-the turn could be followed and which contacts saturate there, or which wheel lifts off on the way.
+:func:`handling.trim.acceptance.verify`; the outcome is a verified steady state, or the reason
+there is none in the user's terms: how far the turn could be followed and which contacts saturate
+there, or which wheel lifts off on the way.
 """
 
 from __future__ import annotations
