@@ -53,11 +53,11 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in [command] if command in COMMANDS else COMMANDS:
         importlib.import_module(f"{__package__}.{COMMANDS[name]}").register(sub)
-    for command in sub.choices.values():  # the same two options on every command
-        known = {option for action in command._actions for option in action.option_strings}
+    for each in sub.choices.values():  # the same two options on every command
+        known = {option for action in each._actions for option in action.option_strings}
         if "--quiet" not in known:
-            command.add_argument("--quiet", action="store_true", help="print nothing on stdout (errors still on stderr)")
-        command.add_argument("--verbose", action="store_true",
+            each.add_argument("--quiet", action="store_true", help="print nothing on stdout (errors still on stderr)")
+        each.add_argument("--verbose", action="store_true",
                              help="also show the package's debug notices on stderr (the handling logger at DEBUG)")
     return parser
 
