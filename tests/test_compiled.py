@@ -268,26 +268,24 @@ def test_several_functions_compile_side_by_side_to_the_same_numbers(cache, tmp_p
 
 def test_an_interrupt_stops_every_compiler_running_side_by_side(cache, tmp_path, monkeypatch):
     """Ctrl-C while two compilers run: both process groups are stopped, nothing is cached, and the
-    interrupt reaches the caller."""
-    import threading
+    interrupt reaches the caller. The Ctrl-C arrives where the main thread waits for a compiler,
+    once both have started their child: raised there, not sent from a thread (an interrupt sent
+    with ``_thread.interrupt_main`` was lost once in a fresh-clone CI run, which then waited the
+    compilers' 600 s; no test had changed the SIGINT handler, checked after every test of a run)."""
+    import subprocess
 
     script = tmp_path / "slow-cc"
     script.write_text(f"#!/bin/sh\nsleep 600 &\necho $! >> {tmp_path}/children.pid\nwait\n")
     script.chmod(0o755)
     monkeypatch.setenv("CC", str(script))
-    original = compiled._run_compilers
+    pids, real_wait, pressed = tmp_path / "children.pid", subprocess.Popen.wait, []
 
-    def interrupted(commands, cwd, labels):  # Ctrl-C once both compilers have started their child
-        pids = tmp_path / "children.pid"
-
-        def until_both():
-            while not (pids.exists() and len(pids.read_text().split()) == 2):
-                threading.Event().wait(0.02)
-            import _thread
-            _thread.interrupt_main()
-        threading.Thread(target=until_both, daemon=True).start()
-        return original(commands, cwd, labels)
-    monkeypatch.setattr(compiled, "_run_compilers", interrupted)
+    def wait(process, timeout=None):  # Ctrl-C once, in the wait for a compiler after both have started
+        if not pressed and pids.exists() and len(pids.read_text().split()) == 2:
+            pressed.append(True)
+            raise KeyboardInterrupt
+        return real_wait(process, timeout)
+    monkeypatch.setattr(subprocess.Popen, "wait", wait)
     with pytest.raises(KeyboardInterrupt):
         compiled.compile_functions(_two_functions())
     for pid in map(int, (tmp_path / "children.pid").read_text().split()):
