@@ -18,7 +18,8 @@ its Functions compiled to C; the single trim and the 10RWTV sweep also with
 trimmed by ``control.find_operating_point``; "not installed" without python-control). Every
 case first checks that its implementations give the same answers. It prints a Markdown table
 (median of repeated runs) with the ratios, the compile time, the import plus first trim of a
-cached vehicle (a fresh process), and the peak resident memory; without ``--quick`` also the
+cached vehicle (a fresh process, started as an installed package: with its bytecode), and the
+peak resident memory; without ``--quick`` also the
 compiles of the open-differential ASWV and the first use of the 10RWTV on sandy loam (its first
 trim, ``StabilityAnalyser(compiled=True)`` and first analysis), each from an empty cache.
 """
@@ -382,10 +383,24 @@ def cli_grid(quick: bool, repeat: int) -> dict:
     code = ("import time; t = time.perf_counter(); from handling.cli import main; "
             f"main(['trim', '--thesis', '--vehicle', '{VEHICLE}', '--radius', '100', '--speed', '7', '--quiet']); "
             "print(time.perf_counter() - t)")
-    subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)  # warm the cache
-    data["startup"] = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                                           check=True).stdout.strip().splitlines()[-1])
+    with tempfile.TemporaryDirectory() as bytecode:
+        environment = _as_installed(bytecode)
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
+        data["startup"] = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                               env=environment).stdout.strip().splitlines()[-1])
     return data
+
+
+def _as_installed(bytecode: str) -> dict[str, str]:
+    """The environment of a fresh process that starts as an installed package does, with the
+    bytecode of what it imports (pip compiles it at install): written under the folder
+    ``bytecode`` (``PYTHONPYCACHEPREFIX``) by a first run, read by the next. Where the environment
+    asks for no bytecode (``PYTHONDONTWRITEBYTECODE``, set on this project's machine), a process
+    run from a checkout compiles the package's 70-odd modules again at every start, about 0.1 s of a
+    0.3 s start-up. The first run also warms the compiled-code cache."""
+    environment = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+    environment["PYTHONPYCACHEPREFIX"] = bytecode
+    return environment
 
 
 def failed_points(quick: bool, repeat: int) -> dict:
@@ -536,10 +551,12 @@ def import_and_first_trim() -> float:
     code = ("import time; t = time.perf_counter(); from handling.trim import Trimmer; "
             f"Trimmer('{VEHICLE}', compiled=True).solve(radius=100.0, speed=7.0).check(); "
             "print(time.perf_counter() - t)")
-    subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)  # warm the cache
-    start = time.perf_counter()
-    subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return time.perf_counter() - start
+    with tempfile.TemporaryDirectory() as bytecode:
+        environment = _as_installed(bytecode)
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
+        return time.perf_counter() - start
 
 
 def _fmt_time(seconds: float | None, points: int | None) -> str:
@@ -611,7 +628,8 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
                  "trims only (`outputs=[]`)", "–", "–", "–",
                  f"{held['full']:,.0f} / {held['lean']:,.0f} bytes/point (peak {held['full_peak']:,.0f} / "
                  f"{held['lean_peak']:,.0f})", "–", f"trims only keep {held['full'] / held['lean']:.1f}× less", "–"])
-    rows.append(["`handling trim` start-up: import, load and one cached trim, timed inside a fresh process", "–", "–",
+    rows.append(["`handling trim` start-up: import, load and one cached trim, timed inside a fresh process "
+                 "(its bytecode compiled, as installed)", "–", "–",
                  "–", f"{grid['startup']:.2f} s", "–", "–", "–"])
     report_data = measured[cases[-1][0]]
     rows.append([("five" if not quick else "one") + "-vehicle stability report with its figures and Markdown "
@@ -632,7 +650,8 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
                                   "first compiled stability analysis at a trim, sensitivities included")):
             rows.append([f"10RWTV on sandy loam, empty cache: {what}", "–", "–", "–",
                          f"{soft[k]:.1f} s" if soft is not None else "no compiler", "–", "–", "–"])
-    rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock)", "–", "–",
+    rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock; bytecode "
+                 "compiled, as installed)", "–", "–",
                  "–", f"{import_and_first_trim():.2f} s", "–", "–", "–"])
     stab = measured["sweep with stability outputs, 8RWTV radius x speed"]
     memory.insert(0, f"sweep with stability outputs: the compiled trims alone take {_duration(stab['trims_only'])}, "
