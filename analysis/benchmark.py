@@ -650,8 +650,8 @@ def run(quick: bool = False, repeat: int = 200) -> tuple[list[list[str]], list[s
                                   "first compiled stability analysis at a trim, sensitivities included")):
             rows.append([f"10RWTV on sandy loam, empty cache: {what}", "–", "–", "–",
                          f"{soft[k]:.1f} s" if soft is not None else "no compiler", "–", "–", "–"])
-    rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock; bytecode "
-                 "compiled, as installed)", "–", "–",
+    rows.append(["a fresh process with `Trimmer(...).solve`: interpreter, import, first trim (wall clock), its "
+                 "bytecode compiled, as installed", "–", "–",
                  "–", f"{import_and_first_trim():.2f} s", "–", "–", "–"])
     stab = measured["sweep with stability outputs, 8RWTV radius x speed"]
     memory.insert(0, f"sweep with stability outputs: the compiled trims alone take {_duration(stab['trims_only'])}, "
