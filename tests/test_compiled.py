@@ -319,7 +319,7 @@ def test_one_compiler_failing_beside_another_leaves_that_function_on_the_virtual
 
 
 
-def test_the_robust_path_of_a_compiled_run_solves_on_compiled_code_with_the_same_outcomes(cache):
+def test_the_robust_path_of_a_compiled_run_solves_on_compiled_code_with_the_same_outcomes(cache, monkeypatch):
     """The robust path (Newton with line search, then continuation) of the open-differential ASWV
     evaluates the residual and its Jacobian as compiled C in a compiled run, with the virtual
     machine's outcomes: beyond the engine's power and the steer lock, and a turn it solves."""
@@ -348,6 +348,24 @@ def test_the_robust_path_of_a_compiled_run_solves_on_compiled_code_with_the_same
             np.testing.assert_allclose(a.w, b.w, rtol=1e-9, atol=1e-12)
         codes.append(a.code)
     assert {"engine_power", "ok"} <= set(codes), codes
+    # a compiled run compiles them in the calling thread before its branches go to worker threads
+    import threading
+
+    from handling.trim import robust as robust_module
+    real, threads = robust_module.robust_functions, []
+
+    def recorded(model, keys, compiled):
+        threads.append((threading.current_thread() is threading.main_thread(), compiled))
+        return real(model, keys, compiled)
+    monkeypatch.setattr(robust_module, "robust_functions", recorded)
+    grid = {"radius": np.repeat([8.0, 10.0, 15.0, 30.0], 3), "speed": np.tile([6.0, 9.0, 12.0], 4)}
+    run, alone = (TrimEngine(vehicle, compiled=setting, threads=2) for setting in (True, False))
+    a = run.run(run.specification(grid))
+    assert threads and threads[0] == (True, True) and {compiled for _, compiled in threads} == {True}
+    assert not all(main for main, _ in threads)  # and the branches then ran on worker threads
+    b = alone.run(alone.specification(grid))
+    assert a.reasons.tolist() == b.reasons.tolist() and list(a.messages) == list(b.messages)
+    np.testing.assert_allclose(a.w[:, a.success], b.w[:, b.success], rtol=1e-9, atol=1e-12)
     # the Jacobian the Newton solves use is the residual's, by central differences
     z = engine.model.trim_layout.start(engine.model, np.array([8.0, 0.05, 0.16, 0.08, 8.04]), engine.p)
     q = np.concatenate([[0.02, 8.0], engine.p])

@@ -461,6 +461,8 @@ class TrimEngine:
         branch's points in order, so the outcome of every point is the one a single thread gives."""
         spec = points.spec
         robust = self.robust_solver(len(points)) if remaining else self.robust
+        if remaining:
+            robust.prepare(spec)  # compiled here, where Ctrl-C stops the compilers, not on the branches' threads
         branches: dict[Any, list[int]] = {}  # the points of each branch (a point of none alone), in order
         for k in remaining:
             group = robust.group(spec.subset([k]), float(points.direction[k])) if continuation else None

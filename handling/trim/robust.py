@@ -205,6 +205,18 @@ class RobustSolver:
         steady = np.array(layout.outputs(self.model, layout.start(self.model, w, self.p), self.p)).ravel()
         return next((m.reason for m in kinematic if steady[self.model.output_index(m.named_output)] < 0), None)
 
+    def prepare(self, spec: Specification) -> None:
+        """Compile now, in the calling thread, what the Newton solves of ``spec``'s points will
+        evaluate (:func:`~handling.trim.residual.robust_functions`; nothing where this solver is
+        not compiled): the engine decides a run's branches on worker threads, and a compile begun
+        in the main thread is stopped by Ctrl-C at once (its compilers killed), one begun in a
+        worker would run to its end first."""
+        if not self.compiled:
+            return
+        robust_functions(self.model, spec.keys, True)
+        if straight_origin(self.vehicle, spec.keys, spec.values[:, :1]) is None:  # two turning quantities
+            robust_functions(self.model, PATH_KEYS, True)
+
     # ------------------------------------------------------------------ points beyond a known end
     def group(self, spec: Specification, direction: float) -> tuple | None:
         """The points whose robust path is the same branch: the path's keys (a branch of
