@@ -127,10 +127,12 @@ def fold_system(model: VehicleModel, mode: str) -> ca.Function:
         fixed, p, c_vec = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names)), ca.SX.sym("c", n)
         z, c, keys = _split(model, mode, Y, fixed)
         G = robust_residual(model, keys)(z, ca.vertcat(c, p))
-        Gz = ca.jacobian(G, z)
         unknowns = ca.vertcat(Y, phi)
+        # G_z φ as the directional derivative (forward mode): the same numbers as the Jacobian times
+        # φ, and Newton's Jacobian of the system half the size (the open-differential ASWV: 12 739
+        # instructions instead of 25 033)
         residual = ca.Function("fold", [unknowns, ca.vertcat(fixed, p, c_vec)],
-                               [ca.vertcat(G, ca.mtimes(Gz, phi), ca.dot(c_vec, phi) - 1)])
+                               [ca.vertcat(G, ca.jtimes(G, z, phi), ca.dot(c_vec, phi) - 1)])
         return ca.rootfinder(f"limits_fold_{mode}", "newton", residual, _NEWTON)
 
     return model.function(("limits_fold", mode), build)
@@ -145,9 +147,15 @@ def event_system(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Fun
         count = len(margins(model, options))
         e, level = ca.SX.sym("e", count), ca.SX.sym("level")
         G, _, h = branch_functions(model, mode, options)(Y, fixed, p)
-        residual = ca.Function("event", [Y, ca.vertcat(fixed, p, e, level)],
-                               [ca.vertcat(G, ca.dot(e, h) - level)])
-        return ca.rootfinder(f"limits_event_{mode}", "newton", residual, _NEWTON)
+        q = ca.vertcat(fixed, p, e, level)
+        residual = ca.vertcat(G, ca.dot(e, h) - level)
+        # the exact Jacobian by blocks: dG/dY, and the margin's row as one gradient (reverse mode)
+        # — half the size of the whole system's (the open-differential ASWV: 12 095 instructions
+        # instead of 25 848)
+        jacobian = ca.Function("event_jacobian", [Y, q], [ca.vertcat(ca.jacobian(G, Y),
+                                                                     ca.gradient(ca.dot(e, h), Y).T), residual])
+        return ca.rootfinder(f"limits_event_{mode}", "newton", ca.Function("event", [Y, q], [residual]),
+                             {**_NEWTON, "jacobian_function": jacobian})
 
     return model.function(("limits_event", mode, options.max_steer_angle, options.max_wheel_slip), build)
 
