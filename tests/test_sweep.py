@@ -647,3 +647,29 @@ def test_terrains_are_a_sweep_key_and_a_ground_for_the_whole_sweep(tmp_path, cap
     spec_path.write_text('vehicle = "6rwtv"\noutputs = ["steering_input"]\n[points]\nradius = [50.0]\nspeed = [4.0]\n')
     assert main(["sweep", str(spec_path), "--out", str(tmp_path / "cli"), "--terrain", "sandy_loam", "--dry-run"]) == 0
     assert "6RWTV" in capsys.readouterr().out
+
+
+def test_a_sweep_runs_compiled_where_a_batch_of_its_points_would(tmp_path, monkeypatch):
+    """A sweep's chunks are small (a few hundred points each) but the sweep is one run: its chunk
+    engines take the compile setting of a batch of all its points (TrimEngine's compile_for), so
+    that a sweep row runs at the batch's compiled speed. The setting each chunk asks for is
+    recorded (the trims themselves run on the virtual machine here: the decision is the test)."""
+    from handling.trim.engine import COMPILE_AT
+
+    asked = []
+    real = sweep_chunks.TrimEngine
+
+    def recording(vehicle, *, threads, compiled):
+        asked.append(compiled)
+        return real(vehicle, threads=threads, compiled=False)
+    monkeypatch.setattr(sweep_chunks, "TrimEngine", recording)
+    speeds = np.linspace(2.0, 9.0, 50).tolist()
+    for radii, expected in (([50.0, 100.0], None), (list(np.geomspace(50.0, 1000.0, 20)), True)):
+        asked.clear()
+        spec = {"vehicle": "8rwtv", "outputs": ["steering_input"], "chunk_size": 400,
+                "vary": {"cg_height": [0.9, 1.1]}, "points": {"radius": radii, "speed": speeds}}
+        total = 2 * len(radii) * len(speeds)
+        assert (total >= COMPILE_AT) == (expected is True)
+        result = sweep.run_sweep(spec, tmp_path / str(total), progress=False, log=lambda text: None)
+        assert result.success and len(asked) == math.ceil(total / 2 / 400) * 2
+        assert set(asked) == {expected}, (total, asked)

@@ -51,6 +51,10 @@ class ChunkTask:
         The result columns and their kinds (:meth:`SweepSpec.columns`).
     threads : int
         Threads of the batched trim.
+    compiled : bool or None
+        The chunk engine's compile setting: that of a run of the whole sweep's points
+        (:func:`~handling.trim.engine.compile_for`), so that a sweep of many small chunks runs compiled
+        where a batch of its points would (each worker compiles once, or loads the disk cache).
     """
 
     chunk: Chunk
@@ -62,6 +66,7 @@ class ChunkTask:
     model_outputs: tuple[str, ...]
     columns: tuple[tuple[str, str], ...]
     threads: int
+    compiled: bool | None = None
 
 
 @dataclass
@@ -108,7 +113,7 @@ def solve_chunk(task: ChunkTask) -> ChunkOutput:
     first, second = (np.asarray(axis, dtype=float) for axis in task.point_axes)
     index = np.arange(chunk.start, chunk.stop)
     a, b = first[index // second.size], second[index % second.size]
-    engine = TrimEngine(vehicle, threads=task.threads)
+    engine = TrimEngine(vehicle, threads=task.threads, compiled=task.compiled)
     # the chunk keeps the outputs its columns take (the others are not computed)
     kept = [name for name, _ in task.columns if name in task.model_outputs]
     result = engine.run(engine.specification({task.point_keys[0]: a, task.point_keys[1]: b}), progress=False,

@@ -34,6 +34,7 @@ from .. import __version__, interrupts
 from ..errors import HandlingError, PathError, SpecificationError
 from ..notices import notice
 from ..tabular import path_error, remove_stale_temporaries
+from ..trim.engine import compile_for
 from .chunks import ChunkOutput, ChunkTask, solve_chunk, worker_info
 from .spec import INSTALL_HINT, Chunk, SweepSpec, load_spec, parse_spec, show_value
 from .storage import (COMBINED_CSV, MANIFEST, STORAGE, chunk_files, chunk_name, count_failures, file_checksum,
@@ -342,11 +343,12 @@ def run_sweep(spec: SweepSpec | str | os.PathLike[str], out: str | os.PathLike[s
     threads = threads or (1 if dask_client is not None else (os.cpu_count() or 1))
     ledger = _Ledger(folder, spec, spec_hash, kinds, chunks, status, mode)
 
-    def task(chunk: Chunk) -> ChunkTask:
+    def task(chunk: Chunk) -> ChunkTask:  # compiled as a batch of the whole sweep's points would be
         return ChunkTask(chunk=chunk, vehicle=spec.variants[chunk.variant],
                          values=tuple(spec.variant_values(chunk.variant).items()), point_keys=spec.point_keys,
                          point_axes=spec.point_axes, outputs=spec.outputs,
-                         model_outputs=spec.model_outputs(chunk.variant), columns=kinds, threads=threads)
+                         model_outputs=spec.model_outputs(chunk.variant), columns=kinds, threads=threads,
+                         compiled=compile_for(spec.total_points, None))
 
     ledger.manifest("running", 0.0)
     bar = _progress(len(chunks), len(done), progress)
