@@ -201,7 +201,11 @@ class TrimLayout:
     @overload
     def start(self, model: ModelForms, w: ca.DM, p: ca.DM) -> FloatArray: ...
     def start(self, model: ModelForms, w: Vector, p: Vector) -> FloatArray | ca.SX | ca.MX:
-        """The trim unknowns ``z`` for a steady state's ``w``: w and the driveline's first guess of d."""
+        """The trim unknowns ``z`` for a steady state's ``w``: w and the driveline's first guess of d
+        (w itself where the driveline has no speed differences among the unknowns: its guess of d is
+        empty, and a numeric call of the Function that gives it costs 80 µs)."""
+        if not self.has_split:
+            return w if isinstance(w, (ca.SX, ca.MX)) else np.array(w, dtype=float).ravel()
         d0 = model.trim_form.start(self.x(w), self.inputs(w), p)
         if isinstance(w, (ca.SX, ca.MX)):
             return ca.vertcat(w, d0)
