@@ -383,24 +383,25 @@ def cli_grid(quick: bool, repeat: int) -> dict:
     code = ("import time; t = time.perf_counter(); from handling.cli import main; "
             f"main(['trim', '--thesis', '--vehicle', '{VEHICLE}', '--radius', '100', '--speed', '7', '--quiet']); "
             "print(time.perf_counter() - t)")
-    with tempfile.TemporaryDirectory() as bytecode:
-        environment = _as_installed(bytecode)
-        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
-        data["startup"] = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                                               env=environment).stdout.strip().splitlines()[-1])
+    data["startup"] = float(_started_as_installed(code)[0].stdout.strip().splitlines()[-1])
     return data
 
 
-def _as_installed(bytecode: str) -> dict[str, str]:
-    """The environment of a fresh process that starts as an installed package does, with the
-    bytecode of what it imports (pip compiles it at install): written under the folder
-    ``bytecode`` (``PYTHONPYCACHEPREFIX``) by a first run, read by the next. Where the environment
-    asks for no bytecode (``PYTHONDONTWRITEBYTECODE``, set on this project's machine), a process
-    run from a checkout compiles the package's 70-odd modules again at every start, about 0.1 s of a
-    0.3 s start-up. The first run also warms the compiled-code cache."""
+def _started_as_installed(code: str) -> tuple[subprocess.CompletedProcess, float]:
+    """``code`` in a fresh interpreter started as an installed package starts, with the bytecode of
+    what it imports (pip compiles it at install): the second of two runs, and its wall-clock time.
+    The first writes that bytecode under a private folder (``PYTHONPYCACHEPREFIX``) and warms the
+    compiled-code cache; where the environment asks for no bytecode (``PYTHONDONTWRITEBYTECODE``,
+    set on this project's machine), a process run from a checkout would compile the package's
+    70-odd modules again at every start, about 0.1 s of a 0.3 s start-up."""
     environment = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
-    environment["PYTHONPYCACHEPREFIX"] = bytecode
-    return environment
+    with tempfile.TemporaryDirectory() as bytecode:
+        environment["PYTHONPYCACHEPREFIX"] = bytecode
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
+        start = time.perf_counter()
+        second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                env=environment)
+        return second, time.perf_counter() - start
 
 
 def failed_points(quick: bool, repeat: int) -> dict:
@@ -551,12 +552,7 @@ def import_and_first_trim() -> float:
     code = ("import time; t = time.perf_counter(); from handling.trim import Trimmer; "
             f"Trimmer('{VEHICLE}', compiled=True).solve(radius=100.0, speed=7.0).check(); "
             "print(time.perf_counter() - t)")
-    with tempfile.TemporaryDirectory() as bytecode:
-        environment = _as_installed(bytecode)
-        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=environment)
-        return time.perf_counter() - start
+    return _started_as_installed(code)[1]
 
 
 def _fmt_time(seconds: float | None, points: int | None) -> str:

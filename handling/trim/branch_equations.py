@@ -146,14 +146,13 @@ def event_system(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Fun
         fixed, p = ca.SX.sym("fixed"), ca.SX.sym("p", len(model.parameter_names))
         count = len(margins(model, options))
         e, level = ca.SX.sym("e", count), ca.SX.sym("level")
-        G, _, h = branch_functions(model, mode, options)(Y, fixed, p)
+        G, J, h = branch_functions(model, mode, options)(Y, fixed, p)
         q = ca.vertcat(fixed, p, e, level)
         residual = ca.vertcat(G, ca.dot(e, h) - level)
-        # the exact Jacobian by blocks: dG/dY, and the margin's row as one gradient (reverse mode)
-        # — half the size of the whole system's (the open-differential ASWV: 12 095 instructions
-        # instead of 25 848)
-        jacobian = ca.Function("event_jacobian", [Y, q], [ca.vertcat(ca.jacobian(G, Y),
-                                                                     ca.gradient(ca.dot(e, h), Y).T), residual])
+        # the exact Jacobian by blocks: the branch's own dG/dY, and the margin's row as one gradient
+        # (reverse mode) — half the size of the whole system's (the open-differential ASWV: 12 095
+        # instructions instead of 25 848)
+        jacobian = ca.Function("event_jacobian", [Y, q], [ca.vertcat(J, ca.gradient(ca.dot(e, h), Y).T), residual])
         return ca.rootfinder(f"limits_event_{mode}", "newton", ca.Function("event", [Y, q], [residual]),
                              {**_NEWTON, "jacobian_function": jacobian})
 
