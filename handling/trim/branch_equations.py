@@ -150,7 +150,7 @@ def event_system(model: VehicleModel, mode: str, options: TrimOptions) -> ca.Fun
         q = ca.vertcat(fixed, p, e, level)
         residual = ca.vertcat(G, ca.dot(e, h) - level)
         # the exact Jacobian by blocks: the branch's own dG/dY, and the margin's row as one gradient
-        # (reverse mode) — half the size of the whole system's (the open-differential ASWV: 12 095
+        # (reverse mode) — half the size of the whole system's (the open-differential ASWV: 12 269
         # instructions instead of 25 848)
         jacobian = ca.Function("event_jacobian", [Y, q], [ca.vertcat(J, ca.gradient(ca.dot(e, h), Y).T), residual])
         return ca.rootfinder(f"limits_event_{mode}", "newton", ca.Function("event", [Y, q], [residual]),
